@@ -1,0 +1,3 @@
+from dpcopt.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,122 @@
+"""``dpcopt solve SCENARIO``: parse, solve, validate, print, save."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+import yaml
+
+from dpcopt.errors import OptionError
+from dpcopt.loading import load_scenario
+from dpcopt.outputs import check_output
+from dpcopt.solve import METHODS, solve
+
+__all__ = ["add_parser", "run", "parse_options"]
+
+
+def add_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser(
+        "solve",
+        help="plan paths for a scenario",
+        description="Plan paths for every agent of a scenario and print the result "
+        "(exit 0: a valid plan; 1: infeasible or unknown; 2: bad input).",
+    )
+    p.add_argument("scenario", help="scenario file (YAML or JSON, see SCENARIO.md)")
+    p.add_argument("--method", "-m", default="dpc", help=f"one of {', '.join(METHODS)} (default: dpc)")
+    p.add_argument("--json", action="store_true", help="print the plan JSON of the contract")
+    p.add_argument("--out", metavar="PLAN.json", help="also write the plan JSON to this file")
+    p.add_argument("--plot", metavar="PLAN.png", help="draw the plan")
+    p.add_argument("--plot-history", metavar="FILE.png", help="draw DPC's convergence history")
+    p.add_argument("--step-labels", action="store_true", help="label each step on the plot")
+    p.add_argument("--time-limit", type=float, metavar="S", help="seconds the method may take")
+    p.add_argument("--horizon", type=int, metavar="T", help="override the scenario's horizon")
+    p.add_argument(
+        "--option", "-o", action="append", default=[], metavar="KEY=VALUE",
+        help="a method option, e.g. -o seed=3 -o update=synchronous (repeatable)",
+    )
+    p.add_argument("--force", action="store_true", help="replace existing output files")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress bar on stderr")
+    return p
+
+
+def parse_options(items: list[str]) -> dict[str, Any]:
+    """``["seed=3", "update=synchronous"]`` -> ``{"seed": 3, "update": "synchronous"}``.
+
+    Values are read as YAML scalars (numbers, booleans, lists).
+
+    Examples
+    --------
+    >>> parse_options(["seed=3", "mip_gap=0.01", "improve=false", "update=synchronous"])
+    {'seed': 3, 'mip_gap': 0.01, 'improve': False, 'update': 'synchronous'}
+    """
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise OptionError("expected KEY=VALUE", key="--option", value=item)
+        try:
+            out[key.strip()] = yaml.safe_load(value) if value.strip() else None
+        except yaml.YAMLError:
+            out[key.strip()] = value
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    outputs = {
+        "--out": check_output(args.out, option="--out", inputs=[args.scenario], force=args.force),
+        "--plot": check_output(args.plot, option="--plot", inputs=[args.scenario], force=args.force),
+        "--plot-history": check_output(
+            args.plot_history, option="--plot-history", inputs=[args.scenario], force=args.force
+        ),
+    }
+    scenario = load_scenario(args.scenario)
+    if args.horizon is not None:
+        try:
+            scenario = scenario.with_horizon(args.horizon)
+        except ValueError as exc:
+            raise OptionError(str(exc).split(": ", 1)[-1], key="--horizon", value=args.horizon) from None
+    options = parse_options(args.option)
+    if args.time_limit is not None:
+        options["time_limit"] = args.time_limit
+    options.setdefault("progress", not args.quiet and sys.stderr.isatty())
+    result = solve(scenario, method=args.method, **options)
+
+    if args.json:
+        print(result.to_json())
+    else:
+        from dpcopt.summary import summarize
+
+        print(summarize(scenario, result))
+    if outputs["--out"] is not None:
+        outputs["--out"].write_text(result.to_json(indent=1) + "\n", encoding="utf-8")
+    if outputs["--plot"] is not None:
+        _plot(scenario, result, outputs["--plot"], args.step_labels)
+    if outputs["--plot-history"] is not None:
+        history = result.extra.get("history")
+        if not history:
+            sys.stderr.write(f"dpcopt solve: method {args.method!r} keeps no history; --plot-history skipped\n")
+        else:
+            from dpcopt.dpc import plot_history
+
+            plot_history(history, outputs["--plot-history"])
+    return result.exit_code
+
+
+def _plot(scenario, result, path, step_labels: bool) -> None:
+    from dpcopt.plot import plot_plan, plot_scenario, save_figure
+
+    if result.paths is None:
+        ax = plot_scenario(scenario)
+        ax.set_title(f"{ax.get_title()} — {result.status}, no plan")
+    else:
+        ax = plot_plan(
+            scenario,
+            result.paths,
+            step_labels=step_labels,
+            trajectory=result.extra.get("trajectory"),
+        )
+        cost = "-" if result.cost is None else f"{result.cost:.3f}"
+        ax.set_title(f"{ax.get_title()}\n{result.method}: {result.status}, cost {cost}")
+    save_figure(ax, path)

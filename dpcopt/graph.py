@@ -1,0 +1,347 @@
+"""Grid graphs and the per-agent time-expanded graphs ``G_tk`` of the paper.
+
+Every planner and formulation builds on this one module:
+
+- :class:`GridGraph`: the free cells of a map as nodes ``0..N-1``, the moves
+  as offsets (index 0 is the wait), and the neighbour table ``neighbors[n, m]``
+  (``-1`` where move ``m`` is illegal from ``n``: off the map, blocked, or a
+  diagonal that cuts a corner).
+- :class:`TimeExpandedGraph`: ``G_k x {0..tau}`` pruned to the nodes an agent
+  can use: ``(v, t)`` is kept only where ``hops(start, v) <= t`` and
+  ``hops(v, goal) <= tau - t`` (hops = fewest moves, from scipy's sparse
+  graph routines).
+
+Default horizon (:func:`default_horizon`): ``H0 + max(2, ceil(H0 / 4))``,
+where ``H0`` is the largest number of moves any agent needs alone. Waiting is
+free under the distance rule and waiting at the goal after the last arrival is
+free under the time rule, so a longer horizon never raises the optimum; the
+slack lets agents wait for or go around each other, and the 25 % keeps the
+graphs small. Planners that find no plan may extend it (see :mod:`dpcopt.dpc`).
+
+Examples
+--------
+>>> from dpcopt.scenario import GridMap
+>>> g = grid_graph(GridMap.from_rows(["...", ".@.", "..."]), moves=8)
+>>> g.num_nodes, g.num_moves
+(8, 9)
+>>> teg = time_expanded_graph(g, (0, 0), (2, 2), horizon=4)
+>>> teg.layer(2).tolist() == [g.node((2, 0)), g.node((0, 2))]
+True
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import shortest_path
+
+from dpcopt.scenario import Cell, GridMap, Scenario
+
+__all__ = [
+    "GridGraph",
+    "TimeExpandedGraph",
+    "grid_graph",
+    "time_expanded_graph",
+    "time_expanded_graphs",
+    "default_horizon",
+    "shortest_path_costs",
+    "minimum_horizon",
+    "MOVE_OFFSETS",
+]
+
+# Index 0 is always the wait; orthogonal moves next, then diagonals.
+MOVE_OFFSETS = {
+    4: ((0, 0), (1, 0), (0, 1), (-1, 0), (0, -1)),
+    8: ((0, 0), (1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1)),
+}
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class GridGraph:
+    """The free cells of a grid as a graph, stored as arrays.
+
+    Attributes
+    ----------
+    cells : (N, 2) int array
+        ``(x, y)`` of node ``n``.
+    index : (H, W) int array
+        Node of cell ``(x, y)`` at ``index[y, x]``, ``-1`` for blocked cells.
+    offsets : (M, 2) int array
+        Move ``m`` goes from ``(x, y)`` to ``(x, y) + offsets[m]``; ``m = 0`` waits.
+    step_length : (M,) float array
+        Euclidean length of each move (0 for the wait).
+    neighbors : (N, M) int array
+        Node reached by move ``m`` from node ``n``, or ``-1`` if illegal.
+    predecessors : (N, M) int array
+        Node from which move ``m`` arrives at node ``n``, or ``-1``.
+    """
+
+    width: int
+    height: int
+    moves: int
+    cells: np.ndarray
+    index: np.ndarray
+    offsets: np.ndarray
+    step_length: np.ndarray
+    neighbors: np.ndarray
+    predecessors: np.ndarray
+
+    @property
+    def num_nodes(self) -> int:
+        return int(self.cells.shape[0])
+
+    @property
+    def num_moves(self) -> int:
+        return int(self.offsets.shape[0])
+
+    def node(self, cell: Cell) -> int:
+        """Node of a free cell; ``ValueError`` for a blocked or outside cell."""
+        x, y = int(cell[0]), int(cell[1])
+        if not (0 <= x < self.width and 0 <= y < self.height) or self.index[y, x] < 0:
+            raise ValueError(f"cell {[x, y]} is not a free cell of the map")
+        return int(self.index[y, x])
+
+    def nodes(self, cells: np.ndarray) -> np.ndarray:
+        """Nodes of an ``(..., 2)`` array of cells (``-1`` for blocked cells)."""
+        cells = np.asarray(cells, dtype=int)
+        return self.index[cells[..., 1], cells[..., 0]]
+
+    def move_cost(self, cost_rule: str) -> np.ndarray:
+        """Cost of each move under a rule: Euclidean length, or 1 per step."""
+        return self.step_length if cost_rule == "distance" else np.ones(self.num_moves)
+
+    @cached_property
+    def _edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        src, m = np.nonzero(self.neighbors[:, 1:] >= 0)
+        m = m + 1
+        return src, self.neighbors[src, m], m
+
+    def adjacency(self, *, weighted: bool) -> csr_matrix:
+        """Sparse adjacency without waits: move length, or 1 when unweighted."""
+        src, dst, m = self._edges
+        w = self.step_length[m] if weighted else np.ones(len(m))
+        return csr_matrix((w, (src, dst)), shape=(self.num_nodes, self.num_nodes))
+
+    def hops_from(self, sources: np.ndarray) -> np.ndarray:
+        """``(len(sources), N)`` fewest moves from each source (``inf`` if unreachable)."""
+        return self._distances(sources, weighted=False)
+
+    def lengths_from(self, sources: np.ndarray) -> np.ndarray:
+        """``(len(sources), N)`` shortest Euclidean path lengths."""
+        return self._distances(sources, weighted=True)
+
+    def _distances(self, sources: np.ndarray, *, weighted: bool) -> np.ndarray:
+        sources = np.atleast_1d(np.asarray(sources, dtype=int))
+        if self.num_nodes == 0 or len(sources) == 0:
+            return np.full((len(sources), self.num_nodes), np.inf)
+        # Moves are symmetric, so distances *to* a node equal distances from it.
+        method = "D" if weighted else "auto"
+        return shortest_path(
+            self.adjacency(weighted=weighted),
+            method=method,
+            directed=True,
+            unweighted=not weighted,
+            indices=sources,
+        )
+
+    def to_networkx(self):
+        """The grid as an undirected :class:`networkx.Graph` (nodes are cells)."""
+        import networkx as nx
+
+        g = nx.Graph()
+        for n, (x, y) in enumerate(self.cells.tolist()):
+            g.add_node((x, y), node=n)
+        src, dst, m = self._edges
+        for a, b, mm in zip(src.tolist(), dst.tolist(), m.tolist()):
+            g.add_edge(tuple(self.cells[a]), tuple(self.cells[b]), length=float(self.step_length[mm]))
+        return g
+
+
+_GRAPH_CACHE: dict[tuple[int, int], tuple[weakref.ref, GridGraph]] = {}
+
+
+def grid_graph(grid: GridMap, moves: int) -> GridGraph:
+    """The :class:`GridGraph` of a map (cached per map object and ``moves``)."""
+    key = (id(grid), moves)
+    hit = _GRAPH_CACHE.get(key)
+    if hit is not None and hit[0]() is grid:
+        return hit[1]
+    graph = _build_grid_graph(grid, moves)
+    _GRAPH_CACHE[key] = (weakref.ref(grid), graph)
+    return graph
+
+
+def _build_grid_graph(grid: GridMap, moves: int) -> GridGraph:
+    if moves not in MOVE_OFFSETS:
+        raise ValueError(f"moves must be 4 or 8, got {moves!r}")
+    free = grid.free
+    h, w = free.shape
+    ys, xs = np.nonzero(free)  # row-major order: node ids follow the rows
+    n = len(xs)
+    index = np.full((h, w), -1, dtype=np.int64)
+    index[ys, xs] = np.arange(n)
+    offsets = np.array(MOVE_OFFSETS[moves], dtype=np.int64)
+    padded = np.full((h + 2, w + 2), -1, dtype=np.int64)  # a blocked border: no bounds checks
+    padded[1:-1, 1:-1] = index
+    neighbors = np.empty((n, len(offsets)), dtype=np.int64)
+    for m, (dx, dy) in enumerate(offsets):
+        target = padded[ys + 1 + dy, xs + 1 + dx]
+        if dx != 0 and dy != 0:  # no corner cutting: both orthogonal cells must be free
+            ok = (padded[ys + 1, xs + 1 + dx] >= 0) & (padded[ys + 1 + dy, xs + 1] >= 0)
+            target = np.where(ok, target, -1)
+        neighbors[:, m] = target
+    opposite = np.array([_opposite(offsets, m) for m in range(len(offsets))])
+    predecessors = neighbors[:, opposite]  # moves are symmetric: arrive by m = leave by -m
+    return GridGraph(
+        width=w,
+        height=h,
+        moves=moves,
+        cells=_readonly(np.stack([xs, ys], axis=1)),
+        index=_readonly(index),
+        offsets=_readonly(offsets),
+        step_length=_readonly(np.hypot(offsets[:, 0], offsets[:, 1]).astype(float)),
+        neighbors=_readonly(neighbors),
+        predecessors=_readonly(np.ascontiguousarray(predecessors)),
+    )
+
+
+def _opposite(offsets: np.ndarray, m: int) -> int:
+    return int(np.nonzero((offsets == -offsets[m]).all(axis=1))[0][0])
+
+
+@dataclass(frozen=True, eq=False)
+class TimeExpandedGraph:
+    """One agent's pruned time-expanded graph ``G_tk``.
+
+    Node ``(v, t)`` exists where ``reach[t, v]``; an edge joins ``(u, t)`` and
+    ``(neighbors[u, m], t + 1)`` when both exist.
+    """
+
+    graph: GridGraph
+    horizon: int
+    start: int
+    goal: int
+    reach: np.ndarray
+
+    @property
+    def is_empty(self) -> bool:
+        """True when no path reaches the goal within the horizon."""
+        return not bool(self.reach[0, self.start])
+
+    def layer(self, t: int) -> np.ndarray:
+        """Nodes kept at step ``t``."""
+        return np.flatnonzero(self.reach[t])
+
+    def edges(self, t: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Edges from step ``t`` to ``t + 1``: arrays ``(src, dst, move)``."""
+        src = self.layer(t)
+        nb = self.graph.neighbors[src]
+        ok = nb >= 0
+        ok[ok] = self.reach[t + 1, nb[ok]]
+        i, m = np.nonzero(ok)
+        return src[i], nb[i, m], m
+
+    @property
+    def num_nodes(self) -> int:
+        return int(self.reach.sum())
+
+    @property
+    def num_edges(self) -> int:
+        return sum(len(self.edges(t)[0]) for t in range(self.horizon))
+
+    def to_networkx(self):
+        """A :class:`networkx.DiGraph` with nodes ``((x, y), t)`` and edge ``length``."""
+        import networkx as nx
+
+        g = nx.DiGraph()
+        cells = [tuple(c) for c in self.graph.cells.tolist()]
+        for t in range(self.horizon + 1):
+            for v in self.layer(t).tolist():
+                g.add_node((cells[v], t))
+        for t in range(self.horizon):
+            src, dst, m = self.edges(t)
+            for a, b, mm in zip(src.tolist(), dst.tolist(), m.tolist()):
+                g.add_edge((cells[a], t), (cells[b], t + 1), length=float(self.graph.step_length[mm]))
+        return g
+
+
+def _prune(hops_start: np.ndarray, hops_goal: np.ndarray, horizon: int) -> np.ndarray:
+    t = np.arange(horizon + 1)[:, None]
+    return _readonly((hops_start[None, :] <= t) & (hops_goal[None, :] <= horizon - t))
+
+
+def time_expanded_graph(graph: GridGraph, start: Cell, goal: Cell, horizon: int) -> TimeExpandedGraph:
+    """The pruned time-expanded graph of one agent."""
+    s, g = graph.node(start), graph.node(goal)
+    hops = graph.hops_from(np.array([s, g]))
+    return TimeExpandedGraph(graph, int(horizon), s, g, _prune(hops[0], hops[1], int(horizon)))
+
+
+def _agent_hops(scenario: Scenario) -> tuple[GridGraph, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    graph = grid_graph(scenario.grid, scenario.moves)
+    starts = graph.nodes(scenario.starts)
+    goals = graph.nodes(scenario.goals)
+    k = len(starts)
+    hops = graph.hops_from(np.concatenate([starts, goals]))
+    return graph, starts, goals, hops[:k], hops[k:]
+
+
+def minimum_horizon(scenario: Scenario) -> float:
+    """The fewest steps in which every agent alone can reach its goal (``inf`` if one cannot)."""
+    _, _, goals, hs, _ = _agent_hops(scenario)
+    return float(hs[np.arange(len(goals)), goals].max())
+
+
+def default_horizon(scenario: Scenario) -> int:
+    """The scenario's horizon, or ``H0 + max(2, ceil(H0 / 4))`` (see the module docstring).
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(9, 1), agents=(Agent("a", (0, 0), (8, 0)),))
+    >>> default_horizon(s)
+    10
+    """
+    if scenario.horizon is not None:
+        return scenario.horizon
+    _, _, goals, hs, _ = _agent_hops(scenario)
+    need = hs[np.arange(len(goals)), goals]
+    finite = need[np.isfinite(need)]
+    h0 = int(finite.max()) if len(finite) else 0
+    return h0 + max(2, math.ceil(h0 / 4))
+
+
+def time_expanded_graphs(scenario: Scenario, horizon: int | None = None) -> tuple[TimeExpandedGraph, ...]:
+    """Every agent's pruned time-expanded graph at ``horizon`` (default: :func:`default_horizon`)."""
+    tau = default_horizon(scenario) if horizon is None else int(horizon)
+    graph, starts, goals, hs, hg = _agent_hops(scenario)
+    return tuple(
+        TimeExpandedGraph(graph, tau, int(starts[k]), int(goals[k]), _prune(hs[k], hg[k], tau))
+        for k in range(len(starts))
+    )
+
+
+def shortest_path_costs(scenario: Scenario) -> np.ndarray:
+    """``(K,)`` each agent's cheapest cost alone, ignoring the horizon (``inf`` if unreachable).
+
+    Under ``distance`` it is the Euclidean shortest path length; under ``time``
+    the fewest moves. Their sum bounds the optimum below at every horizon.
+    """
+    graph = grid_graph(scenario.grid, scenario.moves)
+    starts = graph.nodes(scenario.starts)
+    goals = graph.nodes(scenario.goals)
+    if scenario.cost == "distance":
+        d = graph.lengths_from(starts)
+    else:
+        d = graph.hops_from(starts)
+    return d[np.arange(len(starts)), goals]

@@ -1,0 +1,135 @@
+"""MovingAI benchmark formats: ``.map`` grids and ``.scen`` agent lists.
+
+Format (Stern et al., SoCS 2019): a ``.map`` file has four header lines
+(``type octile``, ``height H``, ``width W``, ``map``) then H rows of W
+characters; a ``.scen`` file starts with ``version 1`` and has one agent per
+line, nine tab-separated fields.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from dpcopt.errors import ScenarioError
+from dpcopt.scenario import GridMap
+
+__all__ = ["ScenRow", "parse_map", "read_map", "parse_scen", "read_scen"]
+
+
+@dataclass(frozen=True)
+class ScenRow:
+    """One agent of a ``.scen`` file."""
+
+    line: int
+    map_name: str
+    width: int
+    height: int
+    start: tuple[int, int]
+    goal: tuple[int, int]
+    optimal_length: float
+
+
+def _read_text(path: Path, key: str) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError("file not found", file=str(path), key=key, value=str(path)) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"cannot read ({exc.__class__.__name__})", file=str(path), key=key) from None
+
+
+def parse_map(text: str, *, file: str | None = None, name: str = "") -> GridMap:
+    """Parse the text of a MovingAI ``.map`` file.
+
+    Examples
+    --------
+    >>> g = parse_map("type octile\\nheight 2\\nwidth 3\\nmap\\n..@\\n.T.\\n")
+    >>> g.to_rows()
+    ['..@', '.@.']
+    """
+    lines = text.splitlines()
+    header = [ln.strip() for ln in lines[:4]]
+
+    def fail(msg: str, value: object, line: int) -> ScenarioError:
+        return ScenarioError(f"line {line}: {msg}", file=file, key="map", value=value)
+
+    if len(header) < 4:
+        raise fail("expected the header 'type', 'height', 'width', 'map'", text[:40], len(header) + 1)
+    if not header[0].startswith("type"):
+        raise fail("expected 'type octile'", header[0], 1)
+    dims: dict[str, int] = {}
+    for i, word in ((1, "height"), (2, "width")):
+        parts = header[i].split()
+        if len(parts) != 2 or parts[0] != word or not parts[1].isdigit() or int(parts[1]) < 1:
+            raise fail(f"expected '{word} N' with N >= 1", header[i], i + 1)
+        dims[word] = int(parts[1])
+    if header[3] != "map":
+        raise fail("expected 'map'", header[3], 4)
+    height, width = dims["height"], dims["width"]
+    rows = [ln.rstrip("\r\n") for ln in lines[4:]]
+    while rows and not rows[-1].strip():
+        rows.pop()
+    if len(rows) != height:
+        raise fail(f"expected {height} rows after the header, found {len(rows)}", len(rows), 5)
+    for y, row in enumerate(rows):
+        if len(row) != width:
+            raise fail(f"row {y} has {len(row)} characters, expected {width}", row[:40], y + 5)
+    try:
+        return GridMap.from_rows(rows, name=name)
+    except ScenarioError as exc:
+        raise ScenarioError(exc.reason, file=file, key="map", value=exc.value) from None
+
+
+def read_map(path: str | Path) -> GridMap:
+    """Read a MovingAI ``.map`` file."""
+    path = Path(path)
+    return parse_map(_read_text(path, "map.file"), file=str(path), name=path.stem)
+
+
+def parse_scen(text: str, *, file: str | None = None) -> list[ScenRow]:
+    """Parse the text of a MovingAI ``.scen`` file.
+
+    Examples
+    --------
+    >>> rows = parse_scen("version 1\\n0\\tm.map\\t8\\t8\\t1\\t2\\t3\\t4\\t2.8\\n")
+    >>> rows[0].start, rows[0].goal
+    ((1, 2), (3, 4))
+    """
+    lines = text.splitlines()
+    if not lines or not lines[0].strip().startswith("version"):
+        raise ScenarioError(
+            "line 1: expected 'version 1'", file=file, key="agents.scen", value=lines[0] if lines else ""
+        )
+    rows: list[ScenRow] = []
+    for n, line in enumerate(lines[1:], start=2):
+        if not line.strip():
+            continue
+        f = line.split("\t")
+        if len(f) != 9:
+            f = line.split()
+        try:
+            if len(f) != 9:
+                raise ValueError
+            rows.append(
+                ScenRow(
+                    line=n,
+                    map_name=f[1],
+                    width=int(f[2]),
+                    height=int(f[3]),
+                    start=(int(f[4]), int(f[5])),
+                    goal=(int(f[6]), int(f[7])),
+                    optimal_length=float(f[8]),
+                )
+            )
+        except ValueError:
+            raise ScenarioError(
+                f"line {n}: expected nine tab-separated fields", file=file, key="agents.scen", value=line
+            ) from None
+    return rows
+
+
+def read_scen(path: str | Path) -> list[ScenRow]:
+    """Read a MovingAI ``.scen`` file."""
+    path = Path(path)
+    return parse_scen(_read_text(path, "agents.scen"), file=str(path))

@@ -1,0 +1,148 @@
+"""Pictures of scenarios and plans (matplotlib).
+
+The functions draw on a given :class:`matplotlib.axes.Axes`, or make a new
+:class:`matplotlib.figure.Figure` without pyplot, so they work the same in
+notebooks (the figure displays inline) and headless in the CLI.
+
+Examples
+--------
+>>> from dpcopt.scenario import Agent, GridMap, Scenario
+>>> s = Scenario(grid=GridMap.from_rows(["...", ".@.", "..."]), agents=(Agent("a", (0, 0), (2, 2)),))
+>>> ax = plot_plan(s, {"a": [(0, 0), (1, 0), (2, 1), (2, 2)]}, step_labels=True)
+>>> ax.get_title()
+'a 3x3 map, 1 agent'
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from dpcopt.scenario import Scenario
+
+__all__ = ["plot_map", "plot_scenario", "plot_plan", "save_figure", "agent_colors"]
+
+
+def _axes(ax):
+    if ax is not None:
+        return ax
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6.4, 6.4), layout="constrained")
+    return fig.add_subplot()
+
+
+def agent_colors(k: int) -> list:
+    """One distinct colour per agent (tab10, then tab20, then a colormap)."""
+    import matplotlib as mpl
+
+    if k <= 10:
+        return [mpl.colormaps["tab10"](i) for i in range(k)]
+    if k <= 20:
+        return [mpl.colormaps["tab20"](i) for i in range(k)]
+    return [mpl.colormaps["turbo"](i / max(1, k - 1)) for i in range(k)]
+
+
+def plot_map(scenario: Scenario, ax=None):
+    """The grid: blocked cells dark, free cells light, cell (x, y) centred on (x, y)."""
+    ax = _axes(ax)
+    g = scenario.grid
+    ax.imshow(
+        ~g.free,
+        cmap="Greys",
+        vmin=0,
+        vmax=1.6,
+        origin="upper",
+        extent=(-0.5, g.width - 0.5, g.height - 0.5, -0.5),
+        interpolation="nearest",
+    )
+    if max(g.width, g.height) <= 40:
+        ax.set_xticks(np.arange(-0.5, g.width, 1), minor=True)
+        ax.set_yticks(np.arange(-0.5, g.height, 1), minor=True)
+        ax.grid(which="minor", color="0.85", linewidth=0.5)
+        ax.tick_params(which="minor", length=0)
+    ax.set_xlim(-0.5, g.width - 0.5)
+    ax.set_ylim(g.height - 0.5, -0.5)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (column)")
+    ax.set_ylabel("y (row)")
+    return ax
+
+
+def _title(scenario: Scenario) -> str:
+    k = scenario.num_agents
+    name = f"{scenario.name}: " if scenario.name else ""
+    return f"{name}a {scenario.grid.width}x{scenario.grid.height} map, {k} agent{'s' if k != 1 else ''}"
+
+
+def plot_scenario(scenario: Scenario, ax=None, *, labels: bool | None = None):
+    """Map, starts (circles), goals (stars) and communication pairs at step 0 (dashed)."""
+    ax = plot_map(scenario, ax)
+    k = scenario.num_agents
+    colors = agent_colors(k)
+    starts, goals = scenario.starts, scenario.goals
+    if scenario.has_communication:
+        t0 = {(a, b) for t, a, b, _ in scenario.communication_pairs(0) if t == 0}
+        for a, b in sorted(t0):
+            ax.plot(*zip(starts[a], starts[b]), ls="--", lw=0.8, color="0.4", zorder=2)
+    ax.scatter(starts[:, 0], starts[:, 1], c=colors, marker="o", s=60, edgecolors="k", zorder=4)
+    ax.scatter(goals[:, 0], goals[:, 1], c=colors, marker="*", s=140, edgecolors="k", zorder=4)
+    if labels if labels is not None else k <= 12:
+        for a, (x, y) in zip(scenario.agents, starts):
+            ax.annotate(a.name, (x, y), xytext=(4, 4), textcoords="offset points", fontsize=8)
+    ax.set_title(_title(scenario))
+    return ax
+
+
+def plot_plan(
+    scenario: Scenario,
+    paths: Mapping[str, Sequence[Sequence[int]]] | np.ndarray,
+    ax=None,
+    *,
+    step_labels: bool = False,
+    trajectory: np.ndarray | Sequence | None = None,
+    title: str | None = None,
+):
+    """Each agent's path in its own colour over the map, with start and goal markers.
+
+    ``trajectory`` (``(K, tau + 1, 2)``, e.g. a QP refinement) is drawn as solid
+    lines over the dotted grid paths.
+    """
+    ax = plot_scenario(scenario, ax)
+    arr = _as_array(scenario, paths)
+    colors = agent_colors(scenario.num_agents)
+    smooth = None if trajectory is None else np.asarray(trajectory, dtype=float)
+    rng = np.random.default_rng(0)
+    for k, path in enumerate(arr):
+        # A small fixed offset per agent keeps overlapping segments visible.
+        jitter = rng.uniform(-0.12, 0.12, size=2) if scenario.num_agents > 1 else np.zeros(2)
+        xy = path + jitter
+        style = ":" if smooth is not None else "-"
+        ax.plot(xy[:, 0], xy[:, 1], style, color=colors[k], lw=1.8, zorder=3, label=scenario.agents[k].name)
+        if smooth is not None:
+            ax.plot(smooth[k, :, 0], smooth[k, :, 1], "-", color=colors[k], lw=2.2, zorder=3)
+        if step_labels:
+            for t, (x, y) in enumerate(xy):
+                ax.annotate(str(t), (x, y), fontsize=6, color=colors[k], ha="center", va="center", zorder=5)
+    if scenario.num_agents <= 12:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+    ax.set_title(title or _title(scenario))
+    return ax
+
+
+def _as_array(scenario: Scenario, paths) -> np.ndarray:
+    if isinstance(paths, Mapping):
+        return np.array([paths[a.name] for a in scenario.agents], dtype=float)
+    return np.asarray(paths, dtype=float)
+
+
+def save_figure(ax_or_fig, path: str | Path, *, dpi: int = 120) -> Path:
+    """Save the figure of an Axes (or a Figure) to ``path``; the format follows the suffix."""
+    fig = getattr(ax_or_fig, "figure", ax_or_fig)
+    from dpcopt import __version__
+
+    meta = {"Software": f"dpcopt {__version__}"} if str(path).lower().endswith(".png") else None
+    fig.savefig(path, dpi=dpi, metadata=meta)
+    return Path(path)

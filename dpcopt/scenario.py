@@ -1,0 +1,394 @@
+"""The problem model: a grid map, agents, and pairwise constraints.
+
+A :class:`Scenario` is a value: a frozen dataclass, validated when it is
+constructed, whose arrays are read-only. Files are read by
+:func:`dpcopt.loading.load_scenario`; this module knows nothing of files.
+
+Conventions (``shared/spec/SCENARIO.md``): a cell is ``(x, y)`` = (column,
+row), ``(0, 0)`` top-left; a path is ``horizon + 1`` cells, ``t = 0..horizon``.
+
+Examples
+--------
+>>> from dpcopt.scenario import Agent, GridMap, Scenario
+>>> s = Scenario(grid=GridMap.empty(4, 3), agents=(Agent("a", (0, 0), (3, 2)),))
+>>> s.num_agents, s.grid.width, s.grid.height, s.moves, s.cost
+(1, 4, 3, 8, 'distance')
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
+from typing import Any, Literal
+
+import numpy as np
+
+from dpcopt.errors import ScenarioError
+
+__all__ = [
+    "Cell",
+    "CostRule",
+    "SeparationCheck",
+    "GridMap",
+    "Agent",
+    "CommunicationWindow",
+    "Scenario",
+    "FREE_CHARS",
+    "as_cell",
+    "BLOCKED_CHARS",
+]
+
+Cell = tuple[int, int]
+"""A grid cell ``(x, y)``: column, row."""
+CostRule = Literal["distance", "time"]
+SeparationCheck = Literal["motion", "steps"]
+Pair = tuple[int, int]
+"""Two agent indices ``(k, l)`` with ``k < l``."""
+
+FREE_CHARS = frozenset(".G")
+BLOCKED_CHARS = frozenset("@OTW")
+COST_RULES = ("distance", "time")
+SEPARATION_CHECKS = ("motion", "steps")
+MOVES = (4, 8)
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, copy=True)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class GridMap:
+    """An occupancy grid: ``free[y, x]`` is True where a vehicle may be.
+
+    Examples
+    --------
+    >>> g = GridMap.from_rows(["..@", "..."])
+    >>> g.width, g.height, g.is_free((2, 0)), g.is_free((2, 1))
+    (3, 2, False, True)
+    """
+
+    free: np.ndarray
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        free = np.asarray(self.free)
+        if free.ndim != 2 or free.shape[0] < 1 or free.shape[1] < 1:
+            raise ScenarioError(
+                "expected a non-empty 2-D grid", key="map", value=list(free.shape)
+            )
+        object.__setattr__(self, "free", _readonly(free.astype(bool)))
+
+    @property
+    def width(self) -> int:
+        return int(self.free.shape[1])
+
+    @property
+    def height(self) -> int:
+        return int(self.free.shape[0])
+
+    def contains(self, cell: Cell) -> bool:
+        x, y = cell
+        return 0 <= x < self.width and 0 <= y < self.height
+
+    def is_free(self, cell: Cell) -> bool:
+        return self.contains(cell) and bool(self.free[cell[1], cell[0]])
+
+    @property
+    def blocked_cells(self) -> np.ndarray:
+        """``(n, 2)`` array of the blocked cells' ``(x, y)``."""
+        ys, xs = np.nonzero(~self.free)
+        return np.stack([xs, ys], axis=1)
+
+    @classmethod
+    def empty(cls, width: int, height: int, name: str = "") -> GridMap:
+        return cls(np.ones((height, width), dtype=bool), name=name)
+
+    @classmethod
+    def from_rows(cls, rows: Sequence[str], name: str = "") -> GridMap:
+        """Parse rows of ``.``/``G`` (free) and ``@``/``O``/``T``/``W`` (blocked)."""
+        if not rows:
+            raise ScenarioError("expected at least one row", key="map.rows", value=[])
+        width = len(rows[0])
+        for y, row in enumerate(rows):
+            if len(row) != width:
+                raise ScenarioError(
+                    f"row {y} has {len(row)} characters, expected {width}",
+                    key="map.rows",
+                    value=row,
+                )
+            bad = set(row) - FREE_CHARS - BLOCKED_CHARS
+            if bad:
+                raise ScenarioError(
+                    f"row {y} has unknown characters {''.join(sorted(bad))!r}"
+                    " (expected . G @ O T W)",
+                    key="map.rows",
+                    value=row,
+                )
+        free = np.array([[c in FREE_CHARS for c in row] for row in rows], dtype=bool)
+        return cls(free, name=name)
+
+    def to_rows(self) -> list[str]:
+        return ["".join("." if f else "@" for f in row) for row in self.free]
+
+
+@dataclass(frozen=True)
+class Agent:
+    """A vehicle with a name, a start cell and a goal cell."""
+
+    name: str
+    start: Cell
+    goal: Cell
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "start", as_cell(self.start, "start"))
+        object.__setattr__(self, "goal", as_cell(self.goal, "goal"))
+
+
+def as_cell(value: Any, key: str) -> Cell:
+    if (
+        isinstance(value, (list, tuple, np.ndarray))
+        and len(value) == 2
+        and all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in value)
+    ):
+        return (int(value[0]), int(value[1]))
+    raise ScenarioError("expected a cell [x, y] of two integers", key=key, value=value)
+
+
+@dataclass(frozen=True)
+class CommunicationWindow:
+    """Pairs that must stay within ``distance`` during steps ``first..last``.
+
+    ``last`` is inclusive. ``None`` means "until the horizon", which is how a
+    scenario without a schedule (plain ``pairs``) is represented.
+    """
+
+    first: int
+    last: int | None
+    pairs: tuple[Pair, ...]
+    distance: float
+
+    def active(self, t: int) -> bool:
+        return self.first <= t and (self.last is None or t <= self.last)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A multi-agent planning problem (SCENARIO.md).
+
+    Parameters
+    ----------
+    grid : GridMap
+    agents : tuple of Agent
+    moves : {4, 8}
+        Grid neighbourhood; diagonals need both orthogonal neighbours free.
+    cost : {"distance", "time"}
+        ``distance``: Euclidean length travelled (eq. 4); ``time``: MAPF sum
+        of costs (each agent pays 1 per step until its last arrival).
+    horizon : int or None
+        ``tau``; ``None`` lets the planner choose (see
+        :func:`dpcopt.graph.default_horizon`).
+    separation : float
+        ``r``; 0 means no separation constraint.
+    separation_check : {"motion", "steps"}
+    communication : tuple of CommunicationWindow
+        Empty: no communication constraint.
+    control : mapping or None
+        The raw ``control:`` section, validated by :mod:`dpcopt.control`.
+    """
+
+    grid: GridMap
+    agents: tuple[Agent, ...]
+    moves: int = 8
+    cost: str = "distance"
+    horizon: int | None = None
+    separation: float = 0.0
+    separation_check: str = "motion"
+    communication: tuple[CommunicationWindow, ...] = ()
+    name: str = ""
+    source: str | None = None
+    control: Mapping[str, Any] | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "agents", tuple(self.agents))
+        object.__setattr__(self, "communication", tuple(self.communication))
+        if self.control is not None and not isinstance(self.control, MappingProxyType):
+            object.__setattr__(self, "control", MappingProxyType(dict(self.control)))
+        self._check_options()
+        self._check_agents()
+        self._check_communication()
+
+    # -- validation -------------------------------------------------------
+    def _check_options(self) -> None:
+        if self.moves not in MOVES or isinstance(self.moves, bool):
+            raise ScenarioError("expected 4 or 8", key="moves", value=self.moves)
+        if self.cost not in COST_RULES:
+            raise ScenarioError("expected distance or time", key="cost", value=self.cost)
+        if self.separation_check not in SEPARATION_CHECKS:
+            raise ScenarioError(
+                "expected motion or steps",
+                key="constraints.separation_check",
+                value=self.separation_check,
+            )
+        if self.horizon is not None:
+            if not isinstance(self.horizon, (int, np.integer)) or isinstance(self.horizon, bool):
+                raise ScenarioError("expected an integer", key="horizon", value=self.horizon)
+            if self.horizon < 0:
+                raise ScenarioError("must be >= 0", key="horizon", value=self.horizon)
+            object.__setattr__(self, "horizon", int(self.horizon))
+        _check_distance(self.separation, "constraints.separation", allow_zero=True)
+        object.__setattr__(self, "separation", float(self.separation))
+
+    def _check_agents(self) -> None:
+        if not self.agents:
+            raise ScenarioError("expected at least one agent", key="agents", value=[])
+        names: dict[str, int] = {}
+        starts: dict[Cell, int] = {}
+        goals: dict[Cell, int] = {}
+        for k, a in enumerate(self.agents):
+            if not isinstance(a.name, str) or not a.name:
+                raise ScenarioError("expected a non-empty name", key=f"agents[{k}].name", value=a.name)
+            if a.name in names:
+                raise ScenarioError("duplicate agent name", key=f"agents[{k}].name", value=a.name)
+            names[a.name] = k
+            for what, cell, seen in (("start", a.start, starts), ("goal", a.goal, goals)):
+                key = f"agents[{k}].{what}"
+                if not self.grid.contains(cell):
+                    raise ScenarioError(
+                        f"off the {self.grid.width}x{self.grid.height} map", key=key, value=list(cell)
+                    )
+                if not self.grid.is_free(cell):
+                    raise ScenarioError("on a blocked cell", key=key, value=list(cell))
+                if cell in seen:
+                    other = self.agents[seen[cell]].name
+                    raise ScenarioError(
+                        f"agents {other!r} and {a.name!r} share a {what}", key=key, value=list(cell)
+                    )
+                seen[cell] = k
+
+    def _check_communication(self) -> None:
+        k_max = len(self.agents)
+        key = "constraints.communication"
+        scheduled = len(self.communication) > 1 or (
+            len(self.communication) == 1 and self.communication[0].last is not None
+        )
+        expected_first = 0
+        for i, w in enumerate(self.communication):
+            wkey = f"{key}.schedule[{i}]" if scheduled else key
+            _check_distance(w.distance, f"{wkey}.distance", allow_zero=False)
+            for pair in w.pairs:
+                k, l = pair
+                if not (0 <= k < k_max and 0 <= l < k_max) or k == l:
+                    raise ScenarioError("expected two different agents", key=f"{wkey}.pairs", value=list(pair))
+                if self.separation > 0 and w.distance < self.separation:
+                    raise ScenarioError(
+                        f"communication distance below the separation distance {self.separation:g}"
+                        f" for pair {self.agents[k].name}-{self.agents[l].name}",
+                        key=f"{wkey}.distance",
+                        value=w.distance,
+                    )
+            if not scheduled:
+                continue
+            if w.first != expected_first:
+                what = "must start at step 0" if i == 0 else f"must start at step {expected_first}"
+                raise ScenarioError(
+                    f"window {what} (windows may not overlap or leave gaps)",
+                    key=f"{wkey}.from",
+                    value=w.first,
+                )
+            if w.last is None or w.last < w.first:
+                raise ScenarioError("window must end at or after its start", key=f"{wkey}.to", value=w.last)
+            if self.horizon is not None and w.last > self.horizon:
+                raise ScenarioError(
+                    f"window ends after the horizon {self.horizon}", key=f"{wkey}.to", value=w.last
+                )
+            expected_first = w.last + 1
+        if scheduled and self.horizon is not None and expected_first != self.horizon + 1:
+            raise ScenarioError(
+                f"schedule leaves steps {expected_first}..{self.horizon} uncovered",
+                key=f"{key}.schedule",
+                value=expected_first - 1,
+            )
+
+    # -- derived views ------------------------------------------------------
+    @property
+    def num_agents(self) -> int:
+        return len(self.agents)
+
+    @property
+    def agent_names(self) -> tuple[str, ...]:
+        return tuple(a.name for a in self.agents)
+
+    def index_of(self, name: str) -> int:
+        for k, a in enumerate(self.agents):
+            if a.name == name:
+                return k
+        raise KeyError(name)
+
+    @property
+    def starts(self) -> np.ndarray:
+        """``(K, 2)`` start cells."""
+        return np.array([a.start for a in self.agents], dtype=int)
+
+    @property
+    def goals(self) -> np.ndarray:
+        """``(K, 2)`` goal cells."""
+        return np.array([a.goal for a in self.agents], dtype=int)
+
+    @property
+    def has_communication(self) -> bool:
+        return any(w.pairs for w in self.communication)
+
+    @property
+    def is_scheduled(self) -> bool:
+        """True for a switching topology (a ``schedule`` of windows)."""
+        return any(w.last is not None for w in self.communication)
+
+    def communication_limits(self, horizon: int) -> np.ndarray:
+        """``(horizon + 1, K, K)`` array of pi_kl(t), ``inf`` where unconstrained.
+
+        The last window of a schedule stays active when ``horizon`` runs past it
+        (only possible when the scenario leaves the horizon to the planner).
+
+        Examples
+        --------
+        >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (0, 0)),
+        ...     Agent("b", (2, 0), (2, 0))), communication=(CommunicationWindow(0, None, ((0, 1),), 2.0),))
+        >>> s.communication_limits(1)[:, 0, 1].tolist()
+        [2.0, 2.0]
+        """
+        k = self.num_agents
+        limits = np.full((horizon + 1, k, k), np.inf)
+        for i, w in enumerate(self.communication):
+            last_window = i == len(self.communication) - 1
+            stop = horizon if (w.last is None or last_window) else min(w.last, horizon)
+            if w.first > horizon:
+                continue
+            for a, b in w.pairs:
+                limits[w.first : stop + 1, a, b] = w.distance
+                limits[w.first : stop + 1, b, a] = w.distance
+        limits.setflags(write=False)
+        return limits
+
+    def communication_pairs(self, horizon: int) -> list[tuple[int, int, int, float]]:
+        """Every active ``(t, k, l, pi)`` with ``k < l``, in step order."""
+        limits = self.communication_limits(horizon)
+        t, k, l = np.nonzero(np.isfinite(limits))
+        keep = k < l
+        return [(int(a), int(b), int(c), float(limits[a, b, c])) for a, b, c in zip(t[keep], k[keep], l[keep])]
+
+    def with_horizon(self, horizon: int | None) -> Scenario:
+        """The same scenario with another horizon (validated again)."""
+        return replace(self, horizon=horizon)
+
+
+def _check_distance(value: Any, key: str, *, allow_zero: bool) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ScenarioError("expected a number", key=key, value=value)
+    if math.isnan(value) or math.isinf(value):
+        raise ScenarioError("expected a finite number", key=key, value=value)
+    if value < 0 or (value == 0 and not allow_zero):
+        raise ScenarioError("must be > 0" if not allow_zero else "must be >= 0", key=key, value=value)

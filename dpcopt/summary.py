@@ -1,0 +1,67 @@
+"""Readable text for a :class:`~dpcopt.result.Result`: what ``dpcopt solve`` prints."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dpcopt.result import Result
+from dpcopt.scenario import Scenario
+
+__all__ = ["summarize", "agent_table"]
+
+
+def _fmt(x: float | None, spec: str = ".4f") -> str:
+    return "-" if x is None else format(x, spec)
+
+
+def agent_table(scenario: Scenario, result: Result) -> list[tuple[str, float, int]]:
+    """Per agent: name, distance travelled, step of its last arrival at the goal."""
+    rows = []
+    if result.paths is None:
+        return rows
+    for a in scenario.agents:
+        p = np.asarray(result.paths[a.name], dtype=float)
+        length = float(np.hypot(*np.diff(p, axis=0).T).sum()) if len(p) > 1 else 0.0
+        away = np.flatnonzero((p != np.asarray(a.goal)).any(axis=1))
+        arrival = int(away[-1] + 1) if len(away) else 0
+        rows.append((a.name, length, arrival))
+    return rows
+
+
+def summarize(scenario: Scenario, result: Result) -> str:
+    """A few lines: status, cost, bound, gap, time, horizon, per-agent lengths.
+
+    Examples
+    --------
+    >>> from dpcopt import solve
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), horizon=2)
+    >>> print(summarize(s, solve(s, method="independent")).splitlines()[1])
+    status    optimal
+    """
+    g = scenario.grid
+    head = scenario.name or (scenario.source or "scenario")
+    lines = [
+        f"scenario  {head} ({scenario.num_agents} agents, {g.width}x{g.height}, "
+        f"moves {scenario.moves}, cost {scenario.cost})",
+        f"status    {result.status}",
+        f"method    {result.method}",
+        f"cost      {_fmt(result.cost)}",
+        f"bound     {_fmt(result.lower_bound)}",
+        f"gap       {'-' if result.gap is None else f'{100 * result.gap:.2f} %'}",
+        f"horizon   {result.horizon}",
+        f"time      {result.solve_time:.3f} s",
+    ]
+    if result.message:
+        lines.append(f"message   {result.message}")
+    if result.violations:
+        lines.append(f"violations ({len(result.violations)}):")
+        lines += [f"  {v}" for v in result.violations[:10]]
+        if len(result.violations) > 10:
+            lines.append(f"  ... and {len(result.violations) - 10} more (see --json)")
+    rows = agent_table(scenario, result)
+    if rows:
+        width = max(5, *(len(r[0]) for r in rows))
+        lines.append(f"{'agent':<{width}}  {'length':>8}  {'arrival':>7}")
+        lines += [f"{n:<{width}}  {length:8.3f}  {arr:7d}" for n, length, arr in rows]
+    return "\n".join(lines)
