@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from dpcopt.errors import ScenarioError
-from dpcopt.scenario import GridMap
+from dpcopt.scenario import BLOCKED_CHARS, FREE_CHARS, GridMap
 
 __all__ = ["ScenRow", "parse_map", "read_map", "parse_scen", "read_scen"]
 
@@ -75,10 +75,10 @@ def parse_map(text: str, *, file: str | None = None, name: str = "") -> GridMap:
     for y, row in enumerate(rows):
         if len(row) != width:
             raise fail(f"row {y} has {len(row)} characters, expected {width}", row[:40], y + 5)
-    try:
-        return GridMap.from_rows(rows, name=name)
-    except ScenarioError as exc:
-        raise ScenarioError(exc.reason, file=file, key="map", value=exc.value) from None
+        bad = set(row) - FREE_CHARS - BLOCKED_CHARS
+        if bad:
+            raise fail(f"row {y} has unknown characters {''.join(sorted(bad))!r}", row[:40], y + 5)
+    return GridMap.from_rows(rows, name=name)
 
 
 def read_map(path: str | Path) -> GridMap:

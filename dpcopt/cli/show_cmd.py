@@ -29,7 +29,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"map         {g.width}x{g.height}, {blocked} blocked cells")
     print(f"agents      {s.num_agents}, moves {s.moves}, cost {s.cost}")
     print(f"horizon     {s.horizon if s.horizon is not None else f'not given (default {default_horizon(s)})'}"
-          f"; fewest steps needed {int(need) if need != float("inf") else "unreachable"}")
+          f"; fewest steps needed {int(need) if need != float('inf') else 'unreachable'}")
     sep = f"r = {s.separation:g} ({s.separation_check})" if s.separation > 0 else "none"
     print(f"separation  {sep}")
     if not s.has_communication:
