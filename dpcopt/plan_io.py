@@ -1,0 +1,115 @@
+"""Read plan files: the JSON object that ``dpcopt solve --json`` prints (SCENARIO.md "Plan output").
+
+Only the shape of the file is checked here; whether the paths obey the
+scenario is :func:`dpcopt.validate.validate_plan`'s job, which turns a bad
+path into a violation rather than an error.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from dpcopt.errors import PlanError
+from dpcopt.scenario import Scenario
+
+__all__ = ["read_plan", "plan_from_mapping"]
+
+
+def read_plan(path: str | Path, scenario: Scenario | None = None) -> dict[str, Any]:
+    """Read a plan JSON file into ``{"paths": {name: cells}, "horizon": int | None}``.
+
+    Parameters
+    ----------
+    path : str or Path
+    scenario : Scenario, optional
+        When given, ``paths`` may also be a list of paths in the scenario's
+        agent order; it is keyed by the agents' names.
+
+    Raises
+    ------
+    PlanError
+        The file is missing or unreadable, is not JSON, is not an object, has no
+        ``paths`` (or ``paths`` is null: the plan holds no plan), or has a
+        ``horizon`` that is not a non-negative integer. The error names the
+        file, the key and the value.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> p = os.path.join(tempfile.mkdtemp(), "plan.json")
+    >>> text = '{"status": "optimal", "horizon": 1, "paths": {"a": [[0, 0], [1, 0]]}}'
+    >>> _ = open(p, "w").write(text)
+    >>> read_plan(p)
+    {'paths': {'a': [[0, 0], [1, 0]]}, 'horizon': 1}
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise PlanError("file not found", file=str(path), key="file", value=str(path)) from None
+    except IsADirectoryError:
+        raise PlanError(
+            "is a directory, expected a plan file", file=str(path), key="file"
+        ) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise PlanError(
+            f"cannot read ({exc.__class__.__name__})", file=str(path), key="file"
+        ) from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise PlanError(
+            f"JSON syntax error at line {exc.lineno}, column {exc.colno}: {exc.msg}",
+            file=str(path),
+            key="file",
+        ) from None
+    try:
+        return plan_from_mapping(data, scenario)
+    except PlanError as exc:
+        raise exc.with_file(str(path)) from None
+
+
+def plan_from_mapping(data: Any, scenario: Scenario | None = None) -> dict[str, Any]:
+    """The ``paths`` and ``horizon`` of a parsed plan object (see :func:`read_plan`).
+
+    Examples
+    --------
+    >>> plan_from_mapping({"paths": {"a": [[0, 0]]}})
+    {'paths': {'a': [[0, 0]]}, 'horizon': None}
+    >>> plan_from_mapping({"status": "infeasible", "paths": None})
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.PlanError: paths: the plan holds no paths (status 'infeasible') (got None)
+    """
+    if not isinstance(data, Mapping):
+        raise PlanError(
+            "expected a JSON object with a paths key", key="(top level)", value=_brief(data)
+        )
+    if "paths" not in data:
+        raise PlanError("missing key", key="paths")
+    paths = data["paths"]
+    if paths is None:
+        status = data.get("status")
+        why = f" (status {status!r})" if status is not None else ""
+        raise PlanError(f"the plan holds no paths{why}", key="paths", value=None)
+    if isinstance(paths, list) and scenario is not None:
+        names = scenario.agent_names
+        # extra paths get placeholder names, which the validator reports as unknown agents
+        paths = {(names[k] if k < len(names) else f"#{k}"): p for k, p in enumerate(paths)}
+    if not isinstance(paths, Mapping):
+        expected = "an object name -> cells" + (" or a list in agent order" if scenario else "")
+        raise PlanError(f"expected {expected}", key="paths", value=_brief(paths))
+    horizon = data.get("horizon")
+    if horizon is not None and (
+        isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 0
+    ):
+        raise PlanError("expected a non-negative integer or null", key="horizon", value=horizon)
+    return {"paths": dict(paths), "horizon": horizon}
+
+
+def _brief(value: Any) -> Any:
+    text = repr(value)
+    return value if len(text) <= 60 else text[:57] + "..."
