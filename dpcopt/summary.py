@@ -54,6 +54,15 @@ def summarize(scenario: Scenario, result: Result) -> str:
     ]
     if result.message:
         lines.append(f"message   {result.message}")
+    extra = result.extra
+    if "refined_length" in extra and "grid_length" in extra:
+        grid, smooth = extra["grid_length"], extra["refined_length"]
+        lines.append(
+            f"smoothed  length {smooth:.3f} (grid plan {grid:.3f}, "
+            f"{100 * (grid - smooth) / grid if grid else 0:.1f} % shorter)"
+        )
+    if "energy_bound" in extra:
+        lines.append(f"energy    bound {extra['energy_bound']:.4f} (sum of squared step lengths)")
     if result.violations:
         lines.append(f"violations ({len(result.violations)}):")
         lines += [f"  {v}" for v in result.violations[:10]]

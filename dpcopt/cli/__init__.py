@@ -25,7 +25,6 @@ COMMANDS = {
     "compare": "compare_cmd",
     "simulate": "simulate_cmd",
     "stability": "stability_cmd",
-    "bench": "bench_cmd",
 }
 
 

@@ -1,0 +1,393 @@
+"""The plan contract's rules (SCENARIO.md) checked on continuous waypoints.
+
+A trajectory is ``(K, tau + 1, 2)`` positions in the plane, in the grid's
+coordinates: cell ``(x, y)`` is the unit square centred on ``(x, y)``, so the
+map covers ``[-0.5, W - 0.5] x [-0.5, H - 0.5]``. Between steps every agent
+moves in a straight line at constant speed. The rules are those of the grid
+validator, read in the plane:
+
+1. ``p_k(0)`` is the start and ``p_k(tau)`` the goal (within 1e-9).
+2. Free space: every point of every segment lies in the map and touches no
+   blocked square. Blocked squares are closed, so touching one, even at a
+   corner, is a violation: this is what forbids corner cutting on the grid,
+   where a legal diagonal only passes corners shared by four free cells.
+3. Separation ``motion``: the closest approach of two agents along each
+   segment (the closed-form minimum of a quadratic in time) is ``>= r``;
+   ``steps``: ``>= r`` at the steps, and no swap (each agent at the other's
+   previous position, within 1e-9).
+4. Communication: ``||p_k(t) - p_l(t)|| <= pi_kl(t)`` at every step, which
+   suffices because distance along straight-line motion is convex in time.
+
+There is no move rule: waypoints are not cells. Grid plans are trajectories
+too, and a valid grid plan passes every check.
+
+Examples
+--------
+>>> import numpy as np
+>>> from dpcopt.scenario import Agent, GridMap, Scenario
+>>> s = Scenario(grid=GridMap.from_rows(["..", ".@"]), agents=(Agent("a", (0, 1), (1, 0)),))
+>>> validate_trajectory(s, [[[0, 1], [1, 0]]]).valid  # a diagonal past the blocked corner
+False
+>>> validate_trajectory(s, [[[0, 1], [0, 0], [1, 0]]]).valid
+True
+>>> validate_trajectory(s, [[[0, 1], [0.2, 0.3], [1, 0]]]).valid  # cuts inside free cells
+True
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from dpcopt.scenario import Scenario
+
+__all__ = [
+    "TrajectoryViolation",
+    "TrajectoryCheck",
+    "validate_trajectory",
+    "as_trajectory",
+    "segment_touches_box",
+    "closest_approach",
+    "trajectory_length",
+    "trajectory_energy",
+    "TOLERANCE",
+]
+
+TOLERANCE = 1e-9
+"""The contract's tolerance for separation, communication and endpoints."""
+
+
+@dataclass(frozen=True)
+class TrajectoryViolation:
+    """One broken rule: which, when (``step``: the segment's first step), who."""
+
+    rule: str
+    step: int | None
+    agents: tuple[str, ...]
+    value: float | None
+    message: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "rule": self.rule,
+            "step": self.step,
+            "agents": list(self.agents),
+            "value": self.value,
+            "message": self.message,
+        }
+
+
+@dataclass(frozen=True)
+class TrajectoryCheck:
+    """What :func:`validate_trajectory` found; ``length`` and ``energy`` are sums over agents."""
+
+    violations: tuple[TrajectoryViolation, ...]
+    length: float
+    energy: float
+
+    @property
+    def valid(self) -> bool:
+        return not self.violations
+
+
+def as_trajectory(scenario: Scenario, trajectory: Any) -> np.ndarray:
+    """``trajectory`` as a float ``(K, T + 1, 2)`` array, in agent order.
+
+    Accepts an array-like in agent order or a mapping ``name -> waypoints``.
+    Raises :class:`ValueError` saying what shape was expected and what arrived.
+    """
+    if isinstance(trajectory, dict) or hasattr(trajectory, "keys"):
+        missing = [n for n in scenario.agent_names if n not in trajectory]
+        extra = sorted(set(trajectory) - set(scenario.agent_names))
+        if missing or extra:
+            raise ValueError(
+                f"expected waypoints for agents {list(scenario.agent_names)}, "
+                f"missing {missing}, unknown {extra}"
+            )
+        trajectory = [trajectory[n] for n in scenario.agent_names]
+    try:
+        arr = np.asarray(trajectory, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(
+            "expected a (K, T + 1, 2) array of waypoints; got ragged or non-numeric data"
+        ) from None
+    k = scenario.num_agents
+    if arr.ndim != 3 or arr.shape[0] != k or arr.shape[1] < 1 or arr.shape[2] != 2:
+        raise ValueError(f"expected a ({k}, T + 1, 2) array of waypoints, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError("expected finite waypoints, got NaN or infinity")
+    return arr
+
+
+def segment_touches_box(
+    p0: np.ndarray, p1: np.ndarray, lo: np.ndarray, hi: np.ndarray
+) -> np.ndarray:
+    """Whether the segment ``p0 -> p1`` meets each closed box ``[lo, hi]``.
+
+    The slab test (Liang-Barsky): the segment's parameter interval inside each
+    axis' slab, intersected; touching a face, edge or corner counts.
+
+    Parameters
+    ----------
+    p0, p1 : (2,) arrays
+    lo, hi : (n, 2) arrays of box corners
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> lo, hi = np.array([[0.5, -0.5]]), np.array([[1.5, 0.5]])  # the square of cell (1, 0)
+    >>> segment_touches_box(np.array([0.0, 0.0]), np.array([1.0, 1.0]), lo, hi).tolist()
+    [True]
+    >>> segment_touches_box(np.array([0.0, 0.1]), np.array([1.0, 1.1]), lo, hi).tolist()
+    [False]
+    """
+    lo = np.atleast_2d(np.asarray(lo, dtype=float))
+    hi = np.atleast_2d(np.asarray(hi, dtype=float))
+    enter = np.zeros(len(lo))
+    leave = np.ones(len(lo))
+    for i in range(2):
+        e = float(p1[i] - p0[i])
+        if e == 0.0:
+            inside = (lo[:, i] <= p0[i]) & (p0[i] <= hi[:, i])
+            enter = np.where(inside, enter, np.inf)
+            continue
+        with np.errstate(over="ignore"):  # a tiny e gives +-inf, which is the right answer
+            a = (lo[:, i] - p0[i]) / e
+            b = (hi[:, i] - p0[i]) / e
+        enter = np.maximum(enter, np.minimum(a, b))
+        leave = np.minimum(leave, np.maximum(a, b))
+    return enter <= leave
+
+
+def closest_approach(d0: np.ndarray, d1: np.ndarray) -> np.ndarray:
+    """Minimum of ``||d0 + s (d1 - d0)||`` over ``s in [0, 1]``, elementwise.
+
+    ``d0`` and ``d1`` are ``(..., 2)`` relative positions of two agents at
+    the two ends of a step; the squared distance is a quadratic in ``s``
+    whose minimiser, clipped to ``[0, 1]``, is ``-d0.e / e.e``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> float(closest_approach(np.array([-1.0, 1.0]), np.array([1.0, 1.0])))  # passing by
+    1.0
+    >>> float(closest_approach(np.array([1.0, 0.0]), np.array([-1.0, 0.0])))  # a swap
+    0.0
+    """
+    d0 = np.asarray(d0, dtype=float)
+    e = np.asarray(d1, dtype=float) - d0
+    ee = np.einsum("...i,...i->...", e, e)
+    de = np.einsum("...i,...i->...", d0, e)
+    s = np.clip(np.divide(-de, ee, out=np.zeros_like(ee), where=ee > 0), 0.0, 1.0)
+    return np.linalg.norm(d0 + s[..., None] * e, axis=-1)
+
+
+def trajectory_length(trajectory: np.ndarray) -> float:
+    """Sum over agents of the Euclidean length of the polyline."""
+    steps = np.diff(np.asarray(trajectory, dtype=float), axis=1)
+    return float(np.linalg.norm(steps, axis=-1).sum())
+
+
+def trajectory_energy(trajectory: np.ndarray) -> float:
+    """Sum over agents and steps of ``||p(t + 1) - p(t)||^2``."""
+    steps = np.diff(np.asarray(trajectory, dtype=float), axis=1)
+    return float(np.square(steps).sum())
+
+
+def validate_trajectory(
+    scenario: Scenario, trajectory: Any, *, horizon: int | None = None
+) -> TrajectoryCheck:
+    """Check continuous waypoints against the scenario's rules (see the module docstring).
+
+    Parameters
+    ----------
+    scenario : Scenario
+    trajectory : (K, T + 1, 2) array-like or mapping name -> waypoints
+    horizon : int, optional
+        The expected ``T`` (default: the scenario's horizon, if it has one).
+
+    Returns
+    -------
+    TrajectoryCheck
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 3), agents=(Agent("a", (0, 1), (2, 1)),
+    ...     Agent("b", (1, 0), (1, 2))), separation=0.5)
+    >>> check = validate_trajectory(s, [[[0, 1], [2, 1]], [[1, 0], [1, 2]]])  # they meet at (1, 1)
+    >>> [(v.rule, v.step, v.agents) for v in check.violations]
+    [('separation', 0, ('a', 'b'))]
+    """
+    x = as_trajectory(scenario, trajectory)
+    tau = x.shape[1] - 1
+    expected = scenario.horizon if horizon is None else int(horizon)
+    found: list[TrajectoryViolation] = []
+    if expected is not None and tau != expected:
+        found.append(
+            TrajectoryViolation(
+                "horizon",
+                None,
+                (),
+                float(tau),
+                f"expected {expected + 1} waypoints per agent, got {tau + 1}",
+            )
+        )
+    found += _endpoint_violations(scenario, x)
+    found += _free_space_violations(scenario, x)
+    found += _separation_violations(scenario, x)
+    found += _communication_violations(scenario, x)
+    return TrajectoryCheck(tuple(found), trajectory_length(x), trajectory_energy(x))
+
+
+def _endpoint_violations(scenario: Scenario, x: np.ndarray) -> list[TrajectoryViolation]:
+    out = []
+    names = scenario.agent_names
+    for what, t, cells in (("start", 0, scenario.starts), ("goal", x.shape[1] - 1, scenario.goals)):
+        miss = np.linalg.norm(x[:, t] - cells, axis=1)
+        for k in np.flatnonzero(miss > TOLERANCE):
+            out.append(
+                TrajectoryViolation(
+                    what,
+                    t,
+                    (names[k],),
+                    float(miss[k]),
+                    f"agent {names[k]!r} is at {x[k, t].tolist()} at step {t}, "
+                    f"expected its {what} {cells[k].tolist()}",
+                )
+            )
+    return out
+
+
+def _free_space_violations(scenario: Scenario, x: np.ndarray) -> list[TrajectoryViolation]:
+    grid = scenario.grid
+    names = scenario.agent_names
+    out = []
+    low = np.array([-0.5, -0.5])
+    high = np.array([grid.width - 0.5, grid.height - 0.5])
+    # The map is convex, so waypoints inside it keep whole segments inside it.
+    outside = np.any((x < low) | (x > high), axis=-1)
+    for k, t in zip(*np.nonzero(outside), strict=True):
+        out.append(
+            TrajectoryViolation(
+                "free_space",
+                int(t),
+                (names[k],),
+                None,
+                f"agent {names[k]!r} is off the {grid.width}x{grid.height} map "
+                f"at step {t}: {x[k, t].tolist()}",
+            )
+        )
+    blocked = ~grid.free
+    if not blocked.any():
+        return out
+    for k in range(x.shape[0]):
+        for t in range(x.shape[1] - 1):
+            p0, p1 = x[k, t], x[k, t + 1]
+            cell = _first_blocked_touch(blocked, p0, p1)
+            if cell is not None:
+                out.append(
+                    TrajectoryViolation(
+                        "free_space",
+                        t,
+                        (names[k],),
+                        None,
+                        f"agent {names[k]!r} touches blocked cell {list(cell)} moving from "
+                        f"{p0.tolist()} to {p1.tolist()} (steps {t}-{t + 1})",
+                    )
+                )
+    return out
+
+
+def _first_blocked_touch(
+    blocked: np.ndarray, p0: np.ndarray, p1: np.ndarray
+) -> tuple[int, int] | None:
+    h, w = blocked.shape
+    lo = np.minimum(p0, p1)
+    hi = np.maximum(p0, p1)
+    # Squares [c - 0.5, c + 0.5] that overlap the segment's bounding box.
+    x0, y0 = (max(0, math.ceil(v - 0.5)) for v in lo)
+    x1, y1 = min(w - 1, math.floor(hi[0] + 0.5)), min(h - 1, math.floor(hi[1] + 0.5))
+    if x0 > x1 or y0 > y1:
+        return None
+    ys, xs = np.nonzero(blocked[y0 : y1 + 1, x0 : x1 + 1])
+    if len(xs) == 0:
+        return None
+    centres = np.stack([xs + x0, ys + y0], axis=1).astype(float)
+    hits = segment_touches_box(p0, p1, centres - 0.5, centres + 0.5)
+    if not hits.any():
+        return None
+    c = centres[np.flatnonzero(hits)[0]]
+    return int(c[0]), int(c[1])
+
+
+def _separation_violations(scenario: Scenario, x: np.ndarray) -> list[TrajectoryViolation]:
+    r = scenario.separation
+    k = x.shape[0]
+    if r <= 0 or k < 2:
+        return []
+    names = scenario.agent_names
+    a, b = np.triu_indices(k, 1)
+    d = x[a] - x[b]  # (P, T + 1, 2)
+    out = []
+    if scenario.separation_check == "motion":
+        dist = closest_approach(d[:, :-1], d[:, 1:])
+        for p, t in zip(*np.nonzero(dist < r - TOLERANCE), strict=True):
+            out.append(
+                _pair_violation("separation", t, names[a[p]], names[b[p]], dist[p, t], r, "moving")
+            )
+        return out
+    dist = np.linalg.norm(d, axis=-1)
+    for p, t in zip(*np.nonzero(dist < r - TOLERANCE), strict=True):
+        out.append(_pair_violation("separation", t, names[a[p]], names[b[p]], dist[p, t], r, "at"))
+    ab = np.linalg.norm(x[a, 1:] - x[b, :-1], axis=-1)
+    ba = np.linalg.norm(x[b, 1:] - x[a, :-1], axis=-1)
+    for p, t in zip(*np.nonzero((ab <= TOLERANCE) & (ba <= TOLERANCE)), strict=True):
+        out.append(
+            TrajectoryViolation(
+                "swap",
+                int(t),
+                (names[a[p]], names[b[p]]),
+                None,
+                f"agents {names[a[p]]!r} and {names[b[p]]!r} swap places at steps {t}-{t + 1}",
+            )
+        )
+    return out
+
+
+def _pair_violation(
+    rule: str, t: int, ka: str, kb: str, dist: float, r: float, how: str
+) -> TrajectoryViolation:
+    when = f"moving from step {t} to {t + 1}" if how == "moving" else f"at step {t}"
+    return TrajectoryViolation(
+        rule,
+        int(t),
+        (ka, kb),
+        float(dist),
+        f"agents {ka!r} and {kb!r} come {dist:.6g} apart {when}, expected >= {r:g}",
+    )
+
+
+def _communication_violations(scenario: Scenario, x: np.ndarray) -> list[TrajectoryViolation]:
+    tau = x.shape[1] - 1
+    if not scenario.has_communication:
+        return []
+    names = scenario.agent_names
+    out = []
+    for t, k, l, pi in scenario.communication_pairs(tau):
+        dist = float(np.linalg.norm(x[k, t] - x[l, t]))
+        if dist > pi + TOLERANCE:
+            out.append(
+                TrajectoryViolation(
+                    "communication",
+                    t,
+                    (names[k], names[l]),
+                    dist,
+                    f"agents {names[k]!r} and {names[l]!r} are {dist:.6g} apart at step {t}, "
+                    f"expected <= {pi:g}",
+                )
+            )
+    return out

@@ -1,0 +1,238 @@
+"""Trajectory refinement (``method="qp"``, default ``mode="refine"``): every result passes
+the continuous validator and never raises the objective of the grid plan it started from."""
+
+from __future__ import annotations
+
+import importlib
+
+import numpy as np
+import osqp
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from dpcopt.continuous import trajectory_length, validate_trajectory
+from dpcopt.errors import OptionError
+from dpcopt.loading import load_scenario
+from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
+from dpcopt.solve import METHODS, solve
+from formulations.qp_problem import objective_value
+from formulations.qp_refine import RefineSettings, refine_trajectory
+from tests.conftest import EXAMPLES
+
+
+def random_scenario(seed: int) -> Scenario | None:
+    rng = np.random.default_rng(seed)
+    w, h = int(rng.integers(4, 8)), int(rng.integers(3, 7))
+    free = rng.random((h, w)) >= 0.2
+    cells = [(x, y) for y in range(h) for x in range(w) if free[y, x]]
+    k = int(rng.integers(1, 4))
+    if len(cells) < 2 * k:
+        return None
+    starts = [cells[i] for i in rng.permutation(len(cells))[:k]]
+    goals = [cells[i] for i in rng.permutation(len(cells))[:k]]
+    comm = ()
+    if k > 1 and rng.random() < 0.5:
+        comm = (CommunicationWindow(0, None, ((0, 1),), float(rng.choice([2.0, 3.0, 5.0]))),)
+    return Scenario(
+        grid=GridMap(free),
+        agents=tuple(Agent(f"a{i}", starts[i], goals[i]) for i in range(k)),
+        moves=int(rng.choice([4, 8])),
+        separation=float(rng.choice([0.0, 1.0])),
+        separation_check=str(rng.choice(["motion", "steps"])),
+        communication=comm,
+    )
+
+
+def method_or_skip(method: str) -> None:
+    module = METHODS[method].partition(":")[0]
+    try:
+        importlib.import_module(module)
+    except ImportError as exc:
+        pytest.skip(f"method {method!r} ({module}) is not importable yet: {exc}")
+
+
+def check_refinement(s: Scenario, grid_paths: np.ndarray, result) -> None:
+    """What every refinement must satisfy, checked with the validators and direct evaluation."""
+    assert result.status == "feasible", result.message
+    np.testing.assert_array_equal(result.path_array(), grid_paths)
+    traj = np.array(result.extra["trajectory"])
+    assert traj.shape == grid_paths.shape
+    check = validate_trajectory(s, traj, horizon=grid_paths.shape[1] - 1)
+    assert check.valid, check.violations
+    w = result.extra["weights"]
+    f_grid = objective_value(grid_paths, w["length"], w["smooth"])
+    f_ref = objective_value(traj, w["length"], w["smooth"])
+    assert f_ref <= f_grid + 1e-9 * (1 + f_grid)
+    assert result.extra["grid_objective"] == pytest.approx(f_grid)
+    assert result.extra["refined_length"] == pytest.approx(trajectory_length(traj))
+    assert result.extra["grid_length"] == pytest.approx(trajectory_length(grid_paths))
+
+
+@pytest.mark.parametrize("method", ["independent", "dpc", "milp"])
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 10**6))
+def test_refined_random_plans_are_valid_and_no_worse(method, seed):
+    method_or_skip(method)
+    s = random_scenario(seed)
+    if s is None:
+        return
+    plan = solve(s, method=method, time_limit=10)
+    if not plan.success:
+        return
+    grid_paths = plan.path_array()
+    result = solve(s, method="qp", paths=grid_paths)
+    check_refinement(s, grid_paths, result)
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "crossing-8x8",
+        "leader-three-followers",
+        "leader-three-followers-obstacles",
+        "switching-topology",
+    ],
+)
+def test_refined_examples_from_dpc(name):
+    method_or_skip("dpc")
+    s = load_scenario(EXAMPLES / f"{name}.yaml")
+    result = solve(s, method="qp", start="dpc")
+    check_refinement(s, result.path_array(), result)
+    assert result.extra["refined_length"] < result.extra["grid_length"]
+
+
+def test_a_staircase_is_straightened():
+    # Grid path (0,0) -> (1,0) -> (2,0) -> (3,1): 2 + sqrt 2; the line is sqrt 10.
+    s = Scenario(grid=GridMap.empty(4, 2), agents=(Agent("a", (0, 0), (3, 1)),), horizon=3)
+    grid_paths = np.array([[[0, 0], [1, 0], [2, 0], [3, 1]]])
+    r = solve(s, method="qp", paths=grid_paths, smooth_weight=0.0, tolerance=1e-7)
+    check_refinement(s, grid_paths, r)
+    # Squared steps alone: the straight line at constant speed.
+    traj = np.array(r.extra["trajectory"])
+    np.testing.assert_allclose(traj[0], [[0, 0], [1, 1 / 3], [2, 2 / 3], [3, 1]], atol=1e-4)
+    assert r.extra["refined_length"] == pytest.approx(np.sqrt(10), abs=1e-4)
+
+
+def test_waypoints_keep_clear_of_a_wall_corner():
+    # Around the block: the straight line would cut through it.
+    s = Scenario(
+        grid=GridMap.from_rows(["....", ".@@.", "...."]),
+        agents=(Agent("a", (0, 1), (3, 1)),),
+        horizon=5,
+    )
+    grid_paths = np.array([[[0, 1], [0, 0], [1, 0], [2, 0], [3, 0], [3, 1]]])
+    r = solve(s, method="qp", paths=grid_paths)
+    check_refinement(s, grid_paths, r)
+    traj = np.array(r.extra["trajectory"])
+    # Above the block's top edge y = 0.5 by the clearance, wherever x spans the block.
+    over = (traj[0, :, 0] > 0.5) & (traj[0, :, 0] < 2.5)
+    assert np.all(traj[0, over, 1] <= 0.5 - 0.05 + 1e-9)
+
+
+def test_following_at_exactly_the_separation_stays_valid():
+    # MAPF convention: b follows a one cell behind through a bend.
+    s = Scenario(
+        grid=GridMap.empty(4, 4),
+        agents=(Agent("a", (1, 0), (3, 2)), Agent("b", (0, 0), (3, 1))),
+        moves=4,
+        separation=1.0,
+        separation_check="steps",
+        horizon=5,
+    )
+    a = [[1, 0], [2, 0], [3, 0], [3, 1], [3, 2], [3, 2]]
+    b = [[0, 0], [1, 0], [2, 0], [3, 0], [3, 1], [3, 1]]
+    grid_paths = np.array([a, b])
+    check_refinement(s, grid_paths, solve(s, method="qp", paths=grid_paths))
+
+
+def test_communication_is_kept_inside_pi():
+    s = Scenario(
+        grid=GridMap.empty(8, 4),
+        agents=(Agent("a", (0, 0), (7, 0)), Agent("b", (0, 2), (7, 2))),
+        communication=(CommunicationWindow(0, None, ((0, 1),), 2.0),),
+        separation=1.0,
+        horizon=8,
+    )
+    method_or_skip("dpc")
+    r = solve(s, method="qp", start="dpc")
+    check_refinement(s, r.path_array(), r)
+    traj = np.array(r.extra["trajectory"])
+    assert np.linalg.norm(traj[0] - traj[1], axis=1).max() <= 2.0 + 1e-9
+
+
+def test_osqp_is_set_up_once_and_updated_between_iterations(monkeypatch):
+    calls = {"setup": 0, "update_Ax": 0}
+    real_setup, real_update = osqp.OSQP.setup, osqp.OSQP.update
+
+    def setup(self, *args, **kwargs):
+        calls["setup"] += 1
+        return real_setup(self, *args, **kwargs)
+
+    def update(self, **kwargs):
+        calls["update_Ax"] += "Ax" in kwargs
+        return real_update(self, **kwargs)
+
+    monkeypatch.setattr(osqp.OSQP, "setup", setup)
+    monkeypatch.setattr(osqp.OSQP, "update", update)
+    s = Scenario(
+        grid=GridMap.empty(5, 5),
+        agents=(Agent("a", (0, 0), (4, 4)), Agent("b", (4, 0), (0, 4))),
+        separation=1.0,
+        horizon=8,
+    )
+    grid_paths = np.array(
+        [
+            [[0, 0], [1, 1], [2, 2], [3, 3], [4, 4], [4, 4], [4, 4], [4, 4], [4, 4]],
+            [[4, 0], [4, 0], [4, 0], [4, 0], [3, 1], [2, 2], [1, 3], [0, 4], [0, 4]],
+        ]
+    )
+    ref = refine_trajectory(s, grid_paths)
+    assert ref.iterations >= 3
+    assert calls["setup"] == 1
+    assert calls["update_Ax"] == ref.iterations - 1
+
+
+def test_invalid_starting_plan_is_not_refined():
+    s = Scenario(
+        grid=GridMap.empty(3, 1),
+        agents=(Agent("a", (0, 0), (2, 0)), Agent("b", (2, 0), (0, 0))),
+        separation=1.0,
+        horizon=2,
+    )
+    head_on = np.array([[[0, 0], [1, 0], [2, 0]], [[2, 0], [1, 0], [0, 0]]])
+    r = solve(s, method="qp", paths=head_on)
+    assert r.status == "unknown" and "not valid" in r.message and r.violations
+    with pytest.raises(ValueError, match="valid starting plan"):
+        refine_trajectory(s, head_on)
+
+
+def test_infeasible_start_method_is_reported_as_infeasible():
+    s = Scenario(grid=GridMap.from_rows([".@."]), agents=(Agent("a", (0, 0), (2, 0)),), horizon=3)
+    r = solve(s, method="qp", start="independent")
+    assert r.status == "infeasible" and "independent" in r.message
+
+
+def test_refine_options_are_checked():
+    s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), horizon=2)
+    good = np.array([[[0, 0], [1, 0], [2, 0]]])
+    with pytest.raises(OptionError, match="start"):
+        solve(s, method="qp", start="qp")
+    with pytest.raises(OptionError, match="smooth_weight"):
+        solve(s, method="qp", paths=good, smooth_weight=-1.0)
+    with pytest.raises(OptionError, match="clearance"):
+        solve(s, method="qp", paths=good, clearance=0.5)
+    with pytest.raises(OptionError, match="paths"):
+        solve(s, method="qp", paths=[[0, 0], [1, 0]])
+    with pytest.raises(OptionError, match="paths"):
+        solve(s, method="qp", paths=np.array([[[0, 0], [1, 0], [2, 0], [2, 0]]]))
+    with pytest.raises(OptionError, match="integer"):
+        solve(s, method="qp", paths=good + 0.5)
+
+
+def test_zero_iterations_return_the_grid_plan():
+    s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 1)),), horizon=2)
+    grid_paths = np.array([[[0, 0], [1, 0], [2, 1]]])
+    ref = refine_trajectory(s, grid_paths, settings=RefineSettings(max_iterations=0))
+    np.testing.assert_array_equal(ref.trajectory, grid_paths)
+    assert ref.objective == ref.grid_objective
