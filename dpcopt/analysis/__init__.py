@@ -1,0 +1,1 @@
+"""Numerical kernels of :mod:`dpcopt.stability` (pure functions, no I/O)."""

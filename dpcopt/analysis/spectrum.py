@@ -1,0 +1,353 @@
+"""Spectra of the closed loop Gamma and the three gain thresholds (pure kernels).
+
+The closed loop of eq. (19) without the avoidance term is ``d/dt [x; v] =
+Gamma [x; v]`` with ``Gamma = [[0, I], [-L, -gamma L - beta I]]`` (per
+coordinate; ``beta = 0`` in the paper). Each eigenvalue ``mu = a + ib`` of
+``-L`` gives two eigenvalues of Gamma (PAPER_NOTES section 3)::
+
+    sigma = ((gamma mu - beta) +/- sqrt((gamma mu - beta)^2 + 4 mu)) / 2.
+
+Numerical care: ``mu = 0`` is never detected with a tolerance. The Laplacian
+is block triangular over the strongly connected components (SCCs) of the
+graph; each source SCC (one whose agents use no one outside it) contributes
+exactly one zero eigenvalue, which is removed structurally, and the others none.
+Working block by block also keeps defective eigenvalues of trees and chains
+exact. An eigenvalue whose imaginary part is below :data:`IMAG_RTOL` times the
+Laplacian's scale (its largest row sum) is treated as real.
+
+:mod:`dpcopt.stability` builds the user-facing reports on these.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components
+
+from dpcopt.errors import InputError
+from dpcopt.topology import Topology
+
+__all__ = [
+    "LaplacianSpectrum",
+    "laplacian_spectrum",
+    "closed_loop_matrix",
+    "sigma_pairs",
+    "paper_threshold",
+    "exact_threshold",
+    "max_real_nonzero",
+    "numeric_threshold",
+    "hurwitz_stable",
+]
+
+IMAG_RTOL = 1e-6
+"""Imaginary parts below this times the Laplacian's scale count as zero."""
+GAMMA_MATRIX_MAX_BLOCK = 64
+"""``numeric="auto"`` forms Gamma's blocks when no SCC has more agents than this."""
+
+NumericMethod = Literal["auto", "gamma-matrix", "sigma-formula"]
+
+# -- spectrum ------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class LaplacianSpectrum:
+    """Eigenvalues of ``-L`` split into the structural zeros and the rest.
+
+    Attributes
+    ----------
+    nonzero : ndarray of complex
+        The eigenvalues ``mu != 0`` of ``-L`` (``Re mu < 0``), imaginary parts
+        below the tolerance set to 0.
+    num_zero : int
+        Multiplicity of ``mu = 0``: the number of source SCCs.
+    scale : float
+        The largest row sum of the adjacency (1 when there are no edges).
+    blocks : tuple of ndarray
+        Agent indices of each SCC.
+    sources : tuple of int
+        Indices into ``blocks`` of the source SCCs.
+    """
+
+    nonzero: np.ndarray
+    num_zero: int
+    scale: float
+    blocks: tuple[np.ndarray, ...]
+    sources: tuple[int, ...]
+
+    @property
+    def has_spanning_tree(self) -> bool:
+        return self.num_zero == 1
+
+
+def _scc_blocks(adjacency: np.ndarray) -> tuple[tuple[np.ndarray, ...], tuple[int, ...]]:
+    k = adjacency.shape[0]
+    n, labels = connected_components(csr_matrix(adjacency), directed=True, connection="strong")
+    rows, cols = np.nonzero(adjacency)
+    # a_kl > 0 with l outside k's component: k's component uses outside information
+    not_source = np.zeros(n, dtype=bool)
+    not_source[labels[rows[labels[rows] != labels[cols]]]] = True
+    order = np.argsort(labels, kind="stable")
+    splits = np.flatnonzero(np.diff(labels[order])) + 1
+    blocks = tuple(np.split(order, splits)) if k else ()
+    return blocks, tuple(i for i in range(n) if not not_source[i])
+
+
+def laplacian_spectrum(topology: Topology) -> LaplacianSpectrum:
+    """The eigenvalues of ``-L``, block by block over the SCCs.
+
+    Examples
+    --------
+    >>> from dpcopt.topology import Topology
+    >>> chain = Topology(("a", "b", "c"), [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    >>> s = laplacian_spectrum(chain)
+    >>> s.num_zero, s.nonzero.tolist()
+    (1, [(-1+0j), (-1+0j)])
+    """
+    a = topology.adjacency
+    lap = topology.laplacian()
+    scale = float(a.sum(axis=1).max()) or 1.0
+    blocks, sources = _scc_blocks(a)
+    source_set = set(sources)
+    values: list[np.ndarray] = []
+    singles = [b[0] for i, b in enumerate(blocks) if len(b) == 1 and i not in source_set]
+    values.append(-lap[singles, singles].astype(complex))
+    for i, block in enumerate(blocks):
+        if len(block) == 1 and i not in source_set:
+            continue
+        sub = lap[np.ix_(block, block)]
+        if np.array_equal(sub, sub.T):
+            mu = -np.linalg.eigvalsh(sub).astype(complex)
+        else:
+            mu = -np.linalg.eigvals(sub).astype(complex)
+        if i in source_set:
+            # a strongly connected Laplacian has exactly one zero eigenvalue
+            j = int(np.argmin(np.abs(mu)))
+            if abs(mu[j]) > 1e-6 * scale * max(1, len(block)):
+                raise ArithmeticError(f"source block's smallest eigenvalue is {mu[j]}, not 0")
+            mu = np.delete(mu, j)
+        values.append(mu)
+    nonzero = np.concatenate(values) if values else np.zeros(0, complex)
+    nonzero = np.where(np.abs(nonzero.imag) <= IMAG_RTOL * scale, nonzero.real + 0j, nonzero)
+    # Re mu < 0 for every nonzero eigenvalue of a Laplacian (Gershgorin); clip rounding
+    nonzero = np.minimum(nonzero.real, -np.finfo(float).tiny) + 1j * nonzero.imag
+    return LaplacianSpectrum(nonzero, len(sources), scale, blocks, sources)
+
+
+def closed_loop_matrix(topology: Topology, gamma: float, *, beta: float = 0.0) -> np.ndarray:
+    """``Gamma = [[0, I], [-L, -gamma L - beta I]]``, shape ``(2K, 2K)``.
+
+    Examples
+    --------
+    >>> from dpcopt.topology import Topology
+    >>> closed_loop_matrix(Topology.complete(("a", "b")), 2.0).tolist()
+    [[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0], [-1.0, 1.0, -2.0, 2.0], [1.0, -1.0, 2.0, -2.0]]
+    """
+    lap = topology.laplacian()
+    k = lap.shape[0]
+    return np.block([[np.zeros((k, k)), np.eye(k)], [-lap, -gamma * lap - beta * np.eye(k)]])
+
+
+def sigma_pairs(mu: np.ndarray, gamma: float, *, beta: float = 0.0) -> np.ndarray:
+    """The two eigenvalues of Gamma per ``mu``: array of shape ``(2, len(mu))``.
+
+    Examples
+    --------
+    >>> sigma_pairs(np.array([-4.0 + 0j]), 0.0).tolist()
+    [[2j], [-2j]]
+    """
+    mu = np.asarray(mu, dtype=complex)
+    c = gamma * mu - beta
+    root = np.sqrt(c * c + 4.0 * mu)
+    return np.stack([(c + root) / 2.0, (c - root) / 2.0]) + 0.0  # + 0.0: no -0.0
+
+
+def _zero_mode_sigmas(num_zero: int, beta: float) -> np.ndarray:
+    """Gamma's eigenvalues from ``mu = 0``: ``{0, -beta}`` per zero; the nonzero ones."""
+    return np.full(num_zero if beta > 0 else 0, -beta, dtype=complex)
+
+
+def max_real_nonzero(
+    spectrum: LaplacianSpectrum, gamma: float, *, beta: float = 0.0
+) -> float | None:
+    """Largest real part of Gamma's eigenvalues other than the structural zeros (None if none)."""
+    values = np.concatenate(
+        [
+            sigma_pairs(spectrum.nonzero, gamma, beta=beta).ravel(),
+            _zero_mode_sigmas(spectrum.num_zero, beta),
+        ]
+    )
+    return float(values.real.max()) if values.size else None
+
+
+# -- thresholds ----------------------------------------------------------------
+
+
+def paper_threshold(mu: np.ndarray) -> float:
+    """The paper's zeta, read as ``sqrt(2 / -Re mu)``, largest over complex ``mu`` (0 if none).
+
+    Examples
+    --------
+    >>> round(paper_threshold(np.array([-1 + 1j, -1 - 1j, -2 + 0j])), 4)
+    1.4142
+    >>> paper_threshold(np.array([-2 + 0j]))
+    0.0
+    """
+    mu = np.asarray(mu, dtype=complex)
+    complex_mu = mu[mu.imag != 0]
+    return float(np.sqrt(2.0 / -complex_mu.real).max()) if complex_mu.size else 0.0
+
+
+def exact_threshold(mu: np.ndarray, *, beta: float = 0.0) -> float:
+    """The smallest gain from which every nonzero ``mu`` gives stable sigmas.
+
+    With ``alpha = -Re mu`` and ``b = Im mu`` stability of both sigmas is
+    ``A gamma^2 + B gamma + C > 0`` with ``A = alpha |mu|^2``,
+    ``B = beta (2 alpha^2 + b^2)``, ``C = alpha beta^2 - b^2`` (the complex
+    Hurwitz condition of PAPER_NOTES section 3); for ``beta = 0`` the root is
+    ``|b| / (|mu| sqrt(alpha))``. With ``beta = 0`` stability also needs
+    ``gamma > 0``, so the threshold is a strict bound; with ``beta > 0`` and
+    threshold 0, ``gamma = 0`` is stable.
+
+    Examples
+    --------
+    >>> round(exact_threshold(np.array([-1 + 10j])), 3)
+    0.995
+    >>> exact_threshold(np.array([-1 + 1j]), beta=2.0)
+    0.0
+    """
+    mu = np.asarray(mu, dtype=complex)
+    if mu.size == 0:
+        return 0.0
+    alpha, b = -mu.real, mu.imag
+    a2 = alpha * np.abs(mu) ** 2
+    b1 = beta * (2 * alpha**2 + b**2)
+    c0 = alpha * beta**2 - b**2
+    disc = np.sqrt(np.maximum(b1 * b1 - 4 * a2 * c0, 0.0))
+    # the cancellation-free form of (-B + sqrt(B^2 - 4AC)) / 2A
+    roots = np.where(c0 < 0, -2 * c0 / np.where(c0 < 0, b1 + disc, 1.0), 0.0)
+    return float(roots.max())
+
+
+def hurwitz_stable(mu: np.ndarray, gamma: float, *, beta: float = 0.0) -> bool:
+    """True when both sigmas of every ``mu`` in ``mu`` (all nonzero) have negative real parts.
+
+    The complex Hurwitz test of ``s^2 + (p - i gamma b) s + (alpha - i b)``:
+    ``p = beta + gamma alpha > 0`` and ``alpha p^2 + p gamma b^2 - b^2 > 0``.
+
+    Examples
+    --------
+    >>> hurwitz_stable(np.array([-2 + 0j]), 0.0), hurwitz_stable(np.array([-2 + 0j]), 0.1)
+    (False, True)
+    """
+    mu = np.asarray(mu, dtype=complex)
+    alpha, b = -mu.real, mu.imag
+    p = beta + gamma * alpha
+    return bool(np.all((p > 0) & (alpha * p * p + p * gamma * b * b - b * b > 0)))
+
+
+def check_gain(value: Any, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InputError("expected a number", key=name, value=value)
+    if not math.isfinite(value) or value < 0:
+        raise InputError("expected a finite number >= 0", key=name, value=value)
+    return float(value)
+
+
+def _gamma_matrix_max_real(topology: Topology, spectrum: LaplacianSpectrum, beta: float):
+    """``gamma -> max Re`` of Gamma's eigenvalues minus its structural zeros, from LAPACK.
+
+    Gamma is block triangular over the SCCs like L (a permutation similarity),
+    so each SCC's own ``[[0, I], [-L_S, -gamma L_S - beta I]]`` is formed and
+    handed to numpy, batched by size; the closed forms are not used.
+    """
+    lap = topology.laplacian()
+    zeros_per_source = 1 if beta > 0 else 2
+    groups: dict[tuple[int, bool], list[np.ndarray]] = {}
+    for i, block in enumerate(spectrum.blocks):
+        groups.setdefault((len(block), i in spectrum.sources), []).append(block)
+    stacks = {key: np.stack([lap[np.ix_(b, b)] for b in blocks]) for key, blocks in groups.items()}
+
+    def max_real(gamma: float) -> float:
+        best = -math.inf
+        for (n, is_source), subs in stacks.items():
+            m = subs.shape[0]
+            eye = np.broadcast_to(np.eye(n), subs.shape)
+            top = np.concatenate([np.zeros_like(subs), eye], axis=2)
+            bottom = np.concatenate([-subs, -gamma * subs - beta * eye], axis=2)
+            sig = np.linalg.eigvals(np.concatenate([top, bottom], axis=1)).reshape(m, 2 * n)
+            if is_source:
+                # drop the structural zeros: the eigenvalues of smallest modulus
+                sig = np.take_along_axis(sig, np.argsort(np.abs(sig), axis=1), axis=1)
+                sig = sig[:, zeros_per_source:]
+            if sig.size:
+                best = max(best, float(sig.real.max()))
+        return best
+
+    return max_real
+
+
+def numeric_threshold(
+    topology: Topology,
+    *,
+    beta: float = 0.0,
+    method: NumericMethod = "auto",
+    rtol: float = 1e-10,
+    spectrum: LaplacianSpectrum | None = None,
+) -> tuple[float | None, str]:
+    """Bisection for the smallest stabilizing gain on the sign of the largest nonzero real part.
+
+    ``method="gamma-matrix"`` takes the eigenvalues of Gamma from numpy (per
+    SCC block, see above); ``"sigma-formula"`` evaluates the per-mu sigmas on
+    the Laplacian's eigenvalues; ``"auto"`` uses the first when no SCC has
+    more than :data:`GAMMA_MATRIX_MAX_BLOCK` agents. Returns ``(threshold,
+    method used)``, threshold None without a spanning tree. The bracket is
+    found by doubling, so no closed form enters.
+
+    Examples
+    --------
+    >>> from dpcopt.topology import Topology
+    >>> cycle = Topology(("a", "b", "c", "d"), np.roll(np.eye(4), 1, axis=1))
+    >>> value, used = numeric_threshold(cycle)
+    >>> round(value, 6), used
+    (0.707107, 'gamma-matrix')
+    """
+    beta = check_gain(beta, "beta")
+    if method not in ("auto", "gamma-matrix", "sigma-formula"):
+        raise InputError("expected auto, gamma-matrix or sigma-formula", key="method", value=method)
+    spectrum = spectrum if spectrum is not None else laplacian_spectrum(topology)
+    if method == "auto":
+        largest = max(len(b) for b in spectrum.blocks)
+        method = "gamma-matrix" if largest <= GAMMA_MATRIX_MAX_BLOCK else "sigma-formula"
+    if not spectrum.has_spanning_tree:
+        return None, method
+    if method == "gamma-matrix":
+        max_real = _gamma_matrix_max_real(topology, spectrum, beta)
+    else:
+
+        def max_real(gamma: float) -> float:
+            value = max_real_nonzero(spectrum, gamma, beta=beta)
+            return -math.inf if value is None else value
+
+    unit = 1.0 / math.sqrt(spectrum.scale)  # gains scale as 1 / sqrt(weight)
+    if max_real(0.0) < -1e-12 * spectrum.scale:
+        return 0.0, method
+    lo, hi = 0.0, unit
+    for _ in range(200):
+        if max_real(hi) < 0:
+            break
+        lo, hi = hi, 2 * hi
+    else:
+        raise ArithmeticError("no stabilizing gain found below 2^200 / sqrt(scale)")
+    while hi - lo > rtol * hi + 1e-14 * unit:
+        mid = 0.5 * (lo + hi)
+        if max_real(mid) < 0:
+            hi = mid
+        else:
+            lo = mid
+    if lo == 0.0:
+        return 0.0, method  # stable at every gain probed, down to the resolution
+    return 0.5 * (lo + hi), method

@@ -1,0 +1,120 @@
+"""The topology file format of :func:`dpcopt.topology.load_topology` (YAML or JSON, parsed).
+
+Every bad value raises :class:`~dpcopt.errors.InputError` naming the file,
+the key and the value. The format is described in :mod:`dpcopt.topology`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from dpcopt.errors import InputError
+from dpcopt.topology import SwitchingTopology, Topology, _agent_index, _check_agents, _time
+
+__all__ = ["parse_topology"]
+
+_TOP_KEYS = {"agents", "edges", "schedule"}
+_WINDOW_KEYS = {"from", "to", "edges"}
+
+
+def _edges_to_adjacency(
+    agents: tuple[str, ...], edges: Any, *, file: str | None, key: str
+) -> np.ndarray:
+    if isinstance(edges, (str, bytes, Mapping)) or not isinstance(edges, Sequence):
+        raise InputError("expected a list of [k, l, w]", file=file, key=key, value=edges)
+    a = np.zeros((len(agents), len(agents)))
+    for i, edge in enumerate(edges):
+        ekey = f"{key}[{i}]"
+        if (
+            isinstance(edge, (str, bytes, Mapping))
+            or not isinstance(edge, Sequence)
+            or len(edge) not in (2, 3)
+        ):
+            raise InputError("expected [k, l, w] or [k, l]", file=file, key=ekey, value=edge)
+        if not all(isinstance(e, str) for e in edge[:2]):
+            raise InputError("expected agent names", file=file, key=ekey, value=list(edge))
+        k = _agent_index(agents, edge[0], key=f"{ekey}[0]", file=file)
+        l = _agent_index(agents, edge[1], key=f"{ekey}[1]", file=file)
+        if k == l:
+            raise InputError("self-loop (k == l)", file=file, key=ekey, value=list(edge))
+        w = edge[2] if len(edge) == 3 else 1.0
+        if isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w) or w <= 0:
+            raise InputError("expected a finite weight > 0", file=file, key=f"{ekey}[2]", value=w)
+        if a[k, l] != 0:
+            raise InputError("duplicate edge", file=file, key=ekey, value=list(edge))
+        a[k, l] = float(w)
+    return a
+
+
+def _reject_unknown(data: Mapping, allowed: set[str], *, file: str | None, key: str | None) -> None:
+    unknown = sorted(str(k) for k in data if k not in allowed)
+    if unknown:
+        where = f"{key}.{unknown[0]}" if key else unknown[0]
+        raise InputError(
+            f"unknown key (expected {', '.join(sorted(allowed))})",
+            file=file,
+            key=where,
+            value=unknown[0],
+        )
+
+
+def parse_topology(
+    data: Mapping[str, Any], *, file: str | None = None
+) -> Topology | SwitchingTopology:
+    """:func:`dpcopt.topology.topology_from_mapping` (which documents it)."""
+    if not isinstance(data, Mapping):
+        raise InputError(
+            "expected a mapping with agents and edges or schedule",
+            file=file,
+            value=type(data).__name__,
+        )
+    _reject_unknown(data, _TOP_KEYS, file=file, key=None)
+    if "agents" not in data:
+        raise InputError("missing key", file=file, key="agents")
+    agents = _check_agents(data["agents"], file=file)
+    if ("edges" in data) == ("schedule" in data):
+        raise InputError(
+            "expected exactly one of edges or schedule", file=file, key="edges/schedule"
+        )
+    if "edges" in data:
+        return Topology(agents, _edges_to_adjacency(agents, data["edges"], file=file, key="edges"))
+    schedule = data["schedule"]
+    if (
+        isinstance(schedule, (str, bytes, Mapping))
+        or not isinstance(schedule, Sequence)
+        or not schedule
+    ):
+        raise InputError(
+            "expected a non-empty list of windows", file=file, key="schedule", value=schedule
+        )
+    windows = []
+    previous_to = -math.inf
+    for i, w in enumerate(schedule):
+        key = f"schedule[{i}]"
+        if not isinstance(w, Mapping):
+            raise InputError("expected {from, to, edges}", file=file, key=key, value=w)
+        _reject_unknown(w, _WINDOW_KEYS, file=file, key=key)
+        for needed in ("from", "to", "edges"):
+            if needed not in w:
+                raise InputError("missing key", file=file, key=f"{key}.{needed}")
+        start = _time(w["from"], f"{key}.from", file=file)
+        stop = _time(w["to"], f"{key}.to", file=file)
+        if stop < start:
+            raise InputError(
+                f"ends before it starts at {start:g}", file=file, key=f"{key}.to", value=w["to"]
+            )
+        if start <= previous_to:
+            raise InputError(
+                f"overlaps the previous window, which ends at {previous_to:g}",
+                file=file,
+                key=f"{key}.from",
+                value=w["from"],
+            )
+        previous_to = stop
+        adj = _edges_to_adjacency(agents, w["edges"], file=file, key=f"{key}.edges")
+        windows.append((start, stop, Topology(agents, adj)))
+    return SwitchingTopology(agents, tuple(windows))

@@ -1,0 +1,392 @@
+"""Communication topologies: who uses whose information, fixed or switching.
+
+A :class:`Topology` is a weighted digraph over named agents given by its
+adjacency matrix ``A``: ``A[k, l] = a_kl > 0`` means that agent ``k`` uses
+agent ``l``'s information (the convention of the paper's eqs. (13) and (19)),
+so information flows from ``l`` to ``k``. Its Laplacian is
+``L = diag(A 1) - A``. A :class:`SwitchingTopology` is a sequence of time
+windows, each with its own topology.
+
+Files (YAML or JSON, read by :func:`load_topology`)::
+
+    agents: [leader, f1, f2]
+    edges:                    # [k, l, w]: a_kl = w > 0 (k uses l's information)
+      - [f1, leader, 1.0]     # [k, l] is short for [k, l, 1]
+      - [f2, f1, 0.5]
+
+or, for a switching topology, instead of ``edges``::
+
+    schedule:                 # windows [from, to], inclusive, in the caller's time unit
+      - {from: 0,  to: 9,  edges: [[f1, leader, 1], [f2, leader, 1]]}
+      - {from: 10, to: 20, edges: [[f1, leader, 1], [f2, f1, 1]]}
+
+Examples
+--------
+>>> t = Topology(("a", "b", "c"), [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+>>> t.laplacian().tolist()
+[[0.0, 0.0, 0.0], [-1.0, 1.0, 0.0], [0.0, -1.0, 1.0]]
+>>> t.has_spanning_tree(), sorted(t.to_networkx().edges())
+(True, [('a', 'b'), ('b', 'c')])
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import networkx as nx
+import numpy as np
+
+from dpcopt.errors import InputError
+
+__all__ = [
+    "Topology",
+    "SwitchingTopology",
+    "topology_from_mapping",
+    "load_topology",
+    "topology_from_scenario",
+    "switching_topology_from_scenario",
+]
+
+
+def _check_agents(agents: Any, *, file: str | None = None, key: str = "agents") -> tuple[str, ...]:
+    if isinstance(agents, (str, bytes)) or not isinstance(agents, Iterable):
+        raise InputError("expected a list of agent names", file=file, key=key, value=agents)
+    names = tuple(agents)
+    if not names:
+        raise InputError("expected at least one agent", file=file, key=key, value=[])
+    seen: set[str] = set()
+    for i, name in enumerate(names):
+        if not isinstance(name, str) or not name:
+            raise InputError(
+                "expected a non-empty string (quote names that look like numbers)",
+                file=file,
+                key=f"{key}[{i}]",
+                value=name,
+            )
+        if name in seen:
+            raise InputError("duplicate agent name", file=file, key=f"{key}[{i}]", value=name)
+        seen.add(name)
+    return names
+
+
+@dataclass(frozen=True, eq=False)
+class Topology:
+    """A weighted communication digraph over named agents.
+
+    Parameters
+    ----------
+    agents : tuple of str
+        Unique, non-empty names; ``K = len(agents)``.
+    adjacency : array_like, shape (K, K)
+        ``a_kl >= 0``, finite, zero diagonal; ``a_kl > 0``: agent ``k`` uses
+        agent ``l``'s information. Stored as a read-only float array.
+
+    Examples
+    --------
+    >>> Topology.undirected(("a", "b", "c"), [("a", "b"), ("b", "c")]).adjacency.tolist()
+    [[0.0, 1.0, 0.0], [1.0, 0.0, 1.0], [0.0, 1.0, 0.0]]
+    >>> Topology(("a", "b"), [[0, 1], [0, 0]]).has_spanning_tree()
+    True
+    >>> Topology(("a", "b"), [[0, 0], [0, 0]]).has_spanning_tree()
+    False
+    """
+
+    agents: tuple[str, ...]
+    adjacency: np.ndarray
+
+    def __post_init__(self) -> None:
+        agents = _check_agents(self.agents)
+        object.__setattr__(self, "agents", agents)
+        k = len(agents)
+        try:
+            a = np.array(self.adjacency, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise InputError(
+                f"expected a {k}x{k} array of numbers ({exc})",
+                key="adjacency",
+                value=self.adjacency,
+            ) from None
+        if a.shape != (k, k):
+            raise InputError(
+                f"expected shape ({k}, {k}) for {k} agents", key="adjacency", value=list(a.shape)
+            )
+        if not np.all(np.isfinite(a)):
+            raise InputError("expected finite weights", key="adjacency", value="nan or inf")
+        if np.any(a < 0):
+            raise InputError("expected weights >= 0", key="adjacency", value=float(a.min()))
+        if np.any(np.diag(a) != 0):
+            i = int(np.flatnonzero(np.diag(a))[0])
+            raise InputError(
+                "expected a zero diagonal (no self-loops)", key="adjacency", value=agents[i]
+            )
+        a.setflags(write=False)
+        object.__setattr__(self, "adjacency", a)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Topology):
+            return NotImplemented
+        return self.agents == other.agents and np.array_equal(self.adjacency, other.adjacency)
+
+    def __hash__(self) -> int:
+        return hash((self.agents, self.adjacency.tobytes()))
+
+    @property
+    def num_agents(self) -> int:
+        return len(self.agents)
+
+    def index_of(self, name: str) -> int:
+        return self.agents.index(name)
+
+    def laplacian(self) -> np.ndarray:
+        """``L = diag(A 1) - A`` (row sums zero), a new writable array."""
+        a = self.adjacency
+        return np.diag(a.sum(axis=1)) - a
+
+    def to_networkx(self) -> nx.DiGraph:
+        """The information-flow digraph: an edge ``l -> k`` with ``weight=a_kl``.
+
+        Edges point the way information travels (from the agent measured to the
+        agent that uses it), so a directed spanning tree of the topology is a
+        spanning arborescence of this graph, rooted at an agent whose
+        information reaches everyone.
+        """
+        g = nx.DiGraph()
+        g.add_nodes_from(self.agents)
+        ks, ls = np.nonzero(self.adjacency)
+        g.add_weighted_edges_from(
+            (self.agents[l], self.agents[k], float(self.adjacency[k, l]))
+            for k, l in zip(ks, ls, strict=True)
+        )
+        return g
+
+    def spanning_tree_roots(self) -> tuple[str, ...]:
+        """Agents that can root a directed spanning tree (empty: there is none).
+
+        The roots are the members of the unique source strongly connected
+        component of the information-flow graph, when there is exactly one.
+        """
+        g = self.to_networkx()
+        cond = nx.condensation(g)
+        sources = [c for c in cond.nodes if cond.in_degree(c) == 0]
+        if len(sources) != 1:
+            return ()
+        members = cond.nodes[sources[0]]["members"]
+        return tuple(a for a in self.agents if a in members)
+
+    def has_spanning_tree(self) -> bool:
+        """True when some agent's information reaches every agent (a directed spanning tree)."""
+        return bool(self.spanning_tree_roots())
+
+    def is_symmetric(self) -> bool:
+        return bool(np.array_equal(self.adjacency, self.adjacency.T))
+
+    @classmethod
+    def undirected(
+        cls,
+        agents: Sequence[str],
+        pairs: Iterable[Sequence[Any]],
+        *,
+        weight: float = 1.0,
+    ) -> Topology:
+        """Symmetric topology from pairs ``(k, l)`` or ``(k, l, w)``, by name or index.
+
+        Examples
+        --------
+        >>> Topology.undirected(("a", "b"), [(0, 1, 2.0)]).adjacency.tolist()
+        [[0.0, 2.0], [2.0, 0.0]]
+        """
+        agents = _check_agents(agents)
+        a = np.zeros((len(agents), len(agents)))
+        for pair in pairs:
+            if len(pair) not in (2, 3):
+                raise InputError("expected (k, l) or (k, l, w)", key="pairs", value=pair)
+            k, l = (_agent_index(agents, p, key="pairs") for p in pair[:2])
+            w = float(pair[2]) if len(pair) == 3 else float(weight)
+            a[k, l] = a[l, k] = w
+        return cls(agents, a)
+
+    @classmethod
+    def complete(cls, agents: Sequence[str], *, weight: float = 1.0) -> Topology:
+        """Every agent uses every other agent's information with weight ``weight``.
+
+        Examples
+        --------
+        >>> Topology.complete(("a", "b", "c")).laplacian().diagonal().tolist()
+        [2.0, 2.0, 2.0]
+        """
+        agents = _check_agents(agents)
+        k = len(agents)
+        return cls(agents, float(weight) * (np.ones((k, k)) - np.eye(k)))
+
+
+def _agent_index(agents: tuple[str, ...], who: Any, *, key: str, file: str | None = None) -> int:
+    if isinstance(who, (int, np.integer)) and not isinstance(who, bool):
+        if 0 <= who < len(agents):
+            return int(who)
+    elif isinstance(who, str) and who in agents:
+        return agents.index(who)
+    raise InputError(
+        f"unknown agent (expected one of {list(agents)})", file=file, key=key, value=who
+    )
+
+
+@dataclass(frozen=True)
+class SwitchingTopology:
+    """Topologies over time windows ``[from, to]`` (inclusive, the caller's time unit).
+
+    Windows are sorted and do not overlap (``to_i < from_{i+1}``). A window
+    holds until the next one starts (so integer-step windows also cover the
+    continuous time between steps) and the last one stays active after its
+    ``to`` (as :meth:`dpcopt.scenario.Scenario.communication_limits` does).
+
+    Examples
+    --------
+    >>> a, b = Topology.complete(("x", "y")), Topology(("x", "y"), [[0, 1], [0, 0]])
+    >>> s = SwitchingTopology(("x", "y"), ((0, 4, a), (5, 9, b)))
+    >>> s.at(4.5) is a, s.at(7) is b, s.at(12) is b
+    (True, True, True)
+    >>> s.union().adjacency.tolist()
+    [[0.0, 1.0], [1.0, 0.0]]
+    """
+
+    agents: tuple[str, ...]
+    windows: tuple[tuple[float, float, Topology], ...]
+
+    def __post_init__(self) -> None:
+        agents = _check_agents(self.agents)
+        object.__setattr__(self, "agents", agents)
+        windows = tuple(tuple(w) for w in self.windows)
+        if not windows:
+            raise InputError("expected at least one window", key="schedule", value=[])
+        previous_to = -math.inf
+        checked = []
+        for i, w in enumerate(windows):
+            key = f"schedule[{i}]"
+            if len(w) != 3 or not isinstance(w[2], Topology):
+                raise InputError("expected (from, to, Topology)", key=key, value=w)
+            start, stop, topo = _time(w[0], f"{key}.from"), _time(w[1], f"{key}.to", inf=True), w[2]
+            if stop < start:
+                raise InputError(f"ends before it starts at {start:g}", key=f"{key}.to", value=stop)
+            if start <= previous_to:
+                raise InputError(
+                    f"overlaps the previous window, which ends at {previous_to:g}",
+                    key=f"{key}.from",
+                    value=start,
+                )
+            if topo.agents != agents:
+                raise InputError("topology has other agents", key=key, value=list(topo.agents))
+            previous_to = stop
+            checked.append((start, stop, topo))
+        object.__setattr__(self, "windows", tuple(checked))
+
+    @property
+    def topologies(self) -> tuple[Topology, ...]:
+        return tuple(w[2] for w in self.windows)
+
+    def at(self, t: float) -> Topology:
+        """The topology in force at time ``t``."""
+        if t < self.windows[0][0]:
+            raise ValueError(
+                f"time {t} is before the first window, which starts at {self.windows[0][0]}"
+            )
+        current = self.windows[0][2]
+        for start, _, topo in self.windows:
+            if start > t:
+                break
+            current = topo
+        return current
+
+    def union(self) -> Topology:
+        """The union graph: an edge wherever some mode has one, with its largest weight."""
+        a = np.max(np.stack([w[2].adjacency for w in self.windows]), axis=0)
+        return Topology(self.agents, a)
+
+
+def _time(value: Any, key: str, *, file: str | None = None, inf: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InputError("expected a number", file=file, key=key, value=value)
+    if math.isnan(value) or (math.isinf(value) and not (inf and value > 0)):
+        raise InputError("expected a finite number", file=file, key=key, value=value)
+    return float(value)
+
+
+# -- files -------------------------------------------------------------------
+
+
+def topology_from_mapping(
+    data: Mapping[str, Any], *, file: str | None = None
+) -> Topology | SwitchingTopology:
+    """Build a topology from the parsed file contents (see the module docstring).
+
+    Examples
+    --------
+    >>> topology_from_mapping({"agents": ["a", "b"], "edges": [["b", "a", 2]]}).adjacency.tolist()
+    [[0.0, 0.0], [2.0, 0.0]]
+    >>> topology_from_mapping({"agents": ["a"], "edges": [["a", "z"]]}, file="t.yaml")
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.InputError: t.yaml: edges[0][1]: unknown agent (expected one of ['a']) (got 'z')
+    """
+    from dpcopt.analysis.topology_files import parse_topology
+
+    return parse_topology(data, file=file)
+
+
+def load_topology(path: str | Path) -> Topology | SwitchingTopology:
+    """Read a topology file: JSON when it ends in ``.json``, YAML otherwise.
+
+    Syntax errors name the file and line; bad values the file, key and value.
+    """
+    from dpcopt.loading import read_structured
+
+    return topology_from_mapping(read_structured(path), file=str(path))
+
+
+# -- scenarios ---------------------------------------------------------------
+
+
+def topology_from_scenario(scenario: Any, t: int = 0) -> Topology:
+    """The communication pairs of ``scenario`` active at step ``t``, undirected, unit weight.
+
+    A scenario without a communication constraint puts no limit on who can
+    talk to whom, so it gives the complete graph. With constraints, only the
+    constrained pairs are links: they are the ones the plan keeps in range.
+    Past the end of a schedule the last window stays active.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (0, 0)),
+    ...     Agent("b", (1, 0), (1, 0)), Agent("c", (2, 0), (2, 0))),
+    ...     communication=(CommunicationWindow(0, None, ((0, 1), (1, 2)), 2.0),))
+    >>> topology_from_scenario(s).adjacency.tolist()
+    [[0.0, 1.0, 0.0], [1.0, 0.0, 1.0], [0.0, 1.0, 0.0]]
+    """
+    if isinstance(t, bool) or not isinstance(t, (int, np.integer)) or t < 0:
+        raise InputError("expected a step t >= 0", key="t", value=t)
+    names = scenario.agent_names
+    if not scenario.has_communication:
+        return Topology.complete(names)
+    limits = scenario.communication_limits(int(t))[int(t)]
+    return Topology(names, np.isfinite(limits).astype(float))
+
+
+def switching_topology_from_scenario(scenario: Any) -> SwitchingTopology:
+    """One window per window of the scenario's communication schedule (steps, inclusive).
+
+    A scenario without a schedule gives one window ``[0, horizon]`` (``inf``
+    when the horizon is left to the planner).
+    """
+    names = scenario.agent_names
+    end = math.inf if scenario.horizon is None else float(scenario.horizon)
+    if not scenario.is_scheduled:
+        return SwitchingTopology(names, ((0.0, end, topology_from_scenario(scenario, 0)),))
+    windows = []
+    for w in scenario.communication:
+        stop = end if w.last is None else float(w.last)
+        windows.append((float(w.first), stop, Topology.undirected(names, w.pairs)))
+    return SwitchingTopology(names, tuple(windows))
