@@ -24,7 +24,10 @@ def once(count: int) -> tuple[float, float, int, int]:
     s = scenario_from_mapping(
         {
             "map": {"file": str(SHARED / "maps" / "random-32-32-10.map")},
-            "agents": {"scen": str(SHARED / "scens" / "random-32-32-10-random-1.scen"), "count": count},
+            "agents": {
+                "scen": str(SHARED / "scens" / "random-32-32-10-random-1.scen"),
+                "count": count,
+            },
         }
     )
     t1 = time.perf_counter()
@@ -43,9 +46,13 @@ def main() -> None:
     runs = [once(args.agents) for _ in range(args.repeat)]
     load = statistics.median(r[0] for r in runs)
     build = statistics.median(r[1] for r in runs)
-    print(f"random-32-32-10, {args.agents} agents, default horizon {runs[0][2]}, {runs[0][3]} pruned nodes")
-    print(f"median load {load * 1e3:.1f} ms, build {build * 1e3:.1f} ms, total {(load + build) * 1e3:.1f} ms"
-          f" (target < 1000 ms: {'met' if load + build < 1 else 'NOT met'}) over {args.repeat} runs")
+    print(
+        f"random-32-32-10, {args.agents} agents, default horizon {runs[0][2]}, {runs[0][3]} pruned nodes"
+    )
+    print(
+        f"median load {load * 1e3:.1f} ms, build {build * 1e3:.1f} ms, total {(load + build) * 1e3:.1f} ms"
+        f" (target < 1000 ms: {'met' if load + build < 1 else 'NOT met'}) over {args.repeat} runs"
+    )
 
 
 if __name__ == "__main__":

@@ -28,7 +28,10 @@ def main(argv: list[str]) -> int:
         print(f"--- {script.name}: exit {code}, {time.perf_counter() - t0:.1f} s", flush=True)
         if code:
             failed.append(script.name)
-    print(f"\n{len(scripts) - len(failed)} of {len(scripts)} benchmarks ran" + (f"; failed: {failed}" if failed else ""))
+    print(
+        f"\n{len(scripts) - len(failed)} of {len(scripts)} benchmarks ran"
+        + (f"; failed: {failed}" if failed else "")
+    )
     return 1 if failed else 0
 
 

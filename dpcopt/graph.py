@@ -163,7 +163,9 @@ class GridGraph:
             g.add_node((x, y), node=n)
         src, dst, m = self._edges
         for a, b, mm in zip(src.tolist(), dst.tolist(), m.tolist()):
-            g.add_edge(tuple(self.cells[a]), tuple(self.cells[b]), length=float(self.step_length[mm]))
+            g.add_edge(
+                tuple(self.cells[a]), tuple(self.cells[b]), length=float(self.step_length[mm])
+            )
         return g
 
 
@@ -271,7 +273,9 @@ class TimeExpandedGraph:
         for t in range(self.horizon):
             src, dst, m = self.edges(t)
             for a, b, mm in zip(src.tolist(), dst.tolist(), m.tolist()):
-                g.add_edge((cells[a], t), (cells[b], t + 1), length=float(self.graph.step_length[mm]))
+                g.add_edge(
+                    (cells[a], t), (cells[b], t + 1), length=float(self.graph.step_length[mm])
+                )
         return g
 
 
@@ -280,14 +284,18 @@ def _prune(hops_start: np.ndarray, hops_goal: np.ndarray, horizon: int) -> np.nd
     return _readonly((hops_start[None, :] <= t) & (hops_goal[None, :] <= horizon - t))
 
 
-def time_expanded_graph(graph: GridGraph, start: Cell, goal: Cell, horizon: int) -> TimeExpandedGraph:
+def time_expanded_graph(
+    graph: GridGraph, start: Cell, goal: Cell, horizon: int
+) -> TimeExpandedGraph:
     """The pruned time-expanded graph of one agent."""
     s, g = graph.node(start), graph.node(goal)
     hops = graph.hops_from(np.array([s, g]))
     return TimeExpandedGraph(graph, int(horizon), s, g, _prune(hops[0], hops[1], int(horizon)))
 
 
-def _agent_hops(scenario: Scenario) -> tuple[GridGraph, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _agent_hops(
+    scenario: Scenario,
+) -> tuple[GridGraph, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     graph = grid_graph(scenario.grid, scenario.moves)
     starts = graph.nodes(scenario.starts)
     goals = graph.nodes(scenario.goals)
@@ -321,7 +329,9 @@ def default_horizon(scenario: Scenario) -> int:
     return h0 + max(2, math.ceil(h0 / 4))
 
 
-def time_expanded_graphs(scenario: Scenario, horizon: int | None = None) -> tuple[TimeExpandedGraph, ...]:
+def time_expanded_graphs(
+    scenario: Scenario, horizon: int | None = None
+) -> tuple[TimeExpandedGraph, ...]:
     """Every agent's pruned time-expanded graph at ``horizon`` (default: :func:`default_horizon`)."""
     tau = default_horizon(scenario) if horizon is None else int(horizon)
     graph, starts, goals, hs, hg = _agent_hops(scenario)

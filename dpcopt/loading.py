@@ -36,7 +36,9 @@ def read_structured(path: str | Path, *, key: str = "file") -> Any:
     except IsADirectoryError:
         raise ScenarioError("is a directory, expected a file", file=str(path), key=key) from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"cannot read ({exc.__class__.__name__})", file=str(path), key=key) from None
+        raise ScenarioError(
+            f"cannot read ({exc.__class__.__name__})", file=str(path), key=key
+        ) from None
     if path.suffix.lower() == ".json":
         try:
             return json.loads(text)
@@ -52,7 +54,9 @@ def read_structured(path: str | Path, *, key: str = "file") -> Any:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise ScenarioError(f"YAML syntax error{where}: {problem}", file=str(path), key=key) from None
+        raise ScenarioError(
+            f"YAML syntax error{where}: {problem}", file=str(path), key=key
+        ) from None
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -79,7 +83,9 @@ def scenario_from_mapping(
     try:
         return _build(data, file, base)
     except ScenarioError as exc:
-        raise exc.with_file(file) if file else exc
+        if file:
+            exc.with_file(file)
+        raise
 
 
 def _build(data: Any, file: str | None, base: Path) -> Scenario:
@@ -193,7 +199,9 @@ def _grid(value: Any, base: Path) -> GridMap:
         or len(size) != 2
         or not all(isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in size)
     ):
-        raise ScenarioError("expected [width, height], two integers >= 1", key="map.size", value=size)
+        raise ScenarioError(
+            "expected [width, height], two integers >= 1", key="map.size", value=size
+        )
     return GridMap.empty(size[0], size[1])
 
 
@@ -233,7 +241,9 @@ def _agents(value: Any, base: Path, grid: GridMap) -> tuple[list[Agent], bool]:
         name = m["name"]
         if not isinstance(name, (str, int)) or isinstance(name, bool) or name == "":
             raise ScenarioError("expected a non-empty name", key=f"{key}.name", value=name)
-        agents.append(Agent(str(name), as_cell(m["start"], f"{key}.start"), as_cell(m["goal"], f"{key}.goal")))
+        agents.append(
+            Agent(str(name), as_cell(m["start"], f"{key}.start"), as_cell(m["goal"], f"{key}.goal"))
+        )
     return agents, False
 
 
@@ -257,7 +267,9 @@ def _pairs(value: Any, key: str, names: dict[str, int], k_max: int) -> tuple[tup
     return tuple(sorted(out))
 
 
-def _communication(value: Any, names: dict[str, int], k_max: int) -> tuple[CommunicationWindow, ...]:
+def _communication(
+    value: Any, names: dict[str, int], k_max: int
+) -> tuple[CommunicationWindow, ...]:
     key = "constraints.communication"
     m = _mapping(value, key, allowed={"distance", "pairs", "schedule"})
     if ("pairs" in m) == ("schedule" in m):
@@ -268,20 +280,32 @@ def _communication(value: Any, names: dict[str, int], k_max: int) -> tuple[Commu
     if "pairs" in m:
         if distance is None:
             raise ScenarioError("missing key", key=f"{key}.distance")
-        return (CommunicationWindow(0, None, _pairs(m["pairs"], f"{key}.pairs", names, k_max), distance),)
+        return (
+            CommunicationWindow(
+                0, None, _pairs(m["pairs"], f"{key}.pairs", names, k_max), distance
+            ),
+        )
     schedule = m["schedule"]
     if not isinstance(schedule, list) or not schedule:
-        raise ScenarioError("expected a non-empty list of windows", key=f"{key}.schedule", value=schedule)
+        raise ScenarioError(
+            "expected a non-empty list of windows", key=f"{key}.schedule", value=schedule
+        )
     windows = []
     for i, w in enumerate(schedule):
         wkey = f"{key}.schedule[{i}]"
-        wm = _mapping(w, wkey, allowed={"from", "to", "pairs", "distance"}, required={"from", "to", "pairs"})
+        wm = _mapping(
+            w, wkey, allowed={"from", "to", "pairs", "distance"}, required={"from", "to", "pairs"}
+        )
         first = _integer(wm["from"], f"{wkey}.from")
         last = _integer(wm["to"], f"{wkey}.to")
         d = _distance(wm["distance"], f"{wkey}.distance") if "distance" in wm else distance
         if d is None:
-            raise ScenarioError("missing key (no communication.distance to inherit)", key=f"{wkey}.distance")
-        windows.append(CommunicationWindow(first, last, _pairs(wm["pairs"], f"{wkey}.pairs", names, k_max), d))
+            raise ScenarioError(
+                "missing key (no communication.distance to inherit)", key=f"{wkey}.distance"
+            )
+        windows.append(
+            CommunicationWindow(first, last, _pairs(wm["pairs"], f"{wkey}.pairs", names, k_max), d)
+        )
     return tuple(windows)
 
 

@@ -36,7 +36,9 @@ def _read_text(path: Path, key: str) -> str:
     except FileNotFoundError:
         raise ScenarioError("file not found", file=str(path), key=key, value=str(path)) from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"cannot read ({exc.__class__.__name__})", file=str(path), key=key) from None
+        raise ScenarioError(
+            f"cannot read ({exc.__class__.__name__})", file=str(path), key=key
+        ) from None
 
 
 def parse_map(text: str, *, file: str | None = None, name: str = "") -> GridMap:
@@ -55,7 +57,9 @@ def parse_map(text: str, *, file: str | None = None, name: str = "") -> GridMap:
         return ScenarioError(f"line {line}: {msg}", file=file, key="map", value=value)
 
     if len(header) < 4:
-        raise fail("expected the header 'type', 'height', 'width', 'map'", text[:40], len(header) + 1)
+        raise fail(
+            "expected the header 'type', 'height', 'width', 'map'", text[:40], len(header) + 1
+        )
     if not header[0].startswith("type"):
         raise fail("expected 'type octile'", header[0], 1)
     dims: dict[str, int] = {}
@@ -99,7 +103,10 @@ def parse_scen(text: str, *, file: str | None = None) -> list[ScenRow]:
     lines = text.splitlines()
     if not lines or not lines[0].strip().startswith("version"):
         raise ScenarioError(
-            "line 1: expected 'version 1'", file=file, key="agents.scen", value=lines[0] if lines else ""
+            "line 1: expected 'version 1'",
+            file=file,
+            key="agents.scen",
+            value=lines[0] if lines else "",
         )
     rows: list[ScenRow] = []
     for n, line in enumerate(lines[1:], start=2):
@@ -124,7 +131,10 @@ def parse_scen(text: str, *, file: str | None = None) -> list[ScenRow]:
             )
         except ValueError:
             raise ScenarioError(
-                f"line {n}: expected nine tab-separated fields", file=file, key="agents.scen", value=line
+                f"line {n}: expected nine tab-separated fields",
+                file=file,
+                key="agents.scen",
+                value=line,
             ) from None
     return rows
 

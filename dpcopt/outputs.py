@@ -48,12 +48,16 @@ def check_output(
     out = Path(path)
     for given in inputs:
         if given is not None and Path(given).exists() and out.exists() and out.samefile(given):
-            raise InputError("is an input of this command; not overwriting it", key=option, value=str(path))
+            raise InputError(
+                "is an input of this command; not overwriting it", key=option, value=str(path)
+            )
     if out.is_dir():
         raise InputError("is a folder, expected a file name", key=option, value=str(path))
     if out.exists() and not force:
         raise InputError(
-            "the file exists; not overwriting it (pass --force to replace it)", key=option, value=str(path)
+            "the file exists; not overwriting it (pass --force to replace it)",
+            key=option,
+            value=str(path),
         )
     parent = out.parent if str(out.parent) else Path(".")
     if not parent.is_dir():

@@ -120,12 +120,22 @@ def plot_plan(
         jitter = rng.uniform(-0.12, 0.12, size=2) if scenario.num_agents > 1 else np.zeros(2)
         xy = path + jitter
         style = ":" if smooth is not None else "-"
-        ax.plot(xy[:, 0], xy[:, 1], style, color=colors[k], lw=1.8, zorder=3, label=scenario.agents[k].name)
+        ax.plot(
+            xy[:, 0],
+            xy[:, 1],
+            style,
+            color=colors[k],
+            lw=1.8,
+            zorder=3,
+            label=scenario.agents[k].name,
+        )
         if smooth is not None:
             ax.plot(smooth[k, :, 0], smooth[k, :, 1], "-", color=colors[k], lw=2.2, zorder=3)
         if step_labels:
             for t, (x, y) in enumerate(xy):
-                ax.annotate(str(t), (x, y), fontsize=6, color=colors[k], ha="center", va="center", zorder=5)
+                ax.annotate(
+                    str(t), (x, y), fontsize=6, color=colors[k], ha="center", va="center", zorder=5
+                )
     if scenario.num_agents <= 12:
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     ax.set_title(title or _title(scenario))

@@ -77,9 +77,7 @@ class GridMap:
     def __post_init__(self) -> None:
         free = np.asarray(self.free)
         if free.ndim != 2 or free.shape[0] < 1 or free.shape[1] < 1:
-            raise ScenarioError(
-                "expected a non-empty 2-D grid", key="map", value=list(free.shape)
-            )
+            raise ScenarioError("expected a non-empty 2-D grid", key="map", value=list(free.shape))
         object.__setattr__(self, "free", _readonly(free.astype(bool)))
 
     @property
@@ -250,7 +248,9 @@ class Scenario:
         goals: dict[Cell, int] = {}
         for k, a in enumerate(self.agents):
             if not isinstance(a.name, str) or not a.name:
-                raise ScenarioError("expected a non-empty name", key=f"agents[{k}].name", value=a.name)
+                raise ScenarioError(
+                    "expected a non-empty name", key=f"agents[{k}].name", value=a.name
+                )
             if a.name in names:
                 raise ScenarioError("duplicate agent name", key=f"agents[{k}].name", value=a.name)
             names[a.name] = k
@@ -258,7 +258,9 @@ class Scenario:
                 key = f"agents[{k}].{what}"
                 if not self.grid.contains(cell):
                     raise ScenarioError(
-                        f"off the {self.grid.width}x{self.grid.height} map", key=key, value=list(cell)
+                        f"off the {self.grid.width}x{self.grid.height} map",
+                        key=key,
+                        value=list(cell),
                     )
                 if not self.grid.is_free(cell):
                     raise ScenarioError("on a blocked cell", key=key, value=list(cell))
@@ -282,7 +284,9 @@ class Scenario:
             for pair in w.pairs:
                 k, l = pair
                 if not (0 <= k < k_max and 0 <= l < k_max) or k == l:
-                    raise ScenarioError("expected two different agents", key=f"{wkey}.pairs", value=list(pair))
+                    raise ScenarioError(
+                        "expected two different agents", key=f"{wkey}.pairs", value=list(pair)
+                    )
                 if self.separation > 0 and w.distance < self.separation:
                     raise ScenarioError(
                         f"communication distance below the separation distance {self.separation:g}"
@@ -300,7 +304,9 @@ class Scenario:
                     value=w.first,
                 )
             if w.last is None or w.last < w.first:
-                raise ScenarioError("window must end at or after its start", key=f"{wkey}.to", value=w.last)
+                raise ScenarioError(
+                    "window must end at or after its start", key=f"{wkey}.to", value=w.last
+                )
             if self.horizon is not None and w.last > self.horizon:
                 raise ScenarioError(
                     f"window ends after the horizon {self.horizon}", key=f"{wkey}.to", value=w.last
@@ -378,7 +384,10 @@ class Scenario:
         limits = self.communication_limits(horizon)
         t, k, l = np.nonzero(np.isfinite(limits))
         keep = k < l
-        return [(int(a), int(b), int(c), float(limits[a, b, c])) for a, b, c in zip(t[keep], k[keep], l[keep])]
+        return [
+            (int(a), int(b), int(c), float(limits[a, b, c]))
+            for a, b, c in zip(t[keep], k[keep], l[keep])
+        ]
 
     def with_horizon(self, horizon: int | None) -> Scenario:
         """The same scenario with another horizon (validated again)."""
@@ -391,4 +400,6 @@ def _check_distance(value: Any, key: str, *, allow_zero: bool) -> None:
     if math.isnan(value) or math.isinf(value):
         raise ScenarioError("expected a finite number", key=key, value=value)
     if value < 0 or (value == 0 and not allow_zero):
-        raise ScenarioError("must be > 0" if not allow_zero else "must be >= 0", key=key, value=value)
+        raise ScenarioError(
+            "must be > 0" if not allow_zero else "must be >= 0", key=key, value=value
+        )

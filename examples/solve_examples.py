@@ -29,13 +29,22 @@ def check(scenario, results) -> list[str]:
                 problems.append(f"{r.method}: plan is invalid but {r.status}")
         if r.success and r.lower_bound is not None and r.lower_bound > r.cost + TOL:
             problems.append(f"{r.method}: bound {r.lower_bound} above cost {r.cost}")
-    bounds = [r.lower_bound for r in results.values() if r.lower_bound is not None and r.status != "infeasible"]
+    bounds = [
+        r.lower_bound
+        for r in results.values()
+        if r.lower_bound is not None and r.status != "infeasible"
+    ]
     best_bound = max(bounds, default=None)
     for r in results.values():
         if r.success and best_bound is not None and r.cost < best_bound - TOL:
             problems.append(f"{r.method}: cost {r.cost} below the proved bound {best_bound}")
     lp, milp = results.get("lp"), results.get("milp")
-    if lp is not None and milp is not None and milp.status == "optimal" and lp.lower_bound is not None:
+    if (
+        lp is not None
+        and milp is not None
+        and milp.status == "optimal"
+        and lp.lower_bound is not None
+    ):
         if lp.lower_bound > milp.cost + TOL:
             problems.append(f"LP bound {lp.lower_bound} above the MILP optimum {milp.cost}")
     return problems
@@ -49,14 +58,23 @@ def main() -> int:
     failed = False
     for path in sorted((HERE / "scenarios").glob("*.yaml")):
         scenario = dpcopt.load_scenario(path)
-        if scenario.control is not None and not scenario.has_communication and scenario.separation == 0:
+        if (
+            scenario.control is not None
+            and not scenario.has_communication
+            and scenario.separation == 0
+        ):
             continue  # a control-only example
-        results = {m: dpcopt.solve(scenario, method=m, time_limit=args.time_limit) for m in args.methods.split(",")}
+        results = {
+            m: dpcopt.solve(scenario, method=m, time_limit=args.time_limit)
+            for m in args.methods.split(",")
+        }
         print(f"\n{path.name}")
         for m, r in results.items():
             cost = "-" if r.cost is None else f"{r.cost:9.3f}"
             bound = "-" if r.lower_bound is None else f"{r.lower_bound:9.3f}"
-            print(f"  {m:12s} {r.status:10s} cost {cost:>9s}  bound {bound:>9s}  {r.solve_time:7.2f} s")
+            print(
+                f"  {m:12s} {r.status:10s} cost {cost:>9s}  bound {bound:>9s}  {r.solve_time:7.2f} s"
+            )
         for p in check(scenario, results):
             failed = True
             print(f"  CHECK FAILED: {p}")

@@ -15,7 +15,9 @@ MOVINGAI = SHARED / "benchmarks" / "movingai"
 
 def movingai_or_skip() -> Path:
     if not MOVINGAI.is_dir():
-        pytest.skip(f"MovingAI benchmark data not found at {MOVINGAI} (shared/ lies beside the clone in CI)")
+        pytest.skip(
+            f"MovingAI benchmark data not found at {MOVINGAI} (shared/ lies beside the clone in CI)"
+        )
     return MOVINGAI
 
 

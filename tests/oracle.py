@@ -67,7 +67,9 @@ def check(scenario, paths: dict, horizon: int) -> tuple[set, float | None]:
                 if horizon == 0 and (pa[0][0] - pb[0][0]) ** 2 + (pa[0][1] - pb[0][1]) ** 2 < r * r:
                     problems.add(("separation", (ka, kb), 0))
                 for t in range(horizon):
-                    if _min_sq_distance_along_motion(pa[t], pa[t + 1], pb[t], pb[t + 1]) < r * r - Fraction(1, 10**9):
+                    if _min_sq_distance_along_motion(
+                        pa[t], pa[t + 1], pb[t], pb[t + 1]
+                    ) < r * r - Fraction(1, 10**9):
                         problems.add(("separation", (ka, kb), t))
             elif r > 0:
                 for t in range(horizon + 1):

@@ -14,16 +14,41 @@ CASES = {
     "yaml-syntax": ("s.yaml", "map: {size: [4, 3]\nagents: [", "line", None),
     "json-syntax": ("s.json", '{"map": {"size": [4, 3]}, "agents": [}', "line", None),
     "unknown-key": ("s.yaml", MAP + OK_AGENTS + "colour: red\n", "colour", "red"),
-    "unknown-nested-key": ("s.yaml", MAP + OK_AGENTS + "constraints: {separaton: 1}\n", "constraints.separaton", "1"),
+    "unknown-nested-key": (
+        "s.yaml",
+        MAP + OK_AGENTS + "constraints: {separaton: 1}\n",
+        "constraints.separaton",
+        "1",
+    ),
     "missing-map": ("s.yaml", OK_AGENTS, "map", "missing"),
     "missing-agents": ("s.yaml", MAP, "agents", "missing"),
-    "missing-goal": ("s.yaml", MAP + "agents: [{name: a, start: [0, 0]}]\n", "agents[0].goal", "missing"),
+    "missing-goal": (
+        "s.yaml",
+        MAP + "agents: [{name: a, start: [0, 0]}]\n",
+        "agents[0].goal",
+        "missing",
+    ),
     "wrong-type-moves": ("s.yaml", MAP + OK_AGENTS + "moves: eight\n", "moves", "eight"),
     "bad-moves": ("s.yaml", MAP + OK_AGENTS + "moves: 6\n", "moves", "6"),
-    "wrong-type-cell": ("s.yaml", MAP + "agents: [{name: a, start: [0, x], goal: [1, 1]}]\n", "agents[0].start", "x"),
+    "wrong-type-cell": (
+        "s.yaml",
+        MAP + "agents: [{name: a, start: [0, x], goal: [1, 1]}]\n",
+        "agents[0].start",
+        "x",
+    ),
     "bad-cost": ("s.yaml", MAP + OK_AGENTS + "cost: money\n", "cost", "money"),
-    "start-off-map": ("s.yaml", MAP + "agents: [{name: a, start: [4, 0], goal: [1, 1]}]\n", "agents[0].start", "[4, 0]"),
-    "goal-off-map": ("s.yaml", MAP + "agents: [{name: a, start: [0, 0], goal: [1, -1]}]\n", "agents[0].goal", "[1, -1]"),
+    "start-off-map": (
+        "s.yaml",
+        MAP + "agents: [{name: a, start: [4, 0], goal: [1, 1]}]\n",
+        "agents[0].start",
+        "[4, 0]",
+    ),
+    "goal-off-map": (
+        "s.yaml",
+        MAP + "agents: [{name: a, start: [0, 0], goal: [1, -1]}]\n",
+        "agents[0].goal",
+        "[1, -1]",
+    ),
     "goal-blocked": (
         "s.yaml",
         'map: {rows: ["..@", "..."]}\nagents: [{name: a, start: [0, 0], goal: [2, 0]}]\n',
@@ -38,19 +63,22 @@ CASES = {
     ),
     "shared-start": (
         "s.yaml",
-        MAP + "agents:\n  - {name: a, start: [0, 0], goal: [3, 0]}\n  - {name: b, start: [0, 0], goal: [3, 2]}\n",
+        MAP
+        + "agents:\n  - {name: a, start: [0, 0], goal: [3, 0]}\n  - {name: b, start: [0, 0], goal: [3, 2]}\n",
         "agents[1].start",
         "[0, 0]",
     ),
     "shared-goal": (
         "s.yaml",
-        MAP + "agents:\n  - {name: a, start: [0, 0], goal: [3, 0]}\n  - {name: b, start: [1, 0], goal: [3, 0]}\n",
+        MAP
+        + "agents:\n  - {name: a, start: [0, 0], goal: [3, 0]}\n  - {name: b, start: [1, 0], goal: [3, 0]}\n",
         "agents[1].goal",
         "[3, 0]",
     ),
     "duplicate-names": (
         "s.yaml",
-        MAP + "agents:\n  - {name: a, start: [0, 0], goal: [3, 0]}\n  - {name: a, start: [1, 0], goal: [3, 1]}\n",
+        MAP
+        + "agents:\n  - {name: a, start: [0, 0], goal: [3, 0]}\n  - {name: a, start: [1, 0], goal: [3, 1]}\n",
         "agents[1].name",
         "a",
     ),
@@ -60,8 +88,18 @@ CASES = {
         "constraints.communication.pairs",
         "zed",
     ),
-    "negative-separation": ("s.yaml", MAP + OK_AGENTS + "constraints: {separation: -1}\n", "constraints.separation", "-1"),
-    "nan-separation": ("s.yaml", MAP + OK_AGENTS + "constraints: {separation: .nan}\n", "constraints.separation", "nan"),
+    "negative-separation": (
+        "s.yaml",
+        MAP + OK_AGENTS + "constraints: {separation: -1}\n",
+        "constraints.separation",
+        "-1",
+    ),
+    "nan-separation": (
+        "s.yaml",
+        MAP + OK_AGENTS + "constraints: {separation: .nan}\n",
+        "constraints.separation",
+        "nan",
+    ),
     "negative-distance": (
         "s.yaml",
         MAP + OK_AGENTS + "constraints: {communication: {distance: -2, pairs: all}}\n",
@@ -82,7 +120,9 @@ CASES = {
     ),
     "distance-below-separation": (
         "s.yaml",
-        MAP + OK_AGENTS + "constraints: {separation: 2, communication: {distance: 1.5, pairs: all}}\n",
+        MAP
+        + OK_AGENTS
+        + "constraints: {separation: 2, communication: {distance: 1.5, pairs: all}}\n",
         "constraints.communication.distance",
         "1.5",
     ),
@@ -126,8 +166,18 @@ CASES = {
     "no-agents": ("s.yaml", MAP + "agents: []\n", "agents", "[]"),
     "two-map-kinds": ("s.yaml", "map: {size: [4, 3], rows: ['....']}\n" + OK_AGENTS, "map", "rows"),
     "map-short-row": ("s.yaml", 'map: {rows: ["....", "..."]}\n' + OK_AGENTS, "map.rows", "..."),
-    "map-unknown-char": ("s.yaml", 'map: {rows: ["....", "..x.", "...."]}\n' + OK_AGENTS, "map.rows", "..x."),
-    "map-file-not-found": ("s.yaml", "map: {file: nowhere.map}\n" + OK_AGENTS, "map.file", "nowhere.map"),
+    "map-unknown-char": (
+        "s.yaml",
+        'map: {rows: ["....", "..x.", "...."]}\n' + OK_AGENTS,
+        "map.rows",
+        "..x.",
+    ),
+    "map-file-not-found": (
+        "s.yaml",
+        "map: {file: nowhere.map}\n" + OK_AGENTS,
+        "map.file",
+        "nowhere.map",
+    ),
 }
 
 
@@ -207,7 +257,9 @@ def test_output_never_overwrites(write, capsys):
     code, err = _run(["solve", str(path), "--method", "independent", "--out", str(plan)], capsys)
     assert code == 2 and "--out" in err and "exists" in err
     assert plan.read_text() == "my own notes\n"
-    code, err = _run(["solve", str(path), "--method", "independent", "--out", str(path), "--force"], capsys)
+    code, err = _run(
+        ["solve", str(path), "--method", "independent", "--out", str(path), "--force"], capsys
+    )
     assert code == 2 and "input" in err
     assert "agents" in path.read_text()
 
@@ -215,7 +267,10 @@ def test_output_never_overwrites(write, capsys):
 @pytest.mark.parametrize(
     ("text", "reason"),
     [
-        ('map: {rows: [".@.", ".@.", ".@."]}\nagents: [{name: a, start: [0, 0], goal: [2, 2]}]\n', "unreachable"),
+        (
+            'map: {rows: [".@.", ".@.", ".@."]}\nagents: [{name: a, start: [0, 0], goal: [2, 2]}]\n',
+            "unreachable",
+        ),
         (MAP + "horizon: 2\nagents: [{name: a, start: [0, 0], goal: [3, 0]}]\n", "too short"),
     ],
 )

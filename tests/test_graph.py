@@ -16,7 +16,9 @@ def grids(draw, max_side=6):
     w = draw(st.integers(2, max_side))
     h = draw(st.integers(2, max_side))
     cells = draw(st.lists(st.booleans(), min_size=w * h, max_size=w * h))
-    free = np.array(cells, dtype=bool).reshape(h, w) | (np.random.default_rng(w * h).random((h, w)) < 0.6)
+    free = np.array(cells, dtype=bool).reshape(h, w) | (
+        np.random.default_rng(w * h).random((h, w)) < 0.6
+    )
     return GridMap(free)
 
 
@@ -60,7 +62,9 @@ def test_pruning_keeps_exactly_the_usable_nodes(grid, moves, horizon, data):
     d_start = nx.single_source_shortest_path_length(ref, start)
     d_goal = nx.single_source_shortest_path_length(ref, goal)
     for t in range(horizon + 1):
-        expected = {c for c in free if d_start.get(c, 1e9) <= t and d_goal.get(c, 1e9) <= horizon - t}
+        expected = {
+            c for c in free if d_start.get(c, 1e9) <= t and d_goal.get(c, 1e9) <= horizon - t
+        }
         got = {tuple(g.cells[v]) for v in teg.layer(t)}
         assert got == expected
     assert teg.is_empty == (d_start.get(goal, 1e9) > horizon)

@@ -7,7 +7,6 @@ import os
 
 import matplotlib
 import pytest
-
 from conftest import REPO
 
 NOTEBOOKS = sorted((REPO / "notebooks").glob("*.ipynb"))

@@ -29,7 +29,9 @@ def _reference_cost(g, start, goal, horizon, rule, node_pen, edge_pen):
                 if rule == "time" and v == gl:
                     d.add_edge((u, t), ("done", t + 1), weight=w)
         if rule == "time":
-            d.add_edge(("done", t), ("done", t + 1), weight=node_pen[t + 1, gl] + edge_pen[t, gl, 0])
+            d.add_edge(
+                ("done", t), ("done", t + 1), weight=node_pen[t + 1, gl] + edge_pen[t, gl, 0]
+            )
     if rule == "time" and s == gl:
         d.add_edge((s, 0), ("done", 0), weight=0.0)
     src = (s, 0)
@@ -76,7 +78,9 @@ def test_kernel_matches_networkx(w, h, moves, rule, horizon, seed):
     if rng.random() < 0.2:
         goal = start
     node_pen = rng.choice([0.0, 0.5, 3.0], size=(horizon + 1, g.num_nodes), p=[0.7, 0.2, 0.1])
-    edge_pen = rng.choice([0.0, 1.0, 5.0], size=(horizon, g.num_nodes, g.num_moves), p=[0.7, 0.2, 0.1])
+    edge_pen = rng.choice(
+        [0.0, 1.0, 5.0], size=(horizon, g.num_nodes, g.num_moves), p=[0.7, 0.2, 0.1]
+    )
     teg = time_expanded_graph(g, start, goal, horizon)
     got = cheapest_path(teg, rule, node_penalty=node_pen, edge_penalty=edge_pen)
     ref = _reference_cost(g, start, goal, horizon, rule, node_pen, edge_pen)

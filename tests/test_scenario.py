@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 import yaml
-
 from conftest import EXAMPLES, movingai_or_skip
+
 from dpcopt import load_scenario, scenario_from_mapping
 from dpcopt.errors import ScenarioError
 from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
@@ -37,7 +37,9 @@ def test_arrays_are_read_only():
 
 def test_listed_defaults_and_mapf_defaults(write):
     movingai = movingai_or_skip()
-    s = scenario_from_mapping({"map": {"size": [5, 5]}, "agents": [{"name": "a", "start": [0, 0], "goal": [4, 4]}]})
+    s = scenario_from_mapping(
+        {"map": {"size": [5, 5]}, "agents": [{"name": "a", "start": [0, 0], "goal": [4, 4]}]}
+    )
     assert (s.moves, s.cost, s.separation, s.separation_check) == (8, "distance", 0.0, "motion")
     m = scenario_from_mapping(
         {
@@ -63,7 +65,10 @@ def test_scen_rows_match_the_file():
     movingai = movingai_or_skip()
     scen = movingai / "scens" / "random-32-32-10-random-1.scen"
     s = scenario_from_mapping(
-        {"map": {"file": str(movingai / "maps" / "random-32-32-10.map")}, "agents": {"scen": str(scen), "count": 5}}
+        {
+            "map": {"file": str(movingai / "maps" / "random-32-32-10.map")},
+            "agents": {"scen": str(scen), "count": 5},
+        }
     )
     line = scen.read_text().splitlines()[1].split("\t")
     assert s.agents[0].start == (int(line[4]), int(line[5]))

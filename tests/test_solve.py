@@ -6,15 +6,25 @@ import json
 
 import numpy as np
 import pytest
+from conftest import EXAMPLES
 
 import dpcopt
-from conftest import EXAMPLES
 from dpcopt.errors import OptionError
 from dpcopt.result import Outcome
 from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
 from dpcopt.solve import register_method
 
-CONTRACT_KEYS = {"status", "method", "cost", "lower_bound", "gap", "solve_time", "horizon", "paths", "violations"}
+CONTRACT_KEYS = {
+    "status",
+    "method",
+    "cost",
+    "lower_bound",
+    "gap",
+    "solve_time",
+    "horizon",
+    "paths",
+    "violations",
+}
 
 
 def test_unknown_method_and_options_are_rejected_with_the_valid_ones():
@@ -29,9 +39,13 @@ def test_unknown_method_and_options_are_rejected_with_the_valid_ones():
 
 
 def test_independent_is_optimal_when_valid_and_a_bound_when_not():
-    free = Scenario(grid=GridMap.empty(5, 3), agents=(Agent("a", (0, 0), (4, 0)), Agent("b", (0, 2), (4, 2))))
+    free = Scenario(
+        grid=GridMap.empty(5, 3), agents=(Agent("a", (0, 0), (4, 0)), Agent("b", (0, 2), (4, 2)))
+    )
     r = dpcopt.solve(free, method="independent")
-    assert r.status == "optimal" and r.cost == pytest.approx(8.0) and r.gap == 0.0 and not r.violations
+    assert (
+        r.status == "optimal" and r.cost == pytest.approx(8.0) and r.gap == 0.0 and not r.violations
+    )
     # Head-on in a corridor: the independent plan collides; its cost is still a lower bound.
     corridor = Scenario(
         grid=GridMap.empty(5, 1),
@@ -47,7 +61,9 @@ def test_an_invalid_plan_is_never_feasible():
     s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), horizon=2)
 
     def liar(scenario, *, time_limit=None, progress=False):
-        return Outcome("optimal", paths=np.array([[[0, 0], [2, 0], [2, 0]]]), horizon=2)  # jumps two cells
+        return Outcome(
+            "optimal", paths=np.array([[[0, 0], [2, 0], [2, 0]]]), horizon=2
+        )  # jumps two cells
 
     register_method("liar", liar)
     try:

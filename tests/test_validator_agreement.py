@@ -7,11 +7,11 @@ with legal and illegal moves, on random maps, under every rule combination).
 from __future__ import annotations
 
 import numpy as np
+import oracle
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import oracle
 from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
 from dpcopt.validate import validate_plan
 
@@ -53,15 +53,27 @@ def plans(draw):
                 nxt = (int(x + rng.integers(-2, 3)), int(y + rng.integers(-2, 3)))
             else:
                 dx, dy = STEPS8[rng.integers(0, 5 if moves == 4 else 9)]
-                nxt = (x + dx, y + dy) if (0 <= x + dx < w and 0 <= y + dy < h and free[y + dy, x + dx]) else (x, y)
+                nxt = (
+                    (x + dx, y + dy)
+                    if (0 <= x + dx < w and 0 <= y + dy < h and free[y + dy, x + dx])
+                    else (x, y)
+                )
             p.append(nxt)
         paths[f"a{i}"] = p
     goals = {n: p[-1] for n, p in paths.items()}
     # Goals must be distinct free cells for a valid scenario; relabel clashes.
     used, agents = set(), []
-    for i, (n, p) in enumerate(paths.items()):
-        g = goals[n] if (goals[n] not in used and 0 <= goals[n][0] < w and 0 <= goals[n][1] < h
-                         and free[goals[n][1], goals[n][0]]) else next(c for c in cells if c not in used)
+    for i, n in enumerate(paths):
+        g = (
+            goals[n]
+            if (
+                goals[n] not in used
+                and 0 <= goals[n][0] < w
+                and 0 <= goals[n][1] < h
+                and free[goals[n][1], goals[n][0]]
+            )
+            else next(c for c in cells if c not in used)
+        )
         used.add(g)
         agents.append(Agent(n, starts[i], g))
     pairs = tuple((a, b) for a in range(k) for b in range(a + 1, k))

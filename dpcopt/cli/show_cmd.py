@@ -14,7 +14,9 @@ __all__ = ["add_parser", "run"]
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("show", help="describe a scenario and draw its map")
     p.add_argument("scenario", help="scenario file (YAML or JSON)")
-    p.add_argument("--plot", metavar="MAP.png", help="draw the map, starts, goals, communication pairs")
+    p.add_argument(
+        "--plot", metavar="MAP.png", help="draw the map, starts, goals, communication pairs"
+    )
     p.add_argument("--force", action="store_true", help="replace an existing plot file")
     return p
 
@@ -28,8 +30,10 @@ def run(args: argparse.Namespace) -> int:
     print(f"scenario    {s.name or args.scenario}")
     print(f"map         {g.width}x{g.height}, {blocked} blocked cells")
     print(f"agents      {s.num_agents}, moves {s.moves}, cost {s.cost}")
-    print(f"horizon     {s.horizon if s.horizon is not None else f'not given (default {default_horizon(s)})'}"
-          f"; fewest steps needed {int(need) if need != float('inf') else 'unreachable'}")
+    print(
+        f"horizon     {s.horizon if s.horizon is not None else f'not given (default {default_horizon(s)})'}"
+        f"; fewest steps needed {int(need) if need != float('inf') else 'unreachable'}"
+    )
     sep = f"r = {s.separation:g} ({s.separation_check})" if s.separation > 0 else "none"
     print(f"separation  {sep}")
     if not s.has_communication:

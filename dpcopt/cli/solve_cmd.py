@@ -24,7 +24,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
         "(exit 0: a valid plan; 1: infeasible or unknown; 2: bad input).",
     )
     p.add_argument("scenario", help="scenario file (YAML or JSON, see SCENARIO.md)")
-    p.add_argument("--method", "-m", default="dpc", help=f"one of {', '.join(METHODS)} (default: dpc)")
+    p.add_argument(
+        "--method", "-m", default="dpc", help=f"one of {', '.join(METHODS)} (default: dpc)"
+    )
     p.add_argument("--json", action="store_true", help="print the plan JSON of the contract")
     p.add_argument("--out", metavar="PLAN.json", help="also write the plan JSON to this file")
     p.add_argument("--plot", metavar="PLAN.png", help="draw the plan")
@@ -33,7 +35,11 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--time-limit", type=float, metavar="S", help="seconds the method may take")
     p.add_argument("--horizon", type=int, metavar="T", help="override the scenario's horizon")
     p.add_argument(
-        "--option", "-o", action="append", default=[], metavar="KEY=VALUE",
+        "--option",
+        "-o",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
         help="a method option, e.g. -o seed=3 -o update=synchronous (repeatable)",
     )
     p.add_argument("--force", action="store_true", help="replace existing output files")
@@ -66,7 +72,9 @@ def parse_options(items: list[str]) -> dict[str, Any]:
 def run(args: argparse.Namespace) -> int:
     outputs = {
         "--out": check_output(args.out, option="--out", inputs=[args.scenario], force=args.force),
-        "--plot": check_output(args.plot, option="--plot", inputs=[args.scenario], force=args.force),
+        "--plot": check_output(
+            args.plot, option="--plot", inputs=[args.scenario], force=args.force
+        ),
         "--plot-history": check_output(
             args.plot_history, option="--plot-history", inputs=[args.scenario], force=args.force
         ),
@@ -76,7 +84,9 @@ def run(args: argparse.Namespace) -> int:
         try:
             scenario = scenario.with_horizon(args.horizon)
         except ValueError as exc:
-            raise OptionError(str(exc).split(": ", 1)[-1], key="--horizon", value=args.horizon) from None
+            raise OptionError(
+                str(exc).split(": ", 1)[-1], key="--horizon", value=args.horizon
+            ) from None
     options = parse_options(args.option)
     if args.time_limit is not None:
         options["time_limit"] = args.time_limit
@@ -96,7 +106,9 @@ def run(args: argparse.Namespace) -> int:
     if outputs["--plot-history"] is not None:
         history = result.extra.get("history")
         if not history:
-            sys.stderr.write(f"dpcopt solve: method {args.method!r} keeps no history; --plot-history skipped\n")
+            sys.stderr.write(
+                f"dpcopt solve: method {args.method!r} keeps no history; --plot-history skipped\n"
+            )
         else:
             from dpcopt.dpc import plot_history
 
