@@ -1,0 +1,134 @@
+"""``dpcopt simulate SCENARIO``: formation control of the scenario's team, metrics out.
+
+Exit codes: 0 the run kept every pair at least ``r`` apart and no agent
+entered an obstacle; 1 it did not (a separation breach or an obstacle
+entry, reported in the metrics); 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+from dpcopt.errors import InputError
+from dpcopt.loading import load_scenario
+from dpcopt.outputs import check_output
+
+__all__ = ["add_parser", "run", "format_summary"]
+
+PROGRESS_MIN_STEPS = 20_000  # shorter runs finish before a bar is worth drawing
+
+
+def add_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser(
+        "simulate",
+        help="simulate formation control with estimation and collision avoidance",
+        description="Simulate the scenario's control: section (docs/control.md): leader and "
+        "followers with distributed position estimation and collision avoidance. "
+        "Exit 0: no separation breach and no obstacle entered; 1: there was one; 2: bad input.",
+    )
+    p.add_argument("scenario", help="scenario file with a control: section (YAML or JSON)")
+    p.add_argument(
+        "--plan",
+        metavar="PLAN.json",
+        help="track the paths of this plan (output of dpcopt solve --json)",
+    )
+    p.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
+    p.add_argument("--plot", metavar="OUT.png", help="draw trajectories and tracking errors")
+    p.add_argument("--animate", metavar="OUT.gif", help="write an animation (Pillow writer)")
+    p.add_argument("--lq", action="store_true", help="add the LQ cost of eq. (11) to the metrics")
+    p.add_argument("--force", action="store_true", help="replace existing output files")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress bar on stderr")
+    return p
+
+
+def format_summary(metrics: dict[str, Any]) -> str:
+    """A few human-readable lines of the metrics."""
+
+    def num(v: Any, unit: str = "") -> str:
+        return "-" if v is None else f"{v:.3f}{unit}" if isinstance(v, float) else f"{v}{unit}"
+
+    lines = [
+        f"approach time      {num(metrics['approach_time'], ' s')} "
+        f"(tracking error <= {metrics['approach_tolerance']:g} m from then on)",
+        f"min distance       {num(metrics['min_distance'], ' m')} (r = {metrics['separation']:g} m)"
+        f", breaches {metrics['breaches']}",
+        f"settled distances  {num(metrics['min_distance_settled'], ' m')} .. "
+        f"{num(metrics['max_distance_settled'], ' m')} (from t = {num(metrics['settle_time'], ' s')})",
+    ]
+    if metrics["obstacles"]:
+        lines.append(
+            f"obstacles          {metrics['obstacles']}, min clearance "
+            f"{num(metrics['min_obstacle_clearance'], ' m')}, breaches "
+            f"{metrics['obstacle_breaches']}, entries {metrics['obstacle_entries']}"
+        )
+    lines.append("tracking error (desired - true, m):")
+    for name, rows in metrics["tracking_error"].items():
+        cells = "  ".join(f"t={r[0]:g}: " + ", ".join(f"{v:+.2f}" for v in r[1:]) for r in rows)
+        lines.append(f"  {name:<10} {cells}")
+    if "lq_cost" in metrics:
+        lines.append(
+            f"LQ cost            {num(metrics['lq_cost'])} "
+            f"(optimal {num(metrics.get('lq_optimal'))})"
+        )
+    lines.append(
+        f"simulated {metrics['duration']:g} s in {metrics['steps']} steps, "
+        f"{metrics['wall_time']:.2f} s wall"
+    )
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    inputs = [args.scenario, args.plan]
+    plot = check_output(args.plot, option="--plot", inputs=inputs, force=args.force)
+    anim = check_output(args.animate, option="--animate", inputs=inputs, force=args.force)
+    if anim is not None and anim.suffix.lower() != ".gif":
+        raise InputError(
+            "expected a .gif file (the Pillow writer makes GIFs)", key="--animate", value=str(anim)
+        )
+    from dpcopt.control import config_from_scenario, run_metrics, simulate
+    from dpcopt.control.metrics import jsonable
+    from dpcopt.control.plan import read_plan
+
+    scenario = load_scenario(args.scenario)
+    plan = read_plan(args.plan, scenario) if args.plan else None
+    config = config_from_scenario(scenario, plan=plan)
+    bar = None
+    if not args.quiet and config.num_steps >= PROGRESS_MIN_STEPS:
+        from tqdm import tqdm
+
+        bar = tqdm(
+            total=config.num_steps,
+            unit="step",
+            file=sys.stderr,
+            leave=False,
+            disable=None,
+            desc="simulate",
+        )
+    try:
+        result = simulate(config, progress=bar.update if bar is not None else None)
+    finally:
+        if bar is not None:
+            bar.close()
+    metrics = run_metrics(result)
+    if args.plan:
+        metrics["plan"] = str(args.plan)
+    if args.lq:
+        from dpcopt.lq import lq_summary
+
+        metrics.update(lq_summary(result))
+    if plot is not None:
+        from dpcopt.control.plots import save_summary
+
+        save_summary(result, plot)
+    if anim is not None:
+        from dpcopt.control.animate import save_animation
+
+        save_animation(result, anim)
+    if args.json:
+        print(json.dumps(jsonable(metrics)))
+    else:
+        print(format_summary(metrics))
+    return 0 if metrics["breaches"] == 0 and metrics["obstacle_entries"] == 0 else 1
