@@ -33,10 +33,33 @@ __all__ = [
 ]
 
 
+# Submodules that ``dpcopt.<name>`` reaches without an explicit import (they load
+# matplotlib, casadi... only when first used).
+_SUBMODULES = {
+    "analysis",
+    "continuous",
+    "control",
+    "dpc",
+    "graph",
+    "independent",
+    "lq",
+    "paths",
+    "plot",
+    "stability",
+    "summary",
+    "topology",
+    "validate",
+}
+
+
 def __getattr__(name: str):
     # validate is imported lazily: it is the independent oracle, kept apart from the planners.
     if name == "validate_plan":
         from dpcopt.validate import validate_plan
 
         return validate_plan
-    raise AttributeError(name)
+    if name in _SUBMODULES:
+        import importlib
+
+        return importlib.import_module(f"dpcopt.{name}")
+    raise AttributeError(f"module 'dpcopt' has no attribute {name!r}")

@@ -96,6 +96,9 @@ class GridGraph:
     neighbors: np.ndarray
     predecessors: np.ndarray
 
+    def __repr__(self) -> str:
+        return f"GridGraph({self.width}x{self.height}, {self.num_nodes} free cells, moves={self.moves})"
+
     @property
     def num_nodes(self) -> int:
         return int(self.cells.shape[0])
@@ -234,6 +237,13 @@ class TimeExpandedGraph:
     start: int
     goal: int
     reach: np.ndarray
+
+    def __repr__(self) -> str:
+        cells = self.graph.cells
+        return (
+            f"TimeExpandedGraph(horizon={self.horizon}, start={tuple(cells[self.start].tolist())}, "
+            f"goal={tuple(cells[self.goal].tolist())}, nodes={self.num_nodes})"
+        )
 
     @property
     def is_empty(self) -> bool:

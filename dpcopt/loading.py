@@ -17,7 +17,7 @@ import yaml
 
 from dpcopt.errors import ScenarioError
 from dpcopt.movingai import read_map, read_scen
-from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario, as_cell
+from dpcopt.scenario import MAX_CELLS, Agent, CommunicationWindow, GridMap, Scenario, as_cell
 
 __all__ = ["load_scenario", "scenario_from_mapping", "read_structured"]
 
@@ -90,8 +90,9 @@ def scenario_from_mapping(
 
 def _build(data: Any, file: str | None, base: Path) -> Scenario:
     top = _mapping(data, "(top level)", allowed=TOP_KEYS, required={"map", "agents"})
-    grid = _grid(top["map"], base)
-    agents, from_scen = _agents(top["agents"], base, grid)
+    files = [file] if file else []
+    grid = _grid(top["map"], base, files)
+    agents, from_scen = _agents(top["agents"], base, grid, files)
     defaults = MAPF_DEFAULTS if from_scen else LISTED_DEFAULTS
     constraints = _mapping(
         top.get("constraints", {}) or {},
@@ -127,6 +128,7 @@ def _build(data: Any, file: str | None, base: Path) -> Scenario:
         name=name,
         source=file,
         control=control,
+        files=tuple(files),
     )
 
 
@@ -178,7 +180,7 @@ def _path(value: Any, key: str, base: Path) -> Path:
 
 
 # -- sections -------------------------------------------------------------------
-def _grid(value: Any, base: Path) -> GridMap:
+def _grid(value: Any, base: Path, files: list[str]) -> GridMap:
     m = _mapping(value, "map", allowed={"file", "rows", "size"})
     given = [k for k in ("file", "rows", "size") if k in m]
     if len(given) != 1:
@@ -187,6 +189,7 @@ def _grid(value: Any, base: Path) -> GridMap:
         path = _path(m["file"], "map.file", base)
         if not path.is_file():
             raise ScenarioError("file not found", key="map.file", value=m["file"])
+        files.append(str(path))
         return read_map(path)
     if "rows" in m:
         rows = m["rows"]
@@ -202,10 +205,12 @@ def _grid(value: Any, base: Path) -> GridMap:
         raise ScenarioError(
             "expected [width, height], two integers >= 1", key="map.size", value=size
         )
+    if size[0] * size[1] > MAX_CELLS:
+        raise ScenarioError(f"expected at most {MAX_CELLS} cells", key="map.size", value=size)
     return GridMap.empty(size[0], size[1])
 
 
-def _agents(value: Any, base: Path, grid: GridMap) -> tuple[list[Agent], bool]:
+def _agents(value: Any, base: Path, grid: GridMap, files: list[str]) -> tuple[list[Agent], bool]:
     if isinstance(value, Mapping):
         m = _mapping(value, "agents", allowed={"scen", "count"}, required={"scen", "count"})
         count = _integer(m["count"], "agents.count")
@@ -214,6 +219,7 @@ def _agents(value: Any, base: Path, grid: GridMap) -> tuple[list[Agent], bool]:
         path = _path(m["scen"], "agents.scen", base)
         if not path.is_file():
             raise ScenarioError("file not found", key="agents.scen", value=m["scen"])
+        files.append(str(path))
         rows = read_scen(path)
         if len(rows) < count:
             raise ScenarioError(

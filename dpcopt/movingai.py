@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from dpcopt.errors import ScenarioError
-from dpcopt.scenario import BLOCKED_CHARS, FREE_CHARS, GridMap
+from dpcopt.scenario import BLOCKED_CHARS, FREE_CHARS, MAX_CELLS, GridMap
 
 __all__ = ["ScenRow", "parse_map", "read_map", "parse_scen", "read_scen"]
 
@@ -71,6 +71,8 @@ def parse_map(text: str, *, file: str | None = None, name: str = "") -> GridMap:
     if header[3] != "map":
         raise fail("expected 'map'", header[3], 4)
     height, width = dims["height"], dims["width"]
+    if height * width > MAX_CELLS:
+        raise fail(f"expected at most {MAX_CELLS} cells", f"{width}x{height}", 2)
     rows = [ln.rstrip("\r\n") for ln in lines[4:]]
     while rows and not rows[-1].strip():
         rows.pop()

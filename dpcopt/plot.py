@@ -134,7 +134,15 @@ def plot_plan(
         if step_labels:
             for t, (x, y) in enumerate(xy):
                 ax.annotate(
-                    str(t), (x, y), fontsize=6, color=colors[k], ha="center", va="center", zorder=5
+                    str(t),
+                    (x, y),
+                    fontsize=7,
+                    fontweight="bold",
+                    color=colors[k],
+                    ha="center",
+                    va="center",
+                    zorder=5,
+                    bbox={"boxstyle": "round,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.75},
                 )
     if scenario.num_agents <= 12:
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
@@ -143,9 +151,22 @@ def plot_plan(
 
 
 def _as_array(scenario: Scenario, paths) -> np.ndarray:
+    if paths is None:
+        raise ValueError(
+            "no plan to draw: paths is None (the result is infeasible or unknown); "
+            "plot_scenario(scenario) draws the map alone"
+        )
     if isinstance(paths, Mapping):
+        missing = [a.name for a in scenario.agents if a.name not in paths]
+        if missing:
+            raise ValueError(f"the plan has no path for agent(s) {', '.join(missing)}")
         return np.array([paths[a.name] for a in scenario.agents], dtype=float)
-    return np.asarray(paths, dtype=float)
+    arr = np.asarray(paths, dtype=float)
+    if arr.ndim != 3 or arr.shape[0] != scenario.num_agents or arr.shape[2] != 2:
+        raise ValueError(
+            f"expected paths of shape (K={scenario.num_agents}, T+1, 2), got {arr.shape}"
+        )
+    return arr
 
 
 def save_figure(ax_or_fig, path: str | Path, *, dpi: int = 120) -> Path:

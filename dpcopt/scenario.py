@@ -52,6 +52,10 @@ BLOCKED_CHARS = frozenset("@OTW")
 COST_RULES = ("distance", "time")
 SEPARATION_CHECKS = ("motion", "steps")
 MOVES = (4, 8)
+# Limits that keep a typo from hanging the machine (a time-expanded graph has
+# cells x steps nodes per agent), far beyond any instance the planners solve.
+MAX_HORIZON = 10_000
+MAX_CELLS = 4_000_000
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -87,6 +91,10 @@ class GridMap:
     @property
     def height(self) -> int:
         return int(self.free.shape[0])
+
+    def __repr__(self) -> str:
+        name = f"{self.name!r}, " if self.name else ""
+        return f"GridMap({name}{self.width}x{self.height}, {int((~self.free).sum())} blocked)"
 
     def contains(self, cell: Cell) -> bool:
         x, y = cell
@@ -196,6 +204,9 @@ class Scenario:
         Empty: no communication constraint.
     control : mapping or None
         The raw ``control:`` section, validated by :mod:`dpcopt.control`.
+    files : tuple of str
+        Every file the scenario was read from (itself, its map, its ``.scen``),
+        so that the CLI never writes over one of them.
     """
 
     grid: GridMap
@@ -209,6 +220,7 @@ class Scenario:
     name: str = ""
     source: str | None = None
     control: Mapping[str, Any] | None = field(default=None, compare=False)
+    files: tuple[str, ...] = field(default=(), compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "agents", tuple(self.agents))
@@ -236,6 +248,8 @@ class Scenario:
                 raise ScenarioError("expected an integer", key="horizon", value=self.horizon)
             if self.horizon < 0:
                 raise ScenarioError("must be >= 0", key="horizon", value=self.horizon)
+            if self.horizon > MAX_HORIZON:
+                raise ScenarioError(f"must be <= {MAX_HORIZON}", key="horizon", value=self.horizon)
             object.__setattr__(self, "horizon", int(self.horizon))
         _check_distance(self.separation, "constraints.separation", allow_zero=True)
         object.__setattr__(self, "separation", float(self.separation))
@@ -318,6 +332,15 @@ class Scenario:
                 key=f"{key}.schedule",
                 value=expected_first - 1,
             )
+
+    def __repr__(self) -> str:
+        g = self.grid
+        name = f"{self.name!r}, " if self.name else ""
+        return (
+            f"Scenario({name}{g.width}x{g.height} map, {self.num_agents} agents, moves={self.moves}, "
+            f"cost={self.cost!r}, horizon={self.horizon}, separation={self.separation:g} "
+            f"({self.separation_check}), communication windows={len(self.communication)})"
+        )
 
     # -- derived views ------------------------------------------------------
     @property

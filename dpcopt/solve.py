@@ -13,11 +13,13 @@ from __future__ import annotations
 
 import importlib
 import inspect
+import math
 import time
 from collections.abc import Callable
+from os import PathLike
 from typing import Any
 
-from dpcopt.errors import OptionError
+from dpcopt.errors import InputError, OptionError
 from dpcopt.result import SUCCESS, Outcome, Result, relative_gap
 from dpcopt.scenario import Scenario
 
@@ -33,6 +35,7 @@ METHODS: dict[str, str] = {
     "qp": "formulations.qp:solve_qp",
 }
 _LOADED: dict[str, Callable[..., Outcome]] = {}
+BOUND_TOLERANCE = 1e-9  # relative: a bound this close to the cost proves optimality
 
 
 def register_method(name: str, func: Callable[..., Outcome] | str) -> None:
@@ -95,8 +98,16 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
     >>> r.status, r.cost, r.paths["a"][-1]
     ('optimal', 3.0, (3, 0))
     """
+    if isinstance(scenario, (str, PathLike)):
+        from dpcopt.loading import load_scenario
+
+        scenario = load_scenario(scenario)
     if not isinstance(scenario, Scenario):
-        raise OptionError("expected a Scenario", key="scenario", value=type(scenario).__name__)
+        raise OptionError(
+            "expected a Scenario or a scenario file's path",
+            key="scenario",
+            value=type(scenario).__name__,
+        )
     func = _method(method)
     valid = method_options(method)
     unknown = sorted(set(options) - set(valid))
@@ -108,9 +119,22 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
         )
     time_limit = options.get("time_limit")
     if time_limit is not None and (
-        isinstance(time_limit, bool) or not isinstance(time_limit, (int, float)) or time_limit <= 0
+        isinstance(time_limit, bool)
+        or not isinstance(time_limit, (int, float))
+        or not math.isfinite(time_limit)
+        or time_limit <= 0
     ):
-        raise OptionError("expected a number of seconds > 0", key="time_limit", value=time_limit)
+        raise OptionError(
+            "expected a finite number of seconds > 0", key="time_limit", value=time_limit
+        )
+    if not isinstance(options.get("progress", False), bool):
+        raise OptionError("expected true or false", key="progress", value=options["progress"])
+    if options.get("horizon") is not None:
+        # A method's horizon option re-poses the problem: the plan is checked at that horizon.
+        try:
+            scenario = scenario.with_horizon(options["horizon"])
+        except InputError as exc:
+            raise OptionError(exc.reason, key="horizon", value=options["horizon"]) from None
     start = time.perf_counter()
     outcome = func(scenario, **options)
     elapsed = time.perf_counter() - start
@@ -133,7 +157,8 @@ def finish(scenario: Scenario, method: str, outcome: Outcome, solve_time: float)
         cost = check.cost
         if violations and status in SUCCESS:
             status = "unknown"
-            note = f"the validator rejected the plan ({len(violations)} violations)"
+            n = len(violations)
+            note = f"the validator rejected the plan ({n} violation{'s' if n != 1 else ''})"
             message = f"{message}; {note}" if message else note
     elif status in SUCCESS:
         status, message = "unknown", (message or "the method returned no plan")
@@ -142,6 +167,11 @@ def finish(scenario: Scenario, method: str, outcome: Outcome, solve_time: float)
         lower_bound = cost
     if status == "infeasible":
         lower_bound = None
+    if status in SUCCESS and cost is not None and lower_bound is not None:
+        # Summation order can put a proved bound a few ulps above the same cost.
+        if lower_bound >= cost - BOUND_TOLERANCE * max(1.0, abs(cost)):
+            lower_bound = cost
+            status = "optimal"  # a valid plan that meets a proved bound is optimal
     gap = relative_gap(cost, lower_bound) if status in SUCCESS else None
     return Result(
         status=status,

@@ -42,7 +42,8 @@ def summarize(scenario: Scenario, result: Result) -> str:
     g = scenario.grid
     head = scenario.name or (scenario.source or "scenario")
     lines = [
-        f"scenario  {head} ({scenario.num_agents} agents, {g.width}x{g.height}, "
+        f"scenario  {head} ({scenario.num_agents} agent{'s' if scenario.num_agents != 1 else ''}, "
+        f"{g.width}x{g.height}, "
         f"moves {scenario.moves}, cost {scenario.cost})",
         f"status    {result.status}",
         f"method    {result.method}",

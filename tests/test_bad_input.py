@@ -257,11 +257,14 @@ def test_output_never_overwrites(write, capsys):
     code, err = _run(["solve", str(path), "--method", "independent", "--out", str(plan)], capsys)
     assert code == 2 and "--out" in err and "exists" in err
     assert plan.read_text() == "my own notes\n"
+    as_json = write("s.json", '{"map": {"size": [4, 3]}, "agents": [{"name": "a", "start": [0, 0], "goal": [3, 0]}]}')
     code, err = _run(
-        ["solve", str(path), "--method", "independent", "--out", str(path), "--force"], capsys
+        ["solve", str(as_json), "--method", "independent", "--out", str(as_json), "--force"], capsys
     )
     assert code == 2 and "input" in err
-    assert "agents" in path.read_text()
+    assert "agents" in as_json.read_text()
+    code, err = _run(["solve", str(path), "--method", "independent", "--plot", "mine"], capsys)
+    assert code == 2 and ".png" in err  # no suffix: matplotlib would write mine.png unchecked
 
 
 @pytest.mark.parametrize(

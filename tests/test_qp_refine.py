@@ -54,7 +54,10 @@ def method_or_skip(method: str) -> None:
 
 def check_refinement(s: Scenario, grid_paths: np.ndarray, result) -> None:
     """What every refinement must satisfy, checked with the validators and direct evaluation."""
-    assert result.status == "feasible", result.message
+    # A refined plan whose grid cost meets a proved bound is reported optimal by the front door.
+    assert result.status in ("feasible", "optimal"), result.message
+    if result.status == "optimal":
+        assert result.lower_bound == result.cost
     np.testing.assert_array_equal(result.path_array(), grid_paths)
     traj = np.array(result.extra["trajectory"])
     assert traj.shape == grid_paths.shape

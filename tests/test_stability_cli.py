@@ -55,11 +55,13 @@ def test_beta_option(run, cycle_file):
     assert d["beta"] == 1.5 and d["gamma_exact"] == 0.0 and d["stable"] is True
 
 
-def test_plot_is_written_where_asked_and_overwritten(run, cycle_file, tmp_path):
+def test_plot_is_written_where_asked_and_replaced_only_with_force(run, cycle_file, tmp_path):
     png = tmp_path / "eig.png"
     png.write_bytes(b"old")
     before = set(tmp_path.iterdir())
-    code, out, _ = run("--topology", str(cycle_file), "--plot", str(png))
+    code, _, err = run("--topology", str(cycle_file), "--plot", str(png))
+    assert code == 2 and "--force" in err and png.read_bytes() == b"old"
+    code, out, _ = run("--topology", str(cycle_file), "--plot", str(png), "--force")
     assert code == 0 and "plot written" in out
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert set(tmp_path.iterdir()) == before  # nothing else written

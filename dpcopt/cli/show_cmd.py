@@ -6,13 +6,18 @@ import argparse
 
 from dpcopt.graph import default_horizon, minimum_horizon
 from dpcopt.loading import load_scenario
-from dpcopt.outputs import check_output
+from dpcopt.outputs import PLOT_SUFFIXES, check_output, write_output
 
 __all__ = ["add_parser", "run"]
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("show", help="describe a scenario and draw its map")
+    p = sub.add_parser(
+        "show",
+        help="describe a scenario and draw its map",
+        description="Describe a scenario (map, agents, horizon, constraints) and, with --plot, "
+        "draw the map, starts (circles), goals (stars) and communication pairs.",
+    )
     p.add_argument("scenario", help="scenario file (YAML or JSON)")
     p.add_argument(
         "--plot", metavar="MAP.png", help="draw the map, starts, goals, communication pairs"
@@ -22,8 +27,14 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    out = check_output(args.plot, option="--plot", inputs=[args.scenario], force=args.force)
     s = load_scenario(args.scenario)
+    out = check_output(
+        args.plot,
+        option="--plot",
+        inputs=[args.scenario, *s.files],
+        force=args.force,
+        suffixes=PLOT_SUFFIXES,
+    )
     g = s.grid
     blocked = int((~g.free).sum())
     need = minimum_horizon(s)
@@ -45,5 +56,5 @@ def run(args: argparse.Namespace) -> int:
     if out is not None:
         from dpcopt.plot import plot_scenario, save_figure
 
-        save_figure(plot_scenario(s), out)
+        write_output(out, lambda p: save_figure(plot_scenario(s), p), option="--plot")
     return 0

@@ -10,11 +10,11 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 from typing import Any
 
-from dpcopt.errors import InputError
 from dpcopt.loading import load_scenario
-from dpcopt.outputs import check_output
+from dpcopt.outputs import ANIMATION_SUFFIXES, PLOT_SUFFIXES, check_outputs, write_output
 
 __all__ = ["add_parser", "run", "format_summary"]
 
@@ -80,19 +80,28 @@ def format_summary(metrics: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _input_files(scenario, args: argparse.Namespace) -> list:
+    """Every file this run reads: never an output."""
+    files = [args.scenario, args.plan, *scenario.files]
+    topology = (scenario.control or {}).get("topology")
+    if isinstance(topology, dict) and isinstance(topology.get("file"), str):
+        files.append(Path(args.scenario).parent / topology["file"])
+    return files
+
+
 def run(args: argparse.Namespace) -> int:
-    inputs = [args.scenario, args.plan]
-    plot = check_output(args.plot, option="--plot", inputs=inputs, force=args.force)
-    anim = check_output(args.animate, option="--animate", inputs=inputs, force=args.force)
-    if anim is not None and anim.suffix.lower() != ".gif":
-        raise InputError(
-            "expected a .gif file (the Pillow writer makes GIFs)", key="--animate", value=str(anim)
-        )
+    scenario = load_scenario(args.scenario)
+    outputs = check_outputs(
+        {"--plot": args.plot, "--animate": args.animate},
+        inputs=_input_files(scenario, args),
+        force=args.force,
+        suffixes={"--plot": PLOT_SUFFIXES, "--animate": ANIMATION_SUFFIXES},
+    )
+    plot, anim = outputs["--plot"], outputs["--animate"]
     from dpcopt.control import config_from_scenario, run_metrics, simulate
     from dpcopt.control.metrics import jsonable
     from dpcopt.control.plan import read_plan
 
-    scenario = load_scenario(args.scenario)
     plan = read_plan(args.plan, scenario) if args.plan else None
     config = config_from_scenario(scenario, plan=plan)
     bar = None
@@ -122,11 +131,11 @@ def run(args: argparse.Namespace) -> int:
     if plot is not None:
         from dpcopt.control.plots import save_summary
 
-        save_summary(result, plot)
+        write_output(plot, lambda p: save_summary(result, p), option="--plot")
     if anim is not None:
         from dpcopt.control.animate import save_animation
 
-        save_animation(result, anim)
+        write_output(anim, lambda p: save_animation(result, p), option="--animate")
     if args.json:
         print(json.dumps(jsonable(metrics)))
     else:

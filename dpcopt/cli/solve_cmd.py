@@ -8,9 +8,9 @@ from typing import Any
 
 import yaml
 
-from dpcopt.errors import OptionError
+from dpcopt.errors import InputError, OptionError
 from dpcopt.loading import load_scenario
-from dpcopt.outputs import check_output
+from dpcopt.outputs import JSON_SUFFIXES, PLOT_SUFFIXES, check_outputs, write_output
 from dpcopt.solve import METHODS, solve
 
 __all__ = ["add_parser", "run", "parse_options"]
@@ -70,23 +70,18 @@ def parse_options(items: list[str]) -> dict[str, Any]:
 
 
 def run(args: argparse.Namespace) -> int:
-    outputs = {
-        "--out": check_output(args.out, option="--out", inputs=[args.scenario], force=args.force),
-        "--plot": check_output(
-            args.plot, option="--plot", inputs=[args.scenario], force=args.force
-        ),
-        "--plot-history": check_output(
-            args.plot_history, option="--plot-history", inputs=[args.scenario], force=args.force
-        ),
-    }
     scenario = load_scenario(args.scenario)
+    outputs = check_outputs(
+        {"--out": args.out, "--plot": args.plot, "--plot-history": args.plot_history},
+        inputs=[args.scenario, *scenario.files],
+        force=args.force,
+        suffixes={"--out": JSON_SUFFIXES, "--plot": PLOT_SUFFIXES, "--plot-history": PLOT_SUFFIXES},
+    )
     if args.horizon is not None:
         try:
             scenario = scenario.with_horizon(args.horizon)
-        except ValueError as exc:
-            raise OptionError(
-                str(exc).split(": ", 1)[-1], key="--horizon", value=args.horizon
-            ) from None
+        except InputError as exc:
+            raise OptionError(exc.reason, key="--horizon", value=args.horizon) from None
     options = parse_options(args.option)
     if args.time_limit is not None:
         options["time_limit"] = args.time_limit
@@ -99,10 +94,11 @@ def run(args: argparse.Namespace) -> int:
         from dpcopt.summary import summarize
 
         print(summarize(scenario, result))
-    if outputs["--out"] is not None:
-        outputs["--out"].write_text(result.to_json(indent=1) + "\n", encoding="utf-8")
-    if outputs["--plot"] is not None:
-        _plot(scenario, result, outputs["--plot"], args.step_labels)
+    text = result.to_json(indent=1) + "\n"
+    write_output(outputs["--out"], lambda p: p.write_text(text, encoding="utf-8"), option="--out")
+    write_output(
+        outputs["--plot"], lambda p: _plot(scenario, result, p, args.step_labels), option="--plot"
+    )
     if outputs["--plot-history"] is not None:
         history = result.extra.get("history")
         if not history:
@@ -112,7 +108,11 @@ def run(args: argparse.Namespace) -> int:
         else:
             from dpcopt.dpc import plot_history
 
-            plot_history(history, outputs["--plot-history"])
+            write_output(
+                outputs["--plot-history"],
+                lambda p: plot_history(history, p),
+                option="--plot-history",
+            )
     return result.exit_code
 
 

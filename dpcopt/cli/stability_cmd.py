@@ -1,4 +1,4 @@
-"""``dpcopt stability``: does the formation law converge on this topology, and from which gain?
+"""dpcopt stability: does the formation law converge on this topology, and from which gain?
 
 Reads a scenario (its communication pairs, undirected; a ``schedule`` gives
 a switching topology) or a topology file, prints the three gain thresholds
@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from dpcopt.errors import InputError
+from dpcopt.outputs import PLOT_SUFFIXES, check_output, write_output
 from dpcopt.stability import (
     StabilityReport,
     SwitchingStabilityReport,
@@ -26,6 +27,7 @@ from dpcopt.topology import (
     Topology,
     load_topology,
     switching_topology_from_scenario,
+    topology_from_mapping,
     topology_from_scenario,
 )
 
@@ -50,7 +52,12 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     p.add_argument("scenario", nargs="?", metavar="SCENARIO", help="scenario file (YAML or JSON)")
     p.add_argument("--topology", metavar="FILE", help="topology file instead of a scenario")
-    p.add_argument("--gamma", type=_gain, metavar="G", help="velocity gain (default: 2 x exact)")
+    p.add_argument(
+        "--gamma",
+        type=_gain,
+        metavar="G",
+        help="velocity gain (default: control.gamma of the scenario, else 2 x the exact threshold, or 1)",
+    )
     p.add_argument("--beta", type=_gain, default=0.0, metavar="B", help="absolute damping")
     p.add_argument(
         "--numeric",
@@ -60,6 +67,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p.add_argument("--plot", metavar="PNG", help="write the eigenvalue and gain plot here")
+    p.add_argument("--force", action="store_true", help="replace an existing plot file")
     return p
 
 
@@ -71,9 +79,29 @@ def _load(args: argparse.Namespace) -> tuple[Topology | SwitchingTopology, str]:
     from dpcopt.loading import load_scenario
 
     scenario = load_scenario(args.scenario)
+    control = _control_topology(scenario)
+    if control is not None:
+        return control, f"{args.scenario} (control.topology)"
     if scenario.is_scheduled:
         return switching_topology_from_scenario(scenario), args.scenario
     return topology_from_scenario(scenario), args.scenario
+
+
+def _control_topology(scenario) -> Topology | SwitchingTopology | None:
+    """The topology the controller uses, when the scenario's control: section gives one.
+
+    Range-based switching has no fixed graph to analyse; the communication
+    pairs are used then, as for scenarios without a control section.
+    """
+    spec = (scenario.control or {}).get("topology")
+    if not isinstance(spec, dict) or "range" in spec:
+        return None
+    if "file" in spec:
+        base = Path(scenario.source).parent if scenario.source else Path.cwd()
+        return load_topology(base / spec["file"])
+    data = dict(spec)
+    data.setdefault("agents", list(scenario.agent_names))
+    return topology_from_mapping(data, file=scenario.source)
 
 
 def _fmt(value: float | None) -> str:
@@ -93,6 +121,8 @@ def _summary_lines(r: StabilityReport, indent: str = "") -> list[str]:
     ]
     how = "given" if r.gamma_given else "default: 2 x exact, or 1"
     verdict = "STABLE (consensus)" if r.stable else "NOT stable"
+    if not r.spanning_tree:
+        verdict += " (no directed spanning tree: no gain gives consensus)"
     rate = "" if r.max_real_nonzero is None else f", largest nonzero Re = {r.max_real_nonzero:.4g}"
     lines.append(f"{indent}at gamma = {r.gamma:g} ({how}): {verdict}{rate}")
     return lines
@@ -114,8 +144,25 @@ def _switching_lines(s: SwitchingStabilityReport) -> list[str]:
     return lines
 
 
+def _default_gamma(args: argparse.Namespace) -> float | None:
+    if args.gamma is not None or args.scenario is None:
+        return args.gamma
+    from dpcopt.loading import load_scenario
+
+    gamma = (load_scenario(args.scenario).control or {}).get("gamma")
+    return float(gamma) if isinstance(gamma, (int, float)) and not isinstance(gamma, bool) else None
+
+
 def run(args: argparse.Namespace) -> int:
     topology, _source = _load(args)
+    args.gamma = _default_gamma(args)
+    plot = check_output(
+        args.plot,
+        option="--plot",
+        inputs=[args.scenario, args.topology],
+        force=args.force,
+        suffixes=PLOT_SUFFIXES,
+    )
     if isinstance(topology, SwitchingTopology):
         report: StabilityReport | SwitchingStabilityReport = analyze_switching(
             topology, gamma=args.gamma, beta=args.beta, numeric=args.numeric
@@ -129,15 +176,12 @@ def run(args: argparse.Namespace) -> int:
         report = analyze(topology, gamma=args.gamma, beta=args.beta, numeric=args.numeric)
         lines = _summary_lines(report)
         labelled = [("", report)]
-    if args.plot:
+    if plot is not None:
         from dpcopt.analysis.plots import stability_figure
 
-        try:
-            stability_figure(labelled).savefig(Path(args.plot), dpi=120)
-        except (OSError, ValueError) as exc:
-            raise InputError(
-                f"cannot write the plot ({exc})", key="--plot", value=args.plot
-            ) from None
+        write_output(
+            plot, lambda p: stability_figure(labelled).savefig(p, dpi=120), option="--plot"
+        )
     if args.json:
         print(json.dumps(report.to_dict()))
     else:

@@ -70,6 +70,7 @@ CONTROL_KEYS = frozenset(
         "approach_tolerance",
     }
 )
+MAX_STEPS = 50_000_000  # integration steps; beyond this a typo, not a study (350 s at 1e-5 s)
 PLAN_TAIL = 30.0  # s simulated after a plan ends when no duration is given
 
 
@@ -359,6 +360,14 @@ def config_from_scenario(
         strict=True,
     )
     base = Path(file).parent if file else None
+    step = sec.number("step", DEFAULTS["step"], low=0.0, strict=True)
+    if duration / step > MAX_STEPS:
+        raise InputError(
+            f"duration / step gives {duration / step:.3g} steps, at most {MAX_STEPS:.0e} allowed",
+            file=file,
+            key="control.duration",
+            value=duration,
+        )
     try:
         return ControlConfig(
             names=names,
@@ -378,7 +387,7 @@ def config_from_scenario(
             avoidance=sec.boolean("avoidance", True),
             saturation=sec.number("saturation", None, low=0.0, strict=True),
             obstacles=obstacles,
-            step=sec.number("step", DEFAULTS["step"], low=0.0, strict=True),
+            step=step,
             duration=duration,
             record_every=sec.integer("record_every", None, low=1),
             tracking_times=sec.numbers("tracking_times", None),

@@ -89,7 +89,7 @@ def _as_cells(path: Any, name: str) -> tuple[np.ndarray | None, list[Violation]]
     if isinstance(path, (str, bytes, Mapping)) or not _iterable(path):
         detail = f"expected a list of [x, y] cells, got {type(path).__name__}"
         return None, [Violation("length", (name,), detail=detail)]
-    fast = _fast_array(path)
+    fast = None if _has_bools(path) else _fast_array(path)
     if fast is not None:
         return fast, []
     # Slow path, only for malformed input: find the offending cells one by one.
@@ -105,6 +105,18 @@ def _as_cells(path: Any, name: str) -> tuple[np.ndarray | None, list[Violation]]
     if bad:
         return None, bad
     return np.array(good, dtype=np.int64).reshape(-1, 2), []
+
+
+def _has_bools(path: Any) -> bool:
+    """JSON ``true`` is not a coordinate, though numpy would read it as 1."""
+    if isinstance(path, np.ndarray):
+        return path.dtype.kind == "b"
+    return any(
+        isinstance(v, (bool, np.bool_))
+        for cell in path
+        if isinstance(cell, (list, tuple))
+        for v in cell
+    )
 
 
 def _iterable(x: Any) -> bool:
@@ -141,6 +153,8 @@ def _cell(cell: Any) -> tuple[int, int] | None:
         if isinstance(v, (bool, np.bool_)):
             return None
         if isinstance(v, (int, np.integer)):
+            if abs(int(v)) > _MAX_COORD:
+                return None
             out.append(int(v))
         elif (
             isinstance(v, (float, np.floating))
