@@ -10,7 +10,13 @@ import yaml
 
 from dpcopt.errors import InputError, OptionError
 from dpcopt.loading import load_scenario
-from dpcopt.outputs import JSON_SUFFIXES, PLOT_SUFFIXES, check_outputs, write_output
+from dpcopt.outputs import (
+    ANIMATION_SUFFIXES,
+    JSON_SUFFIXES,
+    PLOT_SUFFIXES,
+    check_outputs,
+    write_output,
+)
 from dpcopt.solve import METHODS, solve
 
 __all__ = ["add_parser", "run", "parse_options"]
@@ -30,6 +36,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the plan JSON of the contract")
     p.add_argument("--out", metavar="PLAN.json", help="also write the plan JSON to this file")
     p.add_argument("--plot", metavar="PLAN.png", help="draw the plan")
+    p.add_argument("--animate", metavar="PLAN.gif", help="animate the plan (GIF, Pillow writer)")
     p.add_argument("--plot-history", metavar="FILE.png", help="draw DPC's convergence history")
     p.add_argument("--step-labels", action="store_true", help="label each step on the plot")
     p.add_argument("--time-limit", type=float, metavar="S", help="seconds the method may take")
@@ -72,10 +79,20 @@ def parse_options(items: list[str]) -> dict[str, Any]:
 def run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     outputs = check_outputs(
-        {"--out": args.out, "--plot": args.plot, "--plot-history": args.plot_history},
+        {
+            "--out": args.out,
+            "--plot": args.plot,
+            "--animate": args.animate,
+            "--plot-history": args.plot_history,
+        },
         inputs=[args.scenario, *scenario.files],
         force=args.force,
-        suffixes={"--out": JSON_SUFFIXES, "--plot": PLOT_SUFFIXES, "--plot-history": PLOT_SUFFIXES},
+        suffixes={
+            "--out": JSON_SUFFIXES,
+            "--plot": PLOT_SUFFIXES,
+            "--animate": ANIMATION_SUFFIXES,
+            "--plot-history": PLOT_SUFFIXES,
+        },
     )
     if args.horizon is not None:
         try:
@@ -99,6 +116,19 @@ def run(args: argparse.Namespace) -> int:
     write_output(
         outputs["--plot"], lambda p: _plot(scenario, result, p, args.step_labels), option="--plot"
     )
+    if outputs["--animate"] is not None:
+        if result.paths is None:
+            sys.stderr.write(
+                f"dpcopt solve: {result.status}, no plan to animate; --animate skipped\n"
+            )
+        else:
+            from dpcopt.animate_plan import animate_plan
+
+            write_output(
+                outputs["--animate"],
+                lambda p: animate_plan(scenario, result.paths, p, title=_title(result)),
+                option="--animate",
+            )
     if outputs["--plot-history"] is not None:
         history = result.extra.get("history")
         if not history:
@@ -116,6 +146,11 @@ def run(args: argparse.Namespace) -> int:
     return result.exit_code
 
 
+def _title(result) -> str:
+    cost = "-" if result.cost is None else f"{result.cost:.3f}"
+    return f"{result.method}: {result.status}, cost {cost}"
+
+
 def _plot(scenario, result, path, step_labels: bool) -> None:
     from dpcopt.plot import plot_plan, plot_scenario, save_figure
 
@@ -129,6 +164,5 @@ def _plot(scenario, result, path, step_labels: bool) -> None:
             step_labels=step_labels,
             trajectory=result.extra.get("trajectory"),
         )
-        cost = "-" if result.cost is None else f"{result.cost:.3f}"
-        ax.set_title(f"{ax.get_title()}\n{result.method}: {result.status}, cost {cost}")
+        ax.set_title(f"{ax.get_title()}\n{_title(result)}")
     save_figure(ax, path)
