@@ -18,7 +18,7 @@ from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
 from dpcopt.solve import METHODS, solve
 from formulations.qp_problem import objective_value
 from formulations.qp_refine import RefineSettings, refine_trajectory
-from tests.conftest import EXAMPLES
+from conftest import EXAMPLES
 
 
 def random_scenario(seed: int) -> Scenario | None:

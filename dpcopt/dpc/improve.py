@@ -1,0 +1,101 @@
+"""Improvement sweeps on a valid plan: only valid, cheaper changes are kept.
+
+Once DPC's consensus has produced a plan without violations, each sweep visits
+the agents that cost more than their own lower bound, in a seeded random order,
+and tries two moves:
+
+1. *alone*: the agent's best response to the others with hard constraints (a
+   prohibitive weight :data:`HARD_WEIGHT` on every violation), kept if it is
+   valid and cheaper;
+2. *group*: when the agent's own cheapest path is blocked by a few others
+   (at most ``max_group``), it takes that path and the blockers replan one after
+   the other, in random order, with hard constraints against everyone already
+   placed (a small large-neighbourhood search, as in MAPF-LNS); kept only if
+   every blocker finds a valid path and the total cost drops.
+
+Sweeps repeat until one changes nothing, ``max_improve_sweeps`` or the time limit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dpcopt.dpc.loop import COST_TOLERANCE, Context, Plan, best_response, path_costs
+from dpcopt.dpc.penalties import pair_violations
+
+__all__ = ["HARD_WEIGHT", "MAX_GROUP", "improve"]
+
+HARD_WEIGHT = 1e9
+"""The weight of a hard constraint: any violation outprices every path."""
+MAX_GROUP = 6
+"""The most blockers a group move replans (each costs one best response)."""
+
+
+def improve(ctx: Context, plan: Plan, weights: np.ndarray, alone: np.ndarray) -> Plan:
+    """Run improvement sweeps on the valid ``plan``; ``alone`` holds each agent's own cheapest path."""
+    s = ctx.settings
+    k_all, horizon = plan.nodes.shape[0], ctx.model.horizon
+    no_violation = np.zeros((k_all, k_all, horizon + 1))
+    for _ in range(s.max_improve_sweeps):
+        changed = 0
+        for k in ctx.rng.permutation(k_all):
+            if ctx.clock.expired():
+                break
+            if plan.costs[k] <= ctx.lower[k] + COST_TOLERANCE:
+                continue
+            if _alone_move(ctx, plan, k) or _group_move(ctx, plan, k, alone[k]):
+                changed += 1
+        ctx.record(plan, no_violation, weights, "improve", changed)
+        if changed == 0 or ctx.clock.expired():
+            break
+    return plan
+
+
+def _hard(k_all: int, horizon: int, free: np.ndarray | None = None) -> np.ndarray:
+    w = np.full((k_all, horizon + 1), HARD_WEIGHT)
+    if free is not None:
+        w[free] = 0.0
+    return w
+
+
+def _alone_move(ctx: Context, plan: Plan, k: int) -> bool:
+    k_all, horizon = plan.nodes.shape[0], ctx.model.horizon
+    nodes = best_response(ctx, plan, k, _hard(k_all, horizon), jitter=False)
+    if len(nodes) == 0:
+        return False
+    trial = path_costs(ctx.model, nodes[None], plan.goals[k : k + 1], ctx.rule)[0]
+    if trial >= plan.costs[k] - COST_TOLERANCE:
+        return False
+    old = plan.nodes[k].copy()
+    plan.set_agent(k, nodes)
+    if pair_violations(ctx.model, plan.cells, rows=np.array([k])).any():
+        plan.set_agent(k, old)
+        return False
+    return True
+
+
+def _group_move(ctx: Context, plan: Plan, k: int, own: np.ndarray) -> bool:
+    k_all, horizon = plan.nodes.shape[0], ctx.model.horizon
+    trial = plan.copy()
+    trial.set_agent(k, own)
+    blocked_by = pair_violations(ctx.model, trial.cells, rows=np.array([k]))[0].any(axis=1)
+    group = np.flatnonzero(blocked_by)
+    if len(group) == 0 or len(group) > MAX_GROUP:
+        return False
+    pending = np.zeros(k_all, dtype=bool)
+    pending[group] = True
+    for j in ctx.rng.permutation(group):
+        # Blockers not yet replanned are out of the plan: they constrain no one.
+        nodes = best_response(ctx, trial, j, _hard(k_all, horizon, free=pending), jitter=False)
+        if len(nodes) == 0:
+            return False
+        trial.set_agent(j, nodes)
+        pending[j] = False
+        v = pair_violations(ctx.model, trial.cells, rows=np.array([j]))[0]
+        if v[~pending].any():
+            return False
+    if trial.cost >= plan.cost - COST_TOLERANCE:
+        return False
+    for j in (k, *group):
+        plan.set_agent(j, trial.nodes[j])
+    return True

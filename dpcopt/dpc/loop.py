@@ -1,0 +1,229 @@
+"""DPC's iterations at one horizon: best responses and weight growth (eqs. 23-25).
+
+One *iteration* (eq. 25): the weights grow where the current plan violates a
+constraint (:mod:`dpcopt.dpc.weights`), then agents replan by their exact best
+response (:func:`best_response`) to the others' paths:
+
+- ``sequential`` (Gauss-Seidel): one agent after the other, in a fresh seeded
+  random order each iteration, each seeing the paths already updated;
+- ``synchronous`` (Jacobi): every agent against the paths broadcast at the end
+  of the previous iteration, all updated together, as a distributed team would.
+
+An agent whose path violates nothing and already costs its own lower bound is a
+fixed point of its best response and is skipped. The loop stops at the first
+plan without violations (then :mod:`dpcopt.dpc.improve` takes over), when the
+iterations run out, when no new lowest violation appears for ``patience``
+iterations, or at the time limit.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from dpcopt.dpc.options import Settings
+from dpcopt.dpc.penalties import PenaltyModel, pair_violations, path_moves, penalty_arrays
+from dpcopt.dpc.weights import increment_weights
+from dpcopt.graph import TimeExpandedGraph
+from dpcopt.paths import cheapest_path
+
+__all__ = ["Clock", "Plan", "Context", "path_costs", "best_response", "consensus"]
+
+COST_TOLERANCE = 1e-9
+
+
+class Clock:
+    """Wall time since the start, and whether ``time_limit`` has run out."""
+
+    def __init__(self, time_limit: float | None) -> None:
+        self.start = time.perf_counter()
+        self.deadline = None if time_limit is None else self.start + float(time_limit)
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.start
+
+    def expired(self) -> bool:
+        return self.deadline is not None and time.perf_counter() >= self.deadline
+
+
+def path_costs(model: PenaltyModel, nodes: np.ndarray, goals: np.ndarray, rule: str) -> np.ndarray:
+    """``(K,)`` cost of each agent's node path under ``rule`` (SCENARIO.md).
+
+    ``time``: the step of the last arrival at the goal; ``distance``: length travelled.
+    """
+    if rule == "time":
+        away = nodes != goals[:, None]
+        tau = nodes.shape[1] - 1
+        last_away = tau - np.argmax(away[:, ::-1], axis=1)
+        return np.where(away.any(axis=1), last_away + 1, 0).astype(float)
+    moves = path_moves(model, model.graph.cells[nodes])
+    return model.graph.step_length[moves].sum(axis=1)
+
+
+class Plan:
+    """Every agent's current path as nodes, cells, moves and costs (kept in sync)."""
+
+    def __init__(
+        self, model: PenaltyModel, nodes: np.ndarray, goals: np.ndarray, rule: str
+    ) -> None:
+        self.model, self.goals, self.rule = model, goals, rule
+        self.nodes = np.array(nodes, dtype=np.int64)
+        self.cells = model.graph.cells[self.nodes]
+        self.moves = path_moves(model, self.cells)
+        self.costs = path_costs(model, self.nodes, goals, rule)
+
+    def set_agent(self, k: int, nodes: np.ndarray) -> None:
+        self.nodes[k] = nodes
+        self.cells[k] = self.model.graph.cells[nodes]
+        self.moves[k] = path_moves(self.model, self.cells[k : k + 1])[0]
+        self.costs[k] = path_costs(
+            self.model, self.nodes[k : k + 1], self.goals[k : k + 1], self.rule
+        )[0]
+
+    def copy(self) -> Plan:
+        return Plan(self.model, self.nodes, self.goals, self.rule)
+
+    @property
+    def cost(self) -> float:
+        return float(self.costs.sum())
+
+
+@dataclass
+class Context:
+    """Everything one horizon's iterations share (mutable: history, best plan, rng)."""
+
+    model: PenaltyModel
+    tegs: tuple[TimeExpandedGraph, ...]
+    rule: str
+    lower: np.ndarray
+    settings: Settings
+    clock: Clock
+    rng: np.random.Generator
+    bar: Any = None
+    history: list[dict[str, Any]] = field(default_factory=list)
+    best: Plan | None = None
+    best_key: tuple[float, float] = (np.inf, np.inf)
+    iteration: int = 0
+
+    def record(
+        self, plan: Plan, violation: np.ndarray, weights: np.ndarray, phase: str, replanned: int
+    ) -> None:
+        total = float(violation.sum()) / 2.0  # V is symmetric: count each pair once
+        pairs = int(np.count_nonzero(np.triu(violation.any(axis=2), 1)))
+        self.history.append(
+            {
+                "iteration": self.iteration,
+                "phase": phase,
+                "horizon": self.model.horizon,
+                "cost": plan.cost,
+                "violation": total,
+                "violated_pairs": pairs,
+                "max_weight": float(weights.max()) if weights.size else 0.0,
+                "replanned": int(replanned),
+                "time": self.clock.elapsed(),
+            }
+        )
+        key = (total, plan.cost)
+        if key < self.best_key:
+            self.best, self.best_key = plan.copy(), key
+        if self.bar is not None:
+            self.bar.update(1)
+            self.bar.set_postfix(cost=f"{plan.cost:.6g}", violation=f"{total:.3g}", pairs=pairs)
+        self.iteration += 1
+
+
+def best_response(
+    ctx: Context, plan: Plan, k: int, weights: np.ndarray, *, jitter: bool
+) -> np.ndarray:
+    """Agent ``k``'s exact cheapest path given the others' paths in ``plan`` (eq. 24).
+
+    ``weights`` is ``W[k]``, ``(K, T + 1)``. With ``jitter``, a seeded random
+    price per node and step, below ``settings.jitter`` summed over a path,
+    breaks ties between equal-cost paths, so that symmetric agents do not
+    mirror each other and conflicts do not sit still.
+    """
+    node, edge = penalty_arrays(ctx.model, plan.cells, plan.moves, k, weights)
+    if jitter and ctx.settings.jitter > 0:
+        # Scaled so that a whole path's random price stays below `jitter`.
+        node += (ctx.settings.jitter / node.shape[0]) * ctx.rng.random(node.shape)
+    found = cheapest_path(ctx.tegs[k], ctx.rule, node_penalty=node, edge_penalty=edge)
+    return found.nodes
+
+
+def consensus(
+    ctx: Context, plan: Plan, weights: np.ndarray, *, budget: int, patience: int | None
+) -> tuple[Plan, np.ndarray, str, int]:
+    """Iterate best responses and weight growth until no violation is left.
+
+    Parameters
+    ----------
+    budget : int
+        Most iterations to run.
+    patience : int or None
+        Stop early after this many iterations without a new lowest total violation.
+
+    Returns
+    -------
+    plan, weights, why, used
+        The last plan and weights, why it stopped (``"valid"``, ``"iterations"``,
+        ``"stalled"`` or ``"time"``) and the iterations used.
+    """
+    s = ctx.settings
+    k_all = plan.nodes.shape[0]
+    violation = pair_violations(ctx.model, plan.cells)
+    ctx.record(plan, violation, weights, "consensus", 0)
+    lowest, since = float(violation.sum()), 0
+    for used in range(budget):
+        if not violation.any():
+            return plan, weights, "valid", used
+        if ctx.clock.expired():
+            return plan, weights, "time", used
+        if patience is not None and since >= patience:
+            return plan, weights, "stalled", used
+        weights = increment_weights(
+            weights, violation, rule=s.increment, step=s.step, scope=s.scope
+        )
+        priced = weights + s.avoid if s.avoid > 0 else weights
+        replanned = 0
+        if s.update == "sequential":
+            for k in ctx.rng.permutation(k_all):
+                if ctx.clock.expired():
+                    break
+                if _settled(ctx, plan, k):
+                    continue
+                plan.set_agent(k, best_response(ctx, plan, k, priced[k], jitter=True))
+                replanned += 1
+        else:
+            active = np.flatnonzero(
+                violation.any(axis=(1, 2)) | (plan.costs > ctx.lower + COST_TOLERANCE)
+            )
+            if s.inertia > 0 and len(active) > 1:
+                # Each agent keeps its path with probability `inertia`: without it the two
+                # agents of a violated pair dodge (and come back) together, forever.
+                keep = ctx.rng.random(len(active)) < s.inertia
+                if keep.all():
+                    keep[ctx.rng.integers(len(active))] = False
+                active = active[~keep]
+            new = {}
+            for k in active:
+                if ctx.clock.expired():
+                    break
+                new[k] = best_response(ctx, plan, k, priced[k], jitter=True)
+            for k, nodes in new.items():
+                plan.set_agent(k, nodes)
+            replanned = len(new)
+        violation = pair_violations(ctx.model, plan.cells)
+        ctx.record(plan, violation, weights, "consensus", replanned)
+        total = float(violation.sum())
+        lowest, since = (total, 0) if total < lowest - 1e-12 else (lowest, since + 1)
+    return plan, weights, "valid" if not violation.any() else "iterations", budget
+
+
+def _settled(ctx: Context, plan: Plan, k: int) -> bool:
+    """True when agent ``k`` violates nothing and costs its bound: its own best response."""
+    if plan.costs[k] > ctx.lower[k] + COST_TOLERANCE:
+        return False
+    return not pair_violations(ctx.model, plan.cells, rows=np.array([k])).any()

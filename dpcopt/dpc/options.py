@@ -1,0 +1,89 @@
+"""DPC's options as one frozen, validated value (the defaults live in :func:`dpcopt.dpc.solve_dpc`)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from dpcopt.dpc.weights import INCREMENT_RULES, SCOPES
+from dpcopt.errors import OptionError
+
+__all__ = ["UPDATES", "Settings", "check_count"]
+
+UPDATES = ("sequential", "synchronous")
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The options of one DPC run, checked at construction (:class:`~dpcopt.errors.OptionError`).
+
+    Field names are the keyword options of :func:`dpcopt.dpc.solve_dpc`
+    (``scope`` is its ``weights``).
+
+    Examples
+    --------
+    >>> Settings(max_iterations=10, update="gauss", increment="constant", step=0.25,
+    ...     scope="both", avoid=0.0, jitter=0.0, inertia=0.5, improve=True,
+    ...     max_improve_sweeps=5, seed=0, patience=10)
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.OptionError: update: expected one of sequential, synchronous (got 'gauss')
+    """
+
+    max_iterations: int
+    update: str
+    increment: str
+    step: float
+    scope: str
+    avoid: float
+    jitter: float
+    inertia: float
+    improve: bool
+    max_improve_sweeps: int
+    seed: int
+    patience: int
+
+    def __post_init__(self) -> None:
+        check_count(self.max_iterations, "max_iterations", minimum=0)
+        check_count(self.max_improve_sweeps, "max_improve_sweeps", minimum=0)
+        check_count(self.seed, "seed", minimum=0)
+        check_count(self.patience, "patience", minimum=1)
+        _check_choice(self.update, "update", UPDATES)
+        _check_choice(self.increment, "increment", INCREMENT_RULES)
+        _check_choice(self.scope, "weights", SCOPES)
+        for key, positive in (
+            ("step", True),
+            ("avoid", False),
+            ("jitter", False),
+            ("inertia", False),
+        ):
+            value = getattr(self, key)
+            _check_number(value, key, positive=positive)
+            object.__setattr__(self, key, float(value))
+        if self.inertia >= 1:
+            raise OptionError("expected a probability in [0, 1)", key="inertia", value=self.inertia)
+        if not isinstance(self.improve, (bool, np.bool_)):
+            raise OptionError("expected true or false", key="improve", value=self.improve)
+        object.__setattr__(self, "improve", bool(self.improve))
+
+
+def check_count(value: Any, key: str, *, minimum: int) -> None:
+    """An integer (not a bool) ``>= minimum``, else an :class:`OptionError` naming ``key``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise OptionError(f"expected an integer >= {minimum}", key=key, value=value)
+
+
+def _check_choice(value: Any, key: str, choices: tuple[str, ...]) -> None:
+    if not isinstance(value, str) or value not in choices:
+        raise OptionError(f"expected one of {', '.join(choices)}", key=key, value=value)
+
+
+def _check_number(value: Any, key: str, *, positive: bool) -> None:
+    ok = not isinstance(value, bool) and isinstance(value, (int, float, np.integer, np.floating))
+    ok = ok and math.isfinite(value) and (value > 0 if positive else value >= 0)
+    if not ok:
+        bound = "> 0" if positive else ">= 0"
+        raise OptionError(f"expected a finite number {bound}", key=key, value=value)
