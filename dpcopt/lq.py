@@ -186,6 +186,12 @@ def lq_cost(
     return float(ca.dot(ca.DM(_weights(t, rule)), ca.DM(at_samples)))
 
 
+def _deviation_dynamics(d: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``A``, ``B``, ``C`` of ``x = (delta, delta')``, ``x' = A x + B dT``, ``delta = C x``."""
+    z, i = np.zeros((d, d)), np.eye(d)
+    return np.block([[z, i], [z, z]]), np.vstack([z, -i]), np.hstack([i, z])
+
+
 def _riccati_sweep(d: int, k: int, n: int, Q: np.ndarray, F: np.ndarray, steps: int) -> ca.Function:
     """CasADi function: the backward sweep over ``n - 1`` intervals, ``steps`` RK4 steps each.
 
@@ -193,9 +199,7 @@ def _riccati_sweep(d: int, k: int, n: int, Q: np.ndarray, F: np.ndarray, steps: 
     (adaptive solvers crawl over those); inside an interval the data are
     linear in time, so each stage sees them exactly.
     """
-    A = np.block([[np.zeros((d, d)), np.eye(d)], [np.zeros((d, d)), np.zeros((d, d))]])
-    B = np.vstack([np.zeros((d, d)), -np.eye(d)])
-    C = np.hstack([np.eye(d), np.zeros((d, d))])
+    A, B, C = _deviation_dynamics(d)
     A, C, G, Qd = ca.DM(A), ca.DM(C), ca.DM(B @ np.linalg.solve(F, B.T)), ca.DM(Q)
     size = 4 * d * d + 2 * d * k + 1
     x, E, U = ca.SX.sym("x", size), ca.SX.sym("E", d, k), ca.SX.sym("U", d, k)
@@ -230,10 +234,9 @@ def _riccati_optimum(
 ) -> tuple[float, int]:
     n, k, d = e.shape
     h = np.diff(t)
-    A = np.block([[np.zeros((d, d)), np.eye(d)], [np.zeros((d, d)), np.zeros((d, d))]])
+    A, _, C = _deviation_dynamics(d)
     g = np.zeros((2 * d, 2 * d))
     g[d:, d:] = np.linalg.inv(F)
-    C = np.hstack([np.eye(d), np.zeros((d, d))])
     rho = float(np.abs(np.linalg.eigvals(np.block([[A, -g], [-C.T @ Q @ C, -A.T]]))).max())
     # interval i of the sweep runs in reversed time from sample n-1-i to n-2-i
     er, ur = e[::-1].transpose(2, 0, 1), u[::-1].transpose(2, 0, 1)  # (d, n, k)

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["STATUSES", "Outcome", "Result", "relative_gap"]
+__all__ = ["STATUSES", "Outcome", "Result", "relative_gap", "jsonable"]
 
 STATUSES = ("optimal", "feasible", "infeasible", "unknown")
 SUCCESS = ("optimal", "feasible")
@@ -137,7 +137,7 @@ class Result:
         if self.message:
             d["message"] = self.message
         if extra:
-            d["extra"] = _jsonable(dict(self.extra))
+            d["extra"] = jsonable(dict(self.extra))
         return d
 
     def to_json(self, *, indent: int | None = None, extra: bool = False) -> str:
@@ -154,20 +154,33 @@ def _num(x: float | None) -> float | None:
     return float(x)
 
 
-def _jsonable(x: Any) -> Any:
-    """Best-effort conversion of numpy values for ``extra`` in JSON."""
-    if isinstance(x, Mapping):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    if isinstance(x, np.generic):
-        return x.item()
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    if hasattr(x, "to_dict"):
-        return _jsonable(x.to_dict())
-    if isinstance(x, (str, int, float, bool)) or x is None:
-        return x
-    return repr(x)
+def jsonable(value: Any) -> Any:
+    """``value`` as strict JSON data: numpy scalars and arrays to Python, non-finite floats to None.
+
+    Mappings, lists and tuples are converted item by item, objects with a
+    ``to_dict`` by it; anything else JSON cannot hold becomes its ``repr``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> jsonable({"a": np.float64(1.5), "b": [np.inf, 2], "c": np.arange(2), "d": np.bool_(True)})
+    {'a': 1.5, 'b': [None, 2], 'c': [0, 1], 'd': True}
+    """
+    if isinstance(value, Mapping):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return jsonable(value.tolist())
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        v = float(value)
+        return v if math.isfinite(v) else None
+    if hasattr(value, "to_dict"):
+        return jsonable(value.to_dict())
+    if isinstance(value, str) or value is None:
+        return value
+    return repr(value)

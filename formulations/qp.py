@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 
 from dpcopt.continuous import as_trajectory, trajectory_length, validate_trajectory
+from dpcopt.dpc.options import check_count
 from dpcopt.errors import OptionError
 from dpcopt.graph import default_horizon
 from dpcopt.result import Outcome
@@ -128,9 +129,9 @@ def solve_qp(
     """
     if mode not in MODES:
         raise OptionError(f"expected one of {', '.join(MODES)}", key="mode", value=mode)
-    _check_int(sides, "sides", 3)
+    check_count(sides, "sides", minimum=3)
     if horizon is not None:
-        _check_int(horizon, "horizon", 0)
+        check_count(horizon, "horizon", minimum=0)
     if mode == "bound":
         return _bound(scenario, horizon, sides, tighten, time_limit)
     try:
@@ -148,11 +149,6 @@ def solve_qp(
         reason = reason.rsplit(", got ", 1)[0]  # OptionError appends the value itself
         raise OptionError(reason, key=key, value=locals().get(key)) from None
     return _refine(scenario, settings, start, paths, horizon, time_limit, progress)
-
-
-def _check_int(value: Any, key: str, low: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-        raise OptionError(f"expected an integer >= {low}", key=key, value=value)
 
 
 def _bound(scenario, horizon, sides, tighten, time_limit) -> Outcome:

@@ -59,8 +59,8 @@ from formulations.qp_problem import (
 __all__ = ["RefineSettings", "Refinement", "refine_trajectory", "MARGIN"]
 
 MARGIN = 1e-6
-OSQP_EPS = 1e-7
 """Distance kept beyond ``r`` and within ``pi`` where the current iterate allows it."""
+OSQP_EPS = 1e-7
 
 
 @dataclass(frozen=True)

@@ -3,59 +3,18 @@ plans of other methods, and infeasibility."""
 
 from __future__ import annotations
 
-import importlib
-
 import numpy as np
 import pytest
+from conftest import method_or_skip
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scenarios_for_tests import random_scenario
 
 from dpcopt.errors import OptionError
 from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
-from dpcopt.solve import METHODS, solve
+from dpcopt.solve import solve
 from formulations.qp import plan_energy, solve_qp
 from formulations.qp_bound import cost_bound_from_energy, displacement_bound, energy_bound
-
-
-def random_scenario(seed: int) -> Scenario | None:
-    """A small random scenario (or None when the draw cannot make one)."""
-    rng = np.random.default_rng(seed)
-    w, h = int(rng.integers(4, 7)), int(rng.integers(3, 6))
-    free = rng.random((h, w)) >= 0.15
-    cells = [(x, y) for y in range(h) for x in range(w) if free[y, x]]
-    k = int(rng.integers(2, 4))
-    if len(cells) < 2 * k:
-        return None
-    pick = rng.permutation(len(cells))
-    starts = [cells[i] for i in pick[:k]]
-    goals = [cells[i] for i in rng.permutation(len(cells))[:k]]
-    r = float(rng.choice([0.0, 1.0]))
-    comm = ()
-    if rng.random() < 0.6:
-        pi = float(rng.choice([2.0, 3.0, 4.5]))
-        comm = (
-            CommunicationWindow(
-                0, None, tuple((a, b) for a in range(k) for b in range(a + 1, k)), pi
-            ),
-        )
-    return Scenario(
-        grid=GridMap(free),
-        agents=tuple(Agent(f"a{i}", starts[i], goals[i]) for i in range(k)),
-        moves=int(rng.choice([4, 8])),
-        cost=str(rng.choice(["distance", "time"])),
-        separation=r,
-        separation_check=str(rng.choice(["motion", "steps"])),
-        communication=comm,
-    )
-
-
-def method_or_skip(method: str) -> None:
-    module = METHODS[method].partition(":")[0]
-    try:
-        importlib.import_module(module)
-    except ImportError as exc:
-        pytest.skip(f"method {method!r} ({module}) is not importable yet: {exc}")
-
 
 # -- closed forms ----------------------------------------------------------
 

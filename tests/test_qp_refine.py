@@ -3,53 +3,21 @@ the continuous validator and never raises the objective of the grid plan it star
 
 from __future__ import annotations
 
-import importlib
-
 import numpy as np
 import osqp
 import pytest
+from conftest import EXAMPLES, method_or_skip
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scenarios_for_tests import random_scenario
 
 from dpcopt.continuous import trajectory_length, validate_trajectory
 from dpcopt.errors import OptionError
 from dpcopt.loading import load_scenario
 from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
-from dpcopt.solve import METHODS, solve
+from dpcopt.solve import solve
 from formulations.qp_problem import objective_value
 from formulations.qp_refine import RefineSettings, refine_trajectory
-from conftest import EXAMPLES
-
-
-def random_scenario(seed: int) -> Scenario | None:
-    rng = np.random.default_rng(seed)
-    w, h = int(rng.integers(4, 8)), int(rng.integers(3, 7))
-    free = rng.random((h, w)) >= 0.2
-    cells = [(x, y) for y in range(h) for x in range(w) if free[y, x]]
-    k = int(rng.integers(1, 4))
-    if len(cells) < 2 * k:
-        return None
-    starts = [cells[i] for i in rng.permutation(len(cells))[:k]]
-    goals = [cells[i] for i in rng.permutation(len(cells))[:k]]
-    comm = ()
-    if k > 1 and rng.random() < 0.5:
-        comm = (CommunicationWindow(0, None, ((0, 1),), float(rng.choice([2.0, 3.0, 5.0]))),)
-    return Scenario(
-        grid=GridMap(free),
-        agents=tuple(Agent(f"a{i}", starts[i], goals[i]) for i in range(k)),
-        moves=int(rng.choice([4, 8])),
-        separation=float(rng.choice([0.0, 1.0])),
-        separation_check=str(rng.choice(["motion", "steps"])),
-        communication=comm,
-    )
-
-
-def method_or_skip(method: str) -> None:
-    module = METHODS[method].partition(":")[0]
-    try:
-        importlib.import_module(module)
-    except ImportError as exc:
-        pytest.skip(f"method {method!r} ({module}) is not importable yet: {exc}")
 
 
 def check_refinement(s: Scenario, grid_paths: np.ndarray, result) -> None:
@@ -77,7 +45,17 @@ def check_refinement(s: Scenario, grid_paths: np.ndarray, result) -> None:
 @given(seed=st.integers(0, 10**6))
 def test_refined_random_plans_are_valid_and_no_worse(method, seed):
     method_or_skip(method)
-    s = random_scenario(seed)
+    s = random_scenario(
+        seed,
+        width=(4, 7),
+        height=(3, 6),
+        blocked=0.2,
+        agents=(1, 3),
+        linked=0.5,
+        ranges=(2.0, 3.0, 5.0),
+        all_pairs=False,
+        costs=None,
+    )
     if s is None:
         return
     plan = solve(s, method=method, time_limit=10)

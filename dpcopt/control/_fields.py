@@ -51,11 +51,8 @@ class Section:
     def reject_unknown(self, allowed: set[str] | frozenset[str]) -> None:
         for name in self.data:
             if name not in allowed:
-                raise InputError(
-                    f"unknown key (expected one of {', '.join(sorted(allowed))})",
-                    file=self.file,
-                    key=self.path(str(name)),
-                    value=name,
+                raise self.error(
+                    f"unknown key (expected one of {', '.join(sorted(allowed))})", str(name), name
                 )
 
     def has(self, name: str) -> bool:
@@ -127,12 +124,7 @@ class Section:
             or not all(is_number(x) and math.isfinite(x) for x in v)
         ):
             want = " or ".join(str(s) for s in sorted(set(sizes)))
-            raise InputError(
-                f"expected a list of {want} finite numbers",
-                file=self.file,
-                key=self.path(name),
-                value=v,
-            )
+            raise self.error(f"expected a list of {want} finite numbers", name, v)
         return np.array(v, dtype=float)
 
     def numbers(self, name: str, default: Sequence[float] | None, *, low: float = 0.0) -> Any:
@@ -155,11 +147,8 @@ class Section:
         out = {}
         for who, v in sec.data.items():
             if who not in names:
-                raise InputError(
-                    f"unknown agent (expected one of {', '.join(names)})",
-                    file=self.file,
-                    key=sec.path(str(who)),
-                    value=who,
+                raise sec.error(
+                    f"unknown agent (expected one of {', '.join(names)})", str(who), who
                 )
             out[who] = sec.vector(str(who), sizes, value=v)
         return out

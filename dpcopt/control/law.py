@@ -31,6 +31,8 @@ import math
 
 import numpy as np
 
+from dpcopt.analysis.spectrum import exact_threshold
+
 __all__ = ["linear_input", "saturate", "gamma_threshold"]
 
 
@@ -62,21 +64,16 @@ def gamma_threshold(matrix: np.ndarray, *, tol: float = 1e-9) -> float:
     """The exact threshold gamma* for ``[[0, I], [-M, -gamma M]]`` (PAPER_NOTES section 3).
 
     ``gamma* = max |Im mu| / (|mu| sqrt(-Re mu))`` over the nonzero
-    eigenvalues ``mu`` of ``-M``; 0 when they are all real. ``M`` is the
-    Laplacian ``L`` (pure consensus) or ``L + B`` (a pinned leader). Returns
-    ``inf`` when some nonzero ``mu`` has ``Re mu >= 0`` (no gamma works).
+    eigenvalues ``mu`` of ``-M`` (:func:`dpcopt.analysis.spectrum.exact_threshold`
+    at ``beta = 0``); 0 when they are all real. ``M`` is the Laplacian ``L``
+    (pure consensus) or ``L + B`` (a pinned leader), which is why the zeros and
+    real parts are found here with a tolerance, not over the SCCs of a topology.
+    Returns ``inf`` when some nonzero ``mu`` has ``Re mu >= 0`` (no gamma works).
     """
     mu = -np.linalg.eigvals(np.asarray(matrix, dtype=float))
     scale = max(1.0, float(np.max(np.abs(mu)))) if mu.size else 1.0
-    worst = 0.0
-    for m in mu:
-        if abs(m) <= tol * scale:
-            continue
-        if abs(m.imag) <= tol * scale:
-            if m.real >= 0:
-                return math.inf
-            continue
-        if m.real >= -tol * scale:
-            return math.inf
-        worst = max(worst, abs(m.imag) / (abs(m) * math.sqrt(-m.real)))
-    return worst
+    mu = mu[np.abs(mu) > tol * scale]
+    real = np.abs(mu.imag) <= tol * scale
+    if np.any(real & (mu.real >= 0)) or np.any(~real & (mu.real >= -tol * scale)):
+        return math.inf
+    return exact_threshold(np.where(real, mu.real + 0j, mu))

@@ -30,6 +30,7 @@ import numpy as np
 from dpcopt.control.estimator import left_null_vector
 from dpcopt.control.law import gamma_threshold
 from dpcopt.control.result import SimulationResult
+from dpcopt.result import jsonable  # re-exported: it was defined here first
 from dpcopt.topology import Topology
 
 __all__ = ["run_metrics", "approach_time", "pair_distance_range", "jsonable", "TRACKING_ERROR"]
@@ -199,28 +200,3 @@ def run_metrics(result: SimulationResult) -> dict[str, Any]:
         wall_time=result.wall_time,
     )
     return out
-
-
-def jsonable(value: Any) -> Any:
-    """numpy scalars and arrays to Python; non-finite floats to ``None`` (strict JSON).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> jsonable({"a": np.float64(1.5), "b": [np.inf, 2]})
-    {'a': 1.5, 'b': [None, 2]}
-    """
-    if isinstance(value, dict):
-        return {str(k): jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return jsonable(value.tolist())
-    if isinstance(value, (np.bool_, bool)):
-        return bool(value)
-    if isinstance(value, (np.integer, int)):
-        return int(value)
-    if isinstance(value, (np.floating, float)):
-        v = float(value)
-        return v if math.isfinite(v) else None
-    return value
