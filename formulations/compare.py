@@ -1,0 +1,280 @@
+"""Run several methods on one scenario and compare them against the best proved bound.
+
+Every method goes through the front door (:func:`dpcopt.solve`), so every
+plan is validated and priced by the contract. The *best proved bound* is the
+largest ``lower_bound`` among the methods that planned at the common horizon
+(a bound at one horizon says nothing about another); each row's gap is
+``(cost - best) / cost``. With an energy column, each plan's energy
+``sum ||p(t+1) - p(t)||^2`` is reported next to the QP's energy bound
+(:mod:`formulations.qp`, imported only when asked for).
+
+Examples
+--------
+>>> from dpcopt.scenario import Agent, GridMap, Scenario
+>>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
+...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0)
+>>> c = compare_methods(s, ["independent", "milp"])
+>>> [(r.method, r.status, r.cost) for r in c.rows]
+[('independent', 'unknown', 4.0), ('milp', 'optimal', 6.0)]
+>>> c.best_bound, c.rows[1].gap_to_best
+(6.0, 0.0)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from dpcopt.errors import OptionError
+from dpcopt.graph import default_horizon
+from dpcopt.result import Result
+from dpcopt.scenario import Scenario
+from dpcopt.solve import METHODS, solve
+
+__all__ = [
+    "ComparisonRow",
+    "Comparison",
+    "compare_methods",
+    "comparison_table",
+    "parse_methods",
+    "plot_comparison",
+]
+
+
+@dataclass(frozen=True)
+class ComparisonRow:
+    """One method's outcome: the contract's fields, its gap to the best bound, its energy."""
+
+    method: str
+    status: str
+    cost: float | None
+    lower_bound: float | None
+    gap: float | None
+    gap_to_best: float | None
+    solve_time: float
+    horizon: int | None
+    message: str | None = None
+    energy: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: _num(v) for k, v in self.__dict__.items()}
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """All rows, the best proved bound and which method proved it, and the energy bound."""
+
+    scenario: str
+    horizon: int
+    rows: tuple[ComparisonRow, ...]
+    best_bound: float | None
+    best_bound_method: str | None
+    energy_bound: float | None = None
+    notes: tuple[str, ...] = field(default_factory=tuple)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "scenario": self.scenario,
+            "horizon": self.horizon,
+            "best_bound": _num(self.best_bound),
+            "best_bound_method": self.best_bound_method,
+            "energy_bound": _num(self.energy_bound),
+            "rows": [r.to_dict() for r in self.rows],
+            "notes": list(self.notes),
+        }
+
+
+def _num(x: Any) -> Any:
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def parse_methods(text: str) -> list[str]:
+    """``"dpc,milp"`` -> ``["dpc", "milp"]``; unknown or repeated names raise :class:`OptionError`.
+
+    Examples
+    --------
+    >>> parse_methods("independent, milp")
+    ['independent', 'milp']
+    """
+    names = [m.strip() for m in text.split(",") if m.strip()]
+    if not names:
+        raise OptionError("expected a comma-separated list of methods", key="--methods", value=text)
+    for name in names:
+        if name not in METHODS:
+            raise OptionError(
+                f"unknown method (expected {', '.join(METHODS)})", key="--methods", value=name
+            )
+    if len(set(names)) != len(names):
+        raise OptionError("a method is listed twice", key="--methods", value=text)
+    return names
+
+
+def _energy_tools():
+    """``(plan_energy, bound_function)`` from :mod:`formulations.qp`, or ``None`` if absent."""
+    try:
+        from formulations.qp import plan_energy
+    except ImportError:
+        return None
+
+    def bound(scenario: Scenario, time_limit: float | None) -> float | None:
+        result = solve(scenario, method="qp", mode="bound", time_limit=time_limit)
+        value = result.extra.get("energy_bound")
+        return None if value is None else float(value)
+
+    return plan_energy, bound
+
+
+def compare_methods(
+    scenario: Scenario,
+    methods: Sequence[str],
+    *,
+    time_limit: float | None = None,
+    energy: bool = False,
+    options: dict[str, dict[str, Any]] | None = None,
+    notify: Callable[[str], None] | None = None,
+) -> Comparison:
+    """Run ``methods`` (their default options, plus ``options[method]``) and compare them.
+
+    ``notify(name)`` is called before each method runs (the CLI prints it).
+    An energy column is added when ``energy`` is true or ``"qp"`` is a method.
+    """
+    options = options or {}
+    horizon = default_horizon(scenario)
+    results: list[Result] = []
+    for name in methods:
+        if notify is not None:
+            notify(name)
+        kwargs = dict(options.get(name, {}))
+        if time_limit is not None:
+            kwargs.setdefault("time_limit", time_limit)
+        results.append(solve(scenario, method=name, **kwargs))
+    notes: list[str] = []
+    same = [r for r in results if r.horizon == horizon]
+    for r in results:
+        if r.horizon != horizon:
+            notes.append(
+                f"{r.method} planned at horizon {r.horizon}, not {horizon}: its bound is left out"
+            )
+    bounded = [r for r in same if r.lower_bound is not None and r.status != "infeasible"]
+    best = max(bounded, key=lambda r: (r.lower_bound, r.status == "optimal")) if bounded else None
+    best_bound = None if best is None else float(best.lower_bound)
+    infeasible = [r.method for r in same if r.status == "infeasible"]
+    if infeasible:
+        notes.append(f"proved infeasible at horizon {horizon} by {', '.join(infeasible)}")
+    plan_energy = energy_bound = None
+    if energy or "qp" in methods:
+        tools = _energy_tools()
+        if tools is None:
+            notes.append("energy column skipped: formulations.qp is not available")
+        else:
+            plan_energy, bound_of = tools
+            energy_bound = bound_of(scenario, time_limit)
+    rows = []
+    for r in results:
+        to_best = None
+        if best_bound is not None and r.cost is not None and r.horizon == horizon and r.success:
+            to_best = 0.0 if r.cost == 0 else max(0.0, (r.cost - best_bound) / r.cost)
+        e = (
+            plan_energy(scenario, r.paths)
+            if plan_energy is not None and r.paths is not None
+            else None
+        )
+        rows.append(
+            ComparisonRow(
+                method=r.method,
+                status=r.status,
+                cost=r.cost,
+                lower_bound=r.lower_bound,
+                gap=r.gap,
+                gap_to_best=to_best,
+                solve_time=float(r.solve_time),
+                horizon=r.horizon,
+                message=r.message,
+                energy=e,
+            )
+        )
+    return Comparison(
+        scenario=scenario.name or "",
+        horizon=horizon,
+        rows=tuple(rows),
+        best_bound=best_bound,
+        best_bound_method=None if best is None else best.method,
+        energy_bound=energy_bound,
+        notes=tuple(notes),
+    )
+
+
+def comparison_table(c: Comparison) -> str:
+    """The rows as aligned text, then the best bound and the notes."""
+    energy = any(r.energy is not None for r in c.rows) or c.energy_bound is not None
+    head = ["method", "status", "cost", "lower bound", "gap", "gap to best", "time (s)"]
+    if energy:
+        head.append("energy")
+    lines = [head]
+    for r in c.rows:
+        cells = [
+            r.method,
+            r.status,
+            _f(r.cost),
+            _f(r.lower_bound),
+            _pct(r.gap),
+            _pct(r.gap_to_best),
+            f"{r.solve_time:.2f}",
+        ]
+        if energy:
+            cells.append(_f(r.energy))
+        lines.append(cells)
+    widths = [max(len(row[i]) for row in lines) for i in range(len(head))]
+    text = ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in lines]
+    where = f" ({c.best_bound_method})" if c.best_bound_method else ""
+    text.append(f"best proved bound at horizon {c.horizon}: {_f(c.best_bound)}{where}")
+    if c.energy_bound is not None:
+        text.append(f"energy bound (qp): {_f(c.energy_bound)}")
+    text.extend(f"note: {n}" for n in c.notes)
+    return "\n".join(text)
+
+
+def _f(x: float | None) -> str:
+    return "-" if x is None else f"{x:.4f}"
+
+
+def _pct(x: float | None) -> str:
+    return "-" if x is None else f"{100 * x:.2f}%"
+
+
+def plot_comparison(c: Comparison, ax=None):
+    """Cost (bar) and lower bound (marker) per method, with the best proved bound as a line."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(1.4 * len(c.rows) + 2.5, 3.6), layout="constrained")
+    names = [r.method for r in c.rows]
+    xs = range(len(names))
+    costs = [r.cost if r.cost is not None else math.nan for r in c.rows]
+    bounds = [r.lower_bound if r.lower_bound is not None else math.nan for r in c.rows]
+    ax.bar(xs, costs, color="0.75", label="cost")
+    ax.plot(xs, bounds, "v", color="C0", markersize=9, linestyle="none", label="lower bound")
+    if c.best_bound is not None:
+        ax.axhline(c.best_bound, color="C3", lw=1, ls="--", label="best proved bound")
+    for x, r in zip(xs, c.rows):
+        label = r.status if r.gap_to_best is None else f"{r.status}\n{100 * r.gap_to_best:.1f}%"
+        top = r.cost if r.cost is not None else (r.lower_bound or 0.0)
+        ax.annotate(
+            label, (x, top), textcoords="offset points", xytext=(0, 3), ha="center", fontsize=8
+        )
+    ax.set_xticks(list(xs), names)
+    finite = [v for v in costs + bounds if not math.isnan(v)]
+    if finite:
+        lo, hi = min(finite), max(finite)
+        ax.set_ylim(max(0.0, lo - 0.15 * (hi - lo + 1)), hi + 0.25 * (hi - lo + 1))
+    ax.set_ylabel("cost")
+    ax.set_title(f"{c.scenario or 'scenario'}: cost and bound per method (horizon {c.horizon})")
+    ax.legend(fontsize=8, loc="lower right")
+    return ax

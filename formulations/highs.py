@@ -1,0 +1,216 @@
+"""Hand a :class:`~formulations.model.LinearModel` to HiGHS, through cvxpy or highspy.
+
+The default path is cvxpy (``solver="HIGHS"``): the sparse blocks go in as
+``A @ x <= b`` with scipy matrices, which cvxpy canonicalises quickly.
+HiGHS's information object comes back in ``problem.solver_stats.extra_stats``
+(a ``highspy.HighsInfo`` in cvxpy >= 1.6), which carries ``mip_dual_bound``
+and whether an incumbent exists.
+
+cvxpy (1.9 here) does *not* pass ``Variable.value`` to HiGHS as a MIP start:
+its HiGHS ``warm_start`` only reuses the solution of a previous solve of the
+same problem object (cvxpy PR #2796; MIP starts from ``Variable.value`` are
+the open PR #3490). A start from a plan therefore goes through highspy
+directly (``Highs.setSolution``), on the very same matrices, and the same
+status table (:mod:`formulations.status`) reads the outcome.
+
+HiGHS prints a banner on stdout the first time a ``Highs`` object is made;
+:func:`_quiet_banner` swallows it once so that ``--json`` output stays clean.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from formulations.model import LinearModel
+from formulations.status import kind_of
+
+__all__ = ["SolverRun", "run_highs", "INTERFACES"]
+
+INTERFACES = ("cvxpy", "highspy")
+_FEASIBLE = 2  # HiGHS kSolutionStatusFeasible
+_BANNER_DONE = False
+
+
+@dataclass(frozen=True)
+class SolverRun:
+    """What came back from HiGHS, before the contract's reading of it.
+
+    ``raw_status`` is HiGHS's model status name (highspy) or cvxpy's status
+    string; ``bound`` is the proved dual bound (MIP) or the LP optimum.
+    """
+
+    interface: str
+    raw_status: str
+    x: np.ndarray | None
+    objective: float | None
+    bound: float | None
+    solve_time: float
+    nodes: int | None = None
+    start_accepted: bool | None = None
+
+    @property
+    def kind(self) -> str:
+        return kind_of(self.raw_status)
+
+
+def _quiet_banner() -> None:
+    """Create the first ``Highs`` with stdout pointed at /dev/null (the banner is printed once)."""
+    global _BANNER_DONE
+    if _BANNER_DONE:
+        return
+    import highspy
+
+    sys.stdout.flush()
+    try:
+        saved = os.dup(1)
+    except OSError:  # no real stdout (some embedded interpreters): nothing to protect
+        highspy.Highs()
+        _BANNER_DONE = True
+        return
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        highspy.Highs()
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(null)
+    _BANNER_DONE = True
+
+
+def run_highs(
+    model: LinearModel,
+    *,
+    integral: bool,
+    time_limit: float | None = None,
+    mip_gap: float | None = None,
+    start: np.ndarray | None = None,
+    interface: str = "cvxpy",
+    progress: bool = False,
+    highs_options: dict | None = None,
+) -> SolverRun:
+    """Solve ``model`` (the MILP if ``integral``, else its LP relaxation) with HiGHS.
+
+    ``start`` (a 0/1 vector of the model's variables) requires ``interface="highspy"``.
+    """
+    if interface not in INTERFACES:
+        raise ValueError(f"interface must be one of {INTERFACES}, got {interface!r}")
+    if start is not None and interface != "highspy":
+        raise ValueError("a MIP start needs interface='highspy' (cvxpy does not pass it to HiGHS)")
+    _quiet_banner()
+    options: dict[str, object] = {}
+    if time_limit is not None:
+        options["time_limit"] = float(max(time_limit, 1e-3))
+    if integral and mip_gap is not None:
+        options["mip_rel_gap"] = float(mip_gap)
+    if not integral:
+        # The relaxations are large and degenerate: the interior point method (with
+        # crossover, so the solution is a vertex) beat dual simplex 5-10x on them.
+        options["solver"] = "ipm"
+    options.update(highs_options or {})
+    if interface == "cvxpy":
+        return _run_cvxpy(model, integral, options, progress=False)  # its log would go to stdout
+    return _run_highspy(model, integral, options, start, progress)
+
+
+def _run_cvxpy(model: LinearModel, integral: bool, options: dict, *, progress: bool) -> SolverRun:
+    import cvxpy as cp
+
+    nb, n = model.num_binary, model.num_variables
+    arcs = cp.Variable(nb, boolean=True) if integral else cp.Variable(nb, bounds=[0, 1])
+    occupancy = cp.Variable(n - nb, bounds=[0, 1])
+
+    def times(a: sp.csr_matrix):
+        a = a.tocsc()
+        return a[:, :nb] @ arcs + a[:, nb:] @ occupancy
+
+    constraints = [times(model.a_eq) == model.b_eq]
+    if model.a_ub.shape[0]:
+        constraints.append(times(model.a_ub) <= model.b_ub)
+    objective = cp.Minimize(model.c[:nb] @ arcs + model.c[nb:] @ occupancy)
+    problem = cp.Problem(objective, constraints)
+    started = time.perf_counter()
+    with warnings.catch_warnings():
+        # At a limit cvxpy warns "may be inaccurate"; the status table reads the limit instead.
+        warnings.simplefilter("ignore", UserWarning)
+        # nested, because HiGHS' option "solver" clashes with cvxpy's keyword
+        problem.solve(solver="HIGHS", verbose=progress, highs_options=dict(options))
+    elapsed = time.perf_counter() - started
+    info = problem.solver_stats.extra_stats if problem.solver_stats is not None else None
+    has_value = arcs.value is not None and occupancy.value is not None
+    feasible = has_value and (
+        getattr(info, "primal_solution_status", _FEASIBLE) == _FEASIBLE
+        if info is not None
+        else True
+    )
+    x = np.concatenate([arcs.value, occupancy.value]) if feasible else None
+    obj = float(model.c @ x) if x is not None else None
+    bound = _bound(info, integral, problem.status == "optimal", obj)
+    nodes = int(getattr(info, "mip_node_count", -1)) if info is not None and integral else None
+    return SolverRun("cvxpy", str(problem.status), x, obj, bound, elapsed, nodes)
+
+
+def _bound(info, integral: bool, optimal: bool, objective: float | None) -> float | None:
+    if integral:
+        value = getattr(info, "mip_dual_bound", None) if info is not None else None
+        if value is None and optimal:
+            value = objective
+        return None if value is None else float(value)
+    return objective if optimal else None
+
+
+def _run_highspy(
+    model: LinearModel, integral: bool, options: dict, start: np.ndarray | None, progress: bool
+) -> SolverRun:
+    import highspy
+
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", bool(progress))
+    if progress:
+        h.setOptionValue("log_to_console", False)
+        h.cbLogging.subscribe(lambda e: sys.stderr.write(e.message))
+    for key, value in options.items():
+        h.setOptionValue(key, value)
+    inf = highspy.kHighsInf
+    a = sp.vstack([model.a_eq, model.a_ub], format="csc")
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = a.shape[1], a.shape[0]
+    lp.col_cost_ = model.c
+    lp.col_lower_ = np.zeros(a.shape[1])
+    lp.col_upper_ = np.ones(a.shape[1])
+    lp.row_lower_ = np.concatenate([model.b_eq, np.full(len(model.b_ub), -inf)])
+    lp.row_upper_ = np.concatenate([model.b_eq, model.b_ub])
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = a.indptr
+    lp.a_matrix_.index_ = a.indices
+    lp.a_matrix_.value_ = a.data
+    if integral:
+        kinds = [highspy.HighsVarType.kInteger] * model.num_binary
+        kinds += [highspy.HighsVarType.kContinuous] * (a.shape[1] - model.num_binary)
+        lp.integrality_ = kinds
+    h.passModel(lp)
+    accepted = None
+    if start is not None:
+        sol = highspy.HighsSolution()
+        sol.col_value = np.asarray(start, dtype=float)
+        sol.value_valid = True
+        accepted = h.setSolution(sol) != highspy.HighsStatus.kError
+    started = time.perf_counter()
+    h.run()
+    elapsed = time.perf_counter() - started
+    raw = h.getModelStatus().name
+    info = h.getInfo()
+    x = None
+    if info.primal_solution_status == _FEASIBLE:
+        x = np.asarray(h.getSolution().col_value, dtype=float)
+    obj = float(model.c @ x) if x is not None else None
+    bound = _bound(info, integral, raw == "kOptimal", obj)
+    nodes = int(info.mip_node_count) if integral else None
+    return SolverRun("highspy", raw, x, obj, bound, elapsed, nodes, accepted)

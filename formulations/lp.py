@@ -1,0 +1,113 @@
+"""The ``lp`` method: the LP relaxation of the exact model, a proved lower bound.
+
+Same model as :mod:`formulations.milp` (the ``direct`` one, on the
+horizon-pruned graphs: a relaxation of a *capped* model would bound only
+the plans within the caps), with the arcs in ``[0, 1]``. Its optimum bounds
+every plan at this horizon from below (rounded up under the ``time`` rule,
+whose costs are integers). When the LP optimum is integral it is a plan, and
+optimal; an infeasible LP proves the scenario infeasible at this horizon.
+
+Examples
+--------
+>>> from dpcopt.scenario import Agent, GridMap, Scenario
+>>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
+...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0)
+>>> out = solve_lp(s)
+>>> out.lower_bound <= 6.0, out.extra["model"]["variables"] > 0
+(True, True)
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from dpcopt.errors import OptionError
+from dpcopt.graph import default_horizon, time_expanded_graphs
+from dpcopt.independent import independent_paths, infeasibility_reason
+from dpcopt.result import Outcome
+from dpcopt.scenario import Scenario
+from formulations.highs import INTERFACES, run_highs
+from formulations.model import build_model
+
+__all__ = ["solve_lp"]
+
+
+def solve_lp(
+    scenario: Scenario,
+    *,
+    time_limit: float | None = None,
+    progress: bool = False,
+    horizon: int | None = None,
+    interface: str = "cvxpy",
+) -> Outcome:
+    """Solve the LP relaxation of the exact model.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    time_limit : float, optional
+    progress : bool
+        HiGHS's log on stderr.
+    horizon : int, optional
+        Overrides the scenario's horizon.
+    interface : {"cvxpy", "highspy"}
+
+    Returns
+    -------
+    Outcome
+        ``optimal`` with the plan when the relaxation is integral, ``unknown``
+        with ``lower_bound`` otherwise, ``infeasible`` when the LP is.
+    """
+    if horizon is not None and (
+        isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or horizon < 0
+    ):
+        raise OptionError("expected an integer >= 0", key="horizon", value=horizon)
+    if interface not in INTERFACES:
+        raise OptionError(
+            f"expected one of {', '.join(INTERFACES)}", key="interface", value=interface
+        )
+    tau = default_horizon(scenario) if horizon is None else int(horizon)
+    tegs = time_expanded_graphs(scenario, tau)
+    reason = infeasibility_reason(scenario, tegs)
+    if reason is not None:
+        return Outcome("infeasible", horizon=tau, message=reason)
+    model = build_model(scenario, tau)
+    left = None if time_limit is None else max(time_limit - model.build_time, 1e-3)
+    if progress:
+        interface = "highspy"  # HiGHS' log on stderr; cvxpy's verbose output goes to stdout
+    run = run_highs(model, integral=False, time_limit=left, interface=interface, progress=progress)
+    extra = {
+        "model": model.sizes(),
+        "solve_time": round(run.solve_time, 6),
+        "raw_status": run.raw_status,
+    }
+    message = f"HiGHS status {run.raw_status}"
+    if run.kind == "infeasible":
+        return Outcome(
+            "infeasible",
+            horizon=tau,
+            message=f"the LP relaxation is infeasible, so is every plan at this horizon ({message})",
+            extra=extra,
+        )
+    if run.kind != "optimal" or run.objective is None:
+        _, alone = independent_paths(scenario, tegs)
+        return Outcome(
+            "unknown", lower_bound=float(alone.sum()), horizon=tau, message=message, extra=extra
+        )
+    bound = float(math.ceil(run.objective - 1e-6)) if scenario.cost == "time" else run.objective
+    extra["lp_value"] = run.objective
+    integral = model.is_integral(run.x)
+    extra["integral"] = integral
+    if integral:
+        return Outcome("optimal", model.invert(run.x), bound, tau, message, extra)
+    fractional = int(np.sum(np.abs(run.x - np.round(run.x)) > 1e-6))
+    extra["fractional_variables"] = fractional
+    return Outcome(
+        "unknown",
+        lower_bound=bound,
+        horizon=tau,
+        message=f"the relaxation is fractional ({fractional} variables); {message}",
+        extra=extra,
+    )

@@ -1,0 +1,178 @@
+"""Pairwise pruning of the budget search: two agents alone, at given costs.
+
+If agents ``k`` and ``l`` cannot follow paths of costs ``L_k + e_k`` and
+``L_l + e_l`` together while respecting the constraints *between them*,
+then no plan of the whole team gives them these costs: the two-agent model
+is a relaxation (the others' constraints are dropped). One small model then
+rules out every allocation containing ``(e_k, e_l)`` (the pairwise pruning
+of ICTS, Sharon et al. 2013, here with exact two-agent MILPs). Results are
+cached per ``(k, l, e_k, e_l)``.
+
+Only pairs that can interact are checked: a communication pair, or two
+agents whose capped graphs come within reach of each other at some step.
+
+Examples
+--------
+>>> from dpcopt.scenario import Agent, GridMap, Scenario, CommunicationWindow
+>>> s = Scenario(grid=GridMap.empty(4, 1), agents=(Agent("a", (0, 0), (1, 0)),
+...     Agent("b", (2, 0), (3, 0)), Agent("c", (3, 0), (2, 0))), moves=4,
+...     communication=(CommunicationWindow(0, None, ((0, 2),), 3.0),))
+>>> p = pair_scenario(s, 0, 2)
+>>> p.agent_names, p.communication[0].pairs
+(('a', 'c'), ((0, 1),))
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from dpcopt.graph import TimeExpandedGraph
+from dpcopt.scenario import CommunicationWindow, Scenario
+from formulations.levels import KEY_DIGITS, Levels
+
+__all__ = ["pair_scenario", "interacting_pairs", "PairCache", "team_bound", "MAX_PAIR_AGENTS"]
+
+MAX_PAIR_AGENTS = 8  # beyond this, K(K-1)/2 pair models cost more than they save
+PAIR_TIME_LIMIT = 1.0  # seconds per pair model; undecided pairs prune nothing
+
+
+def pair_scenario(scenario: Scenario, k: int, l: int) -> Scenario:
+    """The scenario with agents ``k`` and ``l`` only (indices 0 and 1), and their constraints."""
+    windows = []
+    for w in scenario.communication:
+        pairs = tuple((0, 1) for a, b in w.pairs if {a, b} == {k, l})
+        windows.append(CommunicationWindow(w.first, w.last, pairs, w.distance))
+    return replace(
+        scenario, agents=(scenario.agents[k], scenario.agents[l]), communication=tuple(windows)
+    )
+
+
+def interacting_pairs(
+    scenario: Scenario, graphs: tuple[TimeExpandedGraph, ...]
+) -> list[tuple[int, int]]:
+    """Pairs that may constrain each other, the most entangled first.
+
+    A pair interacts if it has a communication constraint, or if the two
+    agents may come within ``r + 3`` of each other at some step; pairs are
+    ordered by how many ``(step, cell, cell)`` triples are that close (a
+    pair sharing a corridor rules out more allocations).
+    """
+    k_count = len(graphs)
+    talk = {(a, b) for w in scenario.communication for a, b in w.pairs}
+    reach = max(scenario.separation, 0.0) + 3.0  # two moves of length <= sqrt(2) and r
+    cells = graphs[0].graph.cells
+    scored = []
+    for k in range(k_count):
+        for l in range(k + 1, k_count):
+            close = 0
+            if scenario.separation > 0:
+                for t in range(graphs[k].horizon + 1):
+                    a, b = cells[graphs[k].reach[t]], cells[graphs[l].reach[t]]
+                    close += int((np.abs(a[:, None, :] - b[None, :, :]).max(axis=2) <= reach).sum())
+            if close or (k, l) in talk or (l, k) in talk:
+                scored.append((-close, k, l))
+    return [(k, l) for _, k, l in sorted(scored)]
+
+
+class PairCache:
+    """Feasibility of two agents at given extra costs, solved once each."""
+
+    def __init__(
+        self, scenario: Scenario, tau: int, alone: np.ndarray, pairs: list[tuple[int, int]]
+    ):
+        self.scenario, self.tau, self.alone, self.pairs = scenario, tau, alone, pairs
+        self.known: dict[tuple, bool | None] = {}
+        self.strikes = {pair: 0 for pair in pairs}
+        self.solved = 0
+        self.solve_time = 0.0
+
+    def rules_out(self, extra: tuple[float, ...], time_left: float | None) -> bool:
+        """True when some interacting pair cannot have the costs ``alone + extra``.
+
+        Pairs that ruled out allocations before are tried first, and answers
+        already known (either way) before new models.
+        """
+        order = sorted(self.pairs, key=lambda p: -self.strikes[p])
+        known = [p for p in order if self._key(p, extra) in self.known]
+        for pair in known + [p for p in order if p not in known]:
+            left = None if time_left is None else min(time_left, PAIR_TIME_LIMIT)
+            if self._feasible(pair[0], pair[1], extra[pair[0]], extra[pair[1]], left) is False:
+                self.strikes[pair] += 1
+                return True
+        return False
+
+    def pair_bound(
+        self, k: int, l: int, extras: tuple[np.ndarray, np.ndarray], top: float, clock
+    ) -> float:
+        """A proved lower bound on ``e_k + e_l`` in every plan: the pair's own optimum.
+
+        Visits the pair's levels in increasing order; the first level with a
+        feasible allocation is the pair's exact optimum. Stops at ``top`` or
+        when time runs out, returning the lowest level not proved empty.
+        """
+        levels = Levels(list(extras))
+        level = levels.after(-1.0)
+        while level is not None and level < top - 1e-9:
+            for ek, el in levels.allocations(level):
+                left = clock.left()
+                verdict = self._feasible(
+                    k, l, ek, el, None if left is None else min(left, PAIR_TIME_LIMIT)
+                )
+                if verdict is not False:  # a plan (the optimum), or undecided: stop here
+                    return level
+            level = levels.after(level)
+        return top if level is None else min(level, top)
+
+    @staticmethod
+    def _key(pair: tuple[int, int], extra: tuple[float, ...]) -> tuple:
+        k, l = pair
+        return (k, l, round(extra[k], KEY_DIGITS), round(extra[l], KEY_DIGITS))
+
+    def _feasible(
+        self, k: int, l: int, ek: float, el: float, time_left: float | None
+    ) -> bool | None:
+        key = (k, l, round(ek, KEY_DIGITS), round(el, KEY_DIGITS))  # as _key
+        if key in self.known:
+            return self.known[key]
+        if time_left is not None and time_left <= 0:
+            return None
+        from formulations.highs import run_highs
+        from formulations.model import build_model
+
+        sub = pair_scenario(self.scenario, k, l)
+        caps = np.array([self.alone[k] + ek, self.alone[l] + el])
+        model = build_model(sub, self.tau, caps=caps, total=float(caps.sum()))
+        run = run_highs(
+            model, integral=True, time_limit=time_left, mip_gap=1.0, interface="highspy"
+        )
+        self.solved += 1
+        self.solve_time += run.solve_time
+        verdict = False if run.kind == "infeasible" else (True if run.kind == "optimal" else None)
+        self.known[key] = verdict
+        return verdict
+
+
+def team_bound(k_count: int, pair_bounds: dict[tuple[int, int], float]) -> float:
+    """``min sum_k e_k`` subject to ``e_k + e_l >= bound_kl``, ``e >= 0`` (an LP).
+
+    Every plan's extras satisfy the pair constraints, so this bounds the
+    team's total extra from below.
+
+    Examples
+    --------
+    >>> round(team_bound(3, {(0, 1): 2.0, (1, 2): 2.0, (0, 2): 2.0}), 6)  # e = (1, 1, 1)
+    3.0
+    """
+    if not pair_bounds:
+        return 0.0
+    from scipy.optimize import linprog
+
+    rows = np.zeros((len(pair_bounds), k_count))
+    rhs = np.zeros(len(pair_bounds))
+    for i, ((k, l), b) in enumerate(pair_bounds.items()):
+        rows[i, [k, l]] = -1.0
+        rhs[i] = -b
+    res = linprog(np.ones(k_count), A_ub=rows, b_ub=rhs, bounds=(0, None), method="highs")
+    return float(res.fun) - 1e-7 if res.status == 0 else 0.0

@@ -1,0 +1,347 @@
+"""The search of the ``milp`` method: which models to solve, and what they prove.
+
+:class:`Search` keeps the incumbent (best plan) and the best proved lower
+bound, and runs one of two strategies:
+
+- ``direct``: one model on the horizon-pruned graphs.
+- ``budget``: the possible total costs (:mod:`formulations.levels`) in
+  increasing order. At a level, each *allocation* of extra cost to the
+  agents gives a model in which every agent costs exactly its bound plus its
+  extra (:mod:`formulations.budget` caps, and a total row); allocations that
+  a pair of agents cannot meet are ruled out by two-agent models
+  (:mod:`formulations.pairs`). Every plan's total is some level, so the first
+  level with a plan is the optimum, and each level found empty raises the
+  proved bound. When a level has too many allocations, one model capping
+  every agent at a higher level covers all levels up to it at once.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from dpcopt.graph import time_expanded_graphs
+from dpcopt.result import Outcome
+from formulations.highs import SolverRun, run_highs
+from formulations.levels import Levels, agent_extras
+from formulations.linear import LinearModel
+from formulations.model import build_model
+from formulations.pairs import MAX_PAIR_AGENTS, PairCache, interacting_pairs, team_bound
+
+__all__ = ["Search", "Clock", "MAX_SPLIT", "MAX_SPLIT_LEVELS"]
+
+MAX_SPLIT = 16  # allocations of one level solved one by one; more: one model for the level
+MAX_SPLIT_LEVELS = 6  # levels split into allocations before whole-level models take over
+MAX_SPLIT_PAIRED = 400  # the same, when two-agent models prune the allocations (3-8 agents)
+MAX_ENUMERATE = 20000  # allocations of one level worth listing at all
+
+
+class Clock:
+    """Seconds left of a method's time limit."""
+
+    def __init__(self, limit: float | None) -> None:
+        self.limit = limit
+        self.start = time.perf_counter()
+
+    def left(self) -> float | None:
+        return None if self.limit is None else self.limit - (time.perf_counter() - self.start)
+
+    def out(self) -> bool:
+        left = self.left()
+        return left is not None and left <= 0
+
+
+class Search:
+    """State of one ``milp`` call: the best plan, the best proved bound, the models solved."""
+
+    def __init__(self, scenario, tau, alone, clock, gap, interface, progress) -> None:
+        self.scenario, self.tau, self.alone, self.clock = scenario, tau, alone, clock
+        self.gap, self.interface, self.progress = gap, interface, progress
+        self.timed = scenario.cost == "time"
+        self.floor = float(alone.sum())  # the independent bound: always proved
+        self.lower = self.floor
+        self.best_paths: np.ndarray | None = None
+        self.best_cost = math.inf
+        self.records: list[dict] = []
+        self.last_model: LinearModel | None = None
+        self.solver_time = 0.0
+        self.state = "running"  # -> optimal | gap | infeasible | limit | error
+        self.raw = ""
+        self.pair_cache: PairCache | None = None
+        self.pair_bounds: dict[tuple[int, int], float] = {}
+
+    def offer(self, paths: np.ndarray) -> bool:
+        """A start plan: kept as the incumbent if the project's validator accepts it."""
+        from dpcopt.validate import validate_plan
+
+        names = self.scenario.agent_names
+        check = validate_plan(
+            self.scenario, {n: paths[k].tolist() for k, n in enumerate(names)}, horizon=self.tau
+        )
+        if not check.valid:
+            return False
+        if check.cost < self.best_cost:
+            self.best_cost, self.best_paths = float(check.cost), np.asarray(paths)
+        return True
+
+    def _outside(self, target: float) -> float:
+        """A bound on every plan outside a model capped at ``target`` (they cost more)."""
+        return math.floor(target + 1e-6) + 1.0 if self.timed else target
+
+    def _round(self, bound: float) -> float:
+        return float(math.ceil(bound - 1e-6)) if self.timed else bound
+
+    def _solve(
+        self, model: LinearModel, slack: float | None, *, any_plan: bool = False
+    ) -> SolverRun:
+        """Solve one model; with ``any_plan`` the first plan found is enough (it is optimal)."""
+        start_x = None
+        if self.best_paths is not None and self.interface != "cvxpy":
+            try:
+                start_x = model.start_vector(self.best_paths)
+            except ValueError:  # the incumbent lies outside this capped model
+                start_x = None
+        interface = self.interface
+        if interface == "auto":
+            # highspy for a start, and for the log (cvxpy's verbose output goes to stdout)
+            interface = "highspy" if start_x is not None or self.progress else "cvxpy"
+        left = self.clock.left()
+        run = run_highs(
+            model,
+            integral=True,
+            time_limit=None if left is None else max(left, 1e-3),
+            mip_gap=1.0 if any_plan else self.gap,
+            start=start_x,
+            interface=interface,
+            progress=self.progress,
+        )
+        self.last_model, self.raw = model, run.raw_status
+        self.solver_time += run.solve_time
+        self.records.append(
+            {
+                "slack": slack,
+                "interface": run.interface,
+                "raw_status": run.raw_status,
+                "objective": run.objective,
+                "bound": run.bound,
+                "solve_time": round(run.solve_time, 6),
+                "nodes": run.nodes,
+                "start": start_x is not None,
+                **model.sizes(),
+            }
+        )
+        if (
+            run.x is not None
+            and run.objective is not None
+            and run.objective < self.best_cost - 1e-9
+        ):
+            self.best_cost, self.best_paths = run.objective, model.invert(run.x)
+        return run
+
+    def _settle(self, run: SolverRun, model: LinearModel, target: float) -> bool:
+        """Fold one run into the bound; True when the search is over."""
+        outside = self._outside(target) if model.binding else math.inf
+        if run.kind == "infeasible":
+            if not model.binding:
+                self.state = "infeasible"
+                return True
+            self.lower = max(self.lower, outside)
+        elif run.bound is not None and math.isfinite(run.bound):
+            self.lower = max(self.lower, self._round(min(run.bound, outside)))
+        if self.best_paths is not None:
+            if self.best_cost <= self.lower + 1e-6 * max(1.0, abs(self.best_cost)):
+                self.lower = min(self.lower, self.best_cost)
+                self.state = "optimal"
+                return True
+            if (self.best_cost - self.lower) / max(abs(self.best_cost), 1e-12) <= self.gap:
+                self.state = "gap"
+                return True
+        if run.kind in ("limit", "error"):
+            self.state = run.kind
+            return True
+        if run.kind == "optimal" and not model.binding:
+            self.state = "gap"  # optimal to HiGHS' tolerance on the full model
+            return True
+        return False
+
+    def direct(self) -> None:
+        model = build_model(self.scenario, self.tau)
+        self._settle(self._solve(model, None), model, math.inf)
+
+    def budget(self) -> None:
+        """Visit the possible total costs in increasing order (see the module docstring)."""
+        extras = self._extras()
+        levels = Levels(extras)
+        split_levels, max_split, max_levels = 0, MAX_SPLIT, MAX_SPLIT_LEVELS
+        k_count = self.scenario.num_agents
+        if 3 <= k_count <= MAX_PAIR_AGENTS:
+            graphs = time_expanded_graphs(self.scenario, self.tau)
+            self.pair_cache = PairCache(
+                self.scenario, self.tau, self.alone, interacting_pairs(self.scenario, graphs)
+            )
+            # Pair models rule allocations out cheaply: split far more before giving up.
+            max_levels = math.inf
+        level = levels.after(-1.0)  # 0: the independent bound itself
+        while level is not None:
+            # Every plan costs at least floor + level: lower levels are settled.
+            self.lower = max(self.lower, self._round(self.floor + level))
+            if self.best_paths is not None and self.floor + level >= self.best_cost - 1e-7:
+                self.lower = max(self.lower, self.best_cost)
+                self.state = "optimal"  # no plan costs less than the incumbent
+                return
+            count = levels.count(level)
+            if count > max_split and self.pair_cache is not None and not self.pair_bounds:
+                # Many allocations: each pair's own optimum filters them, and may skip levels.
+                team = self._pair_bounds(extras)
+                if math.isinf(team):  # some pair has no plan at all: nor has the team
+                    self.state = "infeasible"
+                    return
+                max_split = MAX_SPLIT_PAIRED
+                if team > level + 1e-7:
+                    level = levels.after(team - 1e-9)
+                    continue
+            allocations = None
+            if split_levels < max_levels and count <= MAX_ENUMERATE:
+                allocations = [e for e in levels.allocations(level) if self._meets_pairs(e)]
+            if allocations is not None and len(allocations) <= max_split:
+                split_levels += 1
+                done = self._split(allocations, level)
+                reached = level
+            else:
+                reached = self._whole_level(levels, level)
+                done = reached is None
+            if done or self.state != "running":
+                return
+            level = levels.after(reached)
+        # every level is infeasible: there is no plan at this horizon
+        self.state = "infeasible" if self.best_paths is None else "optimal"
+
+    def _pair_bounds(self, extras: list[np.ndarray]) -> float:
+        """Each interacting pair's own optimum, and the team bound they imply (a level)."""
+        cache = self.pair_cache
+        top = (self.best_cost - self.floor) if self.best_paths is not None else math.inf
+        for k, l in cache.pairs:
+            if self.clock.out():
+                break
+            self.pair_bounds[k, l] = cache.pair_bound(k, l, (extras[k], extras[l]), top, self.clock)
+        if any(math.isinf(b) for b in self.pair_bounds.values()):
+            return math.inf
+        return team_bound(len(extras), self.pair_bounds)
+
+    def _meets_pairs(self, extra: tuple[float, ...]) -> bool:
+        return all(extra[k] + extra[l] >= b - 1e-7 for (k, l), b in self.pair_bounds.items())
+
+    def _split(self, allocations: list[tuple[float, ...]], level: float) -> bool:
+        """One model per allocation of ``level``; True when a plan (then optimal) is found."""
+        for extra in allocations:
+            if self.clock.out():
+                self.state = "limit"
+                return True
+            if len(allocations) > 1 and self.pair_cache is not None:
+                if self.pair_cache.rules_out(extra, self.clock.left()):
+                    continue
+            caps = self.alone + np.array(extra)
+            model = build_model(self.scenario, self.tau, caps=caps, total=self.floor + level)
+            run = self._solve(model, level, any_plan=True)
+            if run.kind == "optimal" and run.x is not None:
+                # Lower levels are empty, so this plan costs exactly floor + level.
+                self.lower = max(self.lower, min(self.best_cost, self.floor + level))
+                self.state = "optimal" if self.best_cost <= self.lower + 1e-6 else "gap"
+                return True
+            if run.kind != "infeasible":
+                self.state = "limit" if run.kind == "limit" else "error"
+                return True
+        return False
+
+    def _whole_level(self, levels: Levels, level: float) -> float | None:
+        """One model holding every plan up to a level at least twice ``level``.
+
+        Returns the level covered (all plans up to it are absent), or ``None``
+        when the search is over.
+        """
+        top = max(level * 2.0, level + (1.0 if self.timed else 2.0))
+        if self.best_paths is not None:
+            top = min(top, self.best_cost - self.floor)
+        top = max(top, level)
+        caps = self.alone + top
+        model = build_model(self.scenario, self.tau, caps=caps)
+        if model.binding:
+            model = build_model(self.scenario, self.tau, caps=caps, total=self.floor + top)
+        run = self._solve(model, top)  # without caps that bind, this is the full model
+        if run.kind == "optimal" and run.x is not None:
+            bound = run.bound if run.bound is not None else run.objective
+            self.lower = max(self.lower, self._round(bound))
+            self.state = (
+                "optimal" if self.best_cost <= self.lower + 1e-6 * max(1, self.best_cost) else "gap"
+            )
+            return None
+        if run.kind == "infeasible":
+            if not model.binding:
+                self.state = "infeasible"
+                return None
+            self.lower = max(self.lower, self._outside(self.floor + top))
+            return top
+        if run.bound is not None and math.isfinite(run.bound):
+            self.lower = max(
+                self.lower, self._round(min(run.bound, self._outside(self.floor + top)))
+            )
+        self.state = "limit" if run.kind == "limit" else "error"
+        return None
+
+    def _extras(self) -> list[np.ndarray]:
+        s = self.scenario
+        limit = (self.best_cost - self.floor) if self.best_paths is not None else math.inf
+        top = self.tau * (math.sqrt(2.0) if s.cost == "distance" else 1.0)
+        return [
+            agent_extras(
+                s.cost,
+                s.moves,
+                (a.goal[0] - a.start[0], a.goal[1] - a.start[1]),
+                bound=float(self.alone[k]),
+                horizon=self.tau,
+                limit=min(limit, top),
+            )
+            for k, a in enumerate(s.agents)
+        ]
+
+    def outcome(self) -> Outcome:
+        extra = {
+            "independent_bound": self.floor,
+            "models": self.records,
+            "solve_time": round(self.solver_time, 6),
+            **(
+                {
+                    "pair_models": self.pair_cache.solved,
+                    "pair_time": round(self.pair_cache.solve_time, 6),
+                    "pair_bounds": {f"{k}-{l}": b for (k, l), b in self.pair_bounds.items()},
+                }
+                if self.pair_cache is not None
+                else {}
+            ),
+            **({"model": self.last_model.sizes()} if self.last_model is not None else {}),
+        }
+        n = len(self.records)
+        message = (
+            f"{n} model{'s' if n != 1 else ''} solved, last HiGHS status {self.raw}" if n else None
+        )
+        if self.state == "infeasible":
+            return Outcome(
+                "infeasible", horizon=self.tau, message=_why_infeasible(message), extra=extra
+            )
+        has_plan = self.best_paths is not None
+        lower = min(self.lower, self.best_cost) if has_plan else self.lower
+        if self.state == "optimal" and has_plan:
+            return Outcome("optimal", self.best_paths, self.best_cost, self.tau, message, extra)
+        status = "feasible" if has_plan else "unknown"
+        note = {"gap": "stopped at mip_gap", "limit": "time limit reached"}.get(
+            self.state, "solver error"
+        )
+        message = f"{note}; {message}" if message else note
+        return Outcome(status, self.best_paths, lower, self.tau, message, extra)
+
+
+def _why_infeasible(raw: str | None) -> str:
+    text = "no plan satisfies the separation and communication constraints at this horizon"
+    return f"{text} ({raw})" if raw else text
