@@ -24,9 +24,15 @@ def test_gif_has_a_frame_per_substep(tmp_path):
 
 def test_cli_animate_refuses_other_suffixes_and_skips_without_a_plan(tmp_path, capsys):
     scen = tmp_path / "s.yaml"
-    scen.write_text("map: {size: [3, 1]}\nhorizon: 1\nagents: [{name: a, start: [0, 0], goal: [2, 0]}]\n")
-    assert main(["solve", str(scen), "-m", "independent", "--animate", str(tmp_path / "a.mp4")]) == 2
+    scen.write_text(
+        "map: {size: [3, 1]}\nhorizon: 1\nagents: [{name: a, start: [0, 0], goal: [2, 0]}]\n"
+    )
+    assert (
+        main(["solve", str(scen), "-m", "independent", "--animate", str(tmp_path / "a.mp4")]) == 2
+    )
     assert ".gif" in capsys.readouterr().err
-    assert main(["solve", str(scen), "-m", "independent", "--animate", str(tmp_path / "a.gif")]) == 1
+    assert (
+        main(["solve", str(scen), "-m", "independent", "--animate", str(tmp_path / "a.gif")]) == 1
+    )
     assert "no plan to animate" in capsys.readouterr().err
     assert not (tmp_path / "a.gif").exists()

@@ -257,7 +257,10 @@ def test_output_never_overwrites(write, capsys):
     code, err = _run(["solve", str(path), "--method", "independent", "--out", str(plan)], capsys)
     assert code == 2 and "--out" in err and "exists" in err
     assert plan.read_text() == "my own notes\n"
-    as_json = write("s.json", '{"map": {"size": [4, 3]}, "agents": [{"name": "a", "start": [0, 0], "goal": [3, 0]}]}')
+    as_json = write(
+        "s.json",
+        '{"map": {"size": [4, 3]}, "agents": [{"name": "a", "start": [0, 0], "goal": [3, 0]}]}',
+    )
     code, err = _run(
         ["solve", str(as_json), "--method", "independent", "--out", str(as_json), "--force"], capsys
     )
