@@ -1,0 +1,105 @@
+"""The occupancy grid of a scenario: which cells a vehicle may occupy.
+
+Cells are ``(x, y)`` = (column, row), ``(0, 0)`` top-left (SCENARIO.md); the
+map is stored as ``free[y, x]``, read-only.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from dpcopt.errors import ScenarioError
+
+__all__ = ["GridMap", "FREE_CHARS", "BLOCKED_CHARS", "Cell"]
+
+Cell = tuple[int, int]
+"""A grid cell ``(x, y)``: column, row."""
+
+FREE_CHARS = frozenset(".G")
+BLOCKED_CHARS = frozenset("@OTW")
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, copy=True)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class GridMap:
+    """An occupancy grid: ``free[y, x]`` is True where a vehicle may be.
+
+    Examples
+    --------
+    >>> g = GridMap.from_rows(["..@", "..."])
+    >>> g.width, g.height, g.is_free((2, 0)), g.is_free((2, 1))
+    (3, 2, False, True)
+    """
+
+    free: np.ndarray
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        free = np.asarray(self.free)
+        if free.ndim != 2 or free.shape[0] < 1 or free.shape[1] < 1:
+            raise ScenarioError("expected a non-empty 2-D grid", key="map", value=list(free.shape))
+        object.__setattr__(self, "free", _readonly(free.astype(bool)))
+
+    @property
+    def width(self) -> int:
+        return int(self.free.shape[1])
+
+    @property
+    def height(self) -> int:
+        return int(self.free.shape[0])
+
+    def __repr__(self) -> str:
+        name = f"{self.name!r}, " if self.name else ""
+        return f"GridMap({name}{self.width}x{self.height}, {int((~self.free).sum())} blocked)"
+
+    def contains(self, cell: Cell) -> bool:
+        x, y = cell
+        return 0 <= x < self.width and 0 <= y < self.height
+
+    def is_free(self, cell: Cell) -> bool:
+        return self.contains(cell) and bool(self.free[cell[1], cell[0]])
+
+    @property
+    def blocked_cells(self) -> np.ndarray:
+        """``(n, 2)`` array of the blocked cells' ``(x, y)``."""
+        ys, xs = np.nonzero(~self.free)
+        return np.stack([xs, ys], axis=1)
+
+    @classmethod
+    def empty(cls, width: int, height: int, name: str = "") -> GridMap:
+        return cls(np.ones((height, width), dtype=bool), name=name)
+
+    @classmethod
+    def from_rows(cls, rows: Sequence[str], name: str = "") -> GridMap:
+        """Parse rows of ``.``/``G`` (free) and ``@``/``O``/``T``/``W`` (blocked)."""
+        if not rows:
+            raise ScenarioError("expected at least one row", key="map.rows", value=[])
+        width = len(rows[0])
+        for y, row in enumerate(rows):
+            if len(row) != width:
+                raise ScenarioError(
+                    f"row {y} has {len(row)} characters, expected {width}",
+                    key="map.rows",
+                    value=row,
+                )
+            bad = set(row) - FREE_CHARS - BLOCKED_CHARS
+            if bad:
+                raise ScenarioError(
+                    f"row {y} has unknown characters {''.join(sorted(bad))!r}"
+                    " (expected . G @ O T W)",
+                    key="map.rows",
+                    value=row,
+                )
+        free = np.array([[c in FREE_CHARS for c in row] for row in rows], dtype=bool)
+        return cls(free, name=name)
+
+    def to_rows(self) -> list[str]:
+        return ["".join("." if f else "@" for f in row) for row in self.free]
