@@ -37,19 +37,19 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="dpcopt", description=__doc__.splitlines()[0])
+    parser = _Parser(
+        prog="dpcopt",
+        description="Plan and control teams of vehicles that must stay in communication range "
+        "and a safe distance apart. Exit codes: 0 success, 1 no valid plan (or an invalid one), "
+        "2 bad input.",
+    )
     from dpcopt import __version__
 
     parser.add_argument("--version", action="version", version=f"dpcopt {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for module in COMMANDS.values():
-        try:
-            mod = importlib.import_module(f"dpcopt.cli.{module}")
-        except ModuleNotFoundError as exc:  # a command still being written
-            if exc.name != f"dpcopt.cli.{module}":
-                raise
-            continue
+        mod = importlib.import_module(f"dpcopt.cli.{module}")
         p = mod.add_parser(sub)
         p.set_defaults(_run=mod.run)
     return parser
