@@ -71,20 +71,26 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     return p
 
 
-def _load(args: argparse.Namespace) -> tuple[Topology | SwitchingTopology, str]:
+def _load(args: argparse.Namespace) -> tuple[Topology | SwitchingTopology, float | None]:
+    """The topology to analyse and the gain: ``--gamma``, else the scenario's ``control.gamma``."""
     if (args.scenario is None) == (args.topology is None):
         raise InputError("expected a SCENARIO or --topology FILE, not both or neither", key="input")
     if args.topology is not None:
-        return load_topology(args.topology), args.topology
+        return load_topology(args.topology), args.gamma
     from dpcopt.loading import load_scenario
 
     scenario = load_scenario(args.scenario)
+    gamma = args.gamma
+    if gamma is None:
+        given = (scenario.control or {}).get("gamma")
+        if isinstance(given, (int, float)) and not isinstance(given, bool):
+            gamma = float(given)
     control = _control_topology(scenario)
     if control is not None:
-        return control, f"{args.scenario} (control.topology)"
+        return control, gamma
     if scenario.is_scheduled:
-        return switching_topology_from_scenario(scenario), args.scenario
-    return topology_from_scenario(scenario), args.scenario
+        return switching_topology_from_scenario(scenario), gamma
+    return topology_from_scenario(scenario), gamma
 
 
 def _control_topology(scenario) -> Topology | SwitchingTopology | None:
@@ -144,18 +150,8 @@ def _switching_lines(s: SwitchingStabilityReport) -> list[str]:
     return lines
 
 
-def _default_gamma(args: argparse.Namespace) -> float | None:
-    if args.gamma is not None or args.scenario is None:
-        return args.gamma
-    from dpcopt.loading import load_scenario
-
-    gamma = (load_scenario(args.scenario).control or {}).get("gamma")
-    return float(gamma) if isinstance(gamma, (int, float)) and not isinstance(gamma, bool) else None
-
-
 def run(args: argparse.Namespace) -> int:
-    topology, _source = _load(args)
-    args.gamma = _default_gamma(args)
+    topology, gamma = _load(args)
     plot = check_output(
         args.plot,
         option="--plot",
@@ -165,7 +161,7 @@ def run(args: argparse.Namespace) -> int:
     )
     if isinstance(topology, SwitchingTopology):
         report: StabilityReport | SwitchingStabilityReport = analyze_switching(
-            topology, gamma=args.gamma, beta=args.beta, numeric=args.numeric
+            topology, gamma=gamma, beta=args.beta, numeric=args.numeric
         )
         lines = _switching_lines(report)
         labelled = [
@@ -173,7 +169,7 @@ def run(args: argparse.Namespace) -> int:
             for t0, t1, r in report.windows
         ] + [("union", report.union)]
     else:
-        report = analyze(topology, gamma=args.gamma, beta=args.beta, numeric=args.numeric)
+        report = analyze(topology, gamma=gamma, beta=args.beta, numeric=args.numeric)
         lines = _summary_lines(report)
         labelled = [("", report)]
     if plot is not None:
