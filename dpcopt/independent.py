@@ -63,4 +63,5 @@ def solve_independent(
         lower_bound=float(costs.sum()),
         horizon=horizon,
         extra={"agent_costs": costs.tolist()},
+        bound_source="independent",
     )

@@ -44,6 +44,8 @@ class Outcome:
         Why, in words (for ``infeasible``/``unknown``, or the raw backend status).
     extra : mapping
         Method-specific data (history, model size, trajectories...).
+    bound_source : str or None
+        Which bound ``lower_bound`` is (``independent``, ``lp``, ``milp``, ``pairwise``...).
     """
 
     status: str
@@ -52,6 +54,7 @@ class Outcome:
     horizon: int | None = None
     message: str | None = None
     extra: Mapping[str, Any] = field(default_factory=dict)
+    bound_source: str | None = None
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -95,6 +98,7 @@ class Result:
     violations: tuple = ()
     message: str | None = None
     extra: Mapping[str, Any] = field(default_factory=dict)
+    bound_source: str | None = None
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -134,6 +138,8 @@ class Result:
             else {k: [list(c) for c in p] for k, p in self.paths.items()},
             "violations": [v.to_dict() for v in self.violations],
         }
+        if self.bound_source is not None and self.lower_bound is not None:
+            d["bound_source"] = self.bound_source
         if self.message:
             d["message"] = self.message
         if extra:

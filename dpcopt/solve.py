@@ -162,11 +162,11 @@ def finish(scenario: Scenario, method: str, outcome: Outcome, solve_time: float)
             message = f"{message}; {note}" if message else note
     elif status in SUCCESS:
         status, message = "unknown", (message or "the method returned no plan")
-    lower_bound = outcome.lower_bound
+    lower_bound, bound_source = outcome.lower_bound, outcome.bound_source
     if status == "optimal" and lower_bound is None:
-        lower_bound = cost
+        lower_bound, bound_source = cost, method
     if status == "infeasible":
-        lower_bound = None
+        lower_bound = bound_source = None
     if status in SUCCESS and cost is not None and lower_bound is not None:
         # Summation order can put a proved bound a few ulps above the same cost.
         if lower_bound >= cost - BOUND_TOLERANCE * max(1.0, abs(cost)):
@@ -185,4 +185,5 @@ def finish(scenario: Scenario, method: str, outcome: Outcome, solve_time: float)
         violations=violations,
         message=message,
         extra=outcome.extra,
+        bound_source=bound_source if lower_bound is not None else None,
     )

@@ -94,14 +94,19 @@ def solve_lp(
     if run.kind != "optimal" or run.objective is None:
         _, alone = independent_paths(scenario, tegs)
         return Outcome(
-            "unknown", lower_bound=float(alone.sum()), horizon=tau, message=message, extra=extra
+            "unknown",
+            lower_bound=float(alone.sum()),
+            horizon=tau,
+            message=message,
+            extra=extra,
+            bound_source="independent",
         )
     bound = float(math.ceil(run.objective - 1e-6)) if scenario.cost == "time" else run.objective
     extra["lp_value"] = run.objective
     integral = model.is_integral(run.x)
     extra["integral"] = integral
     if integral:
-        return Outcome("optimal", model.invert(run.x), bound, tau, message, extra)
+        return Outcome("optimal", model.invert(run.x), bound, tau, message, extra, "lp")
     fractional = int(np.sum(np.abs(run.x - np.round(run.x)) > 1e-6))
     extra["fractional_variables"] = fractional
     return Outcome(
@@ -110,4 +115,5 @@ def solve_lp(
         horizon=tau,
         message=f"the relaxation is fractional ({fractional} variables); {message}",
         extra=extra,
+        bound_source="lp",
     )

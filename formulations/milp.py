@@ -108,7 +108,7 @@ def solve_milp(
         search.budget()
     out = search.outcome()
     extra = {**extra_strategy, **out.extra, "warm_start": start_note}
-    return Outcome(out.status, out.paths, out.lower_bound, out.horizon, out.message, extra)
+    return Outcome(out.status, out.paths, out.lower_bound, out.horizon, out.message, extra, "milp")
 
 
 def _check_options(mip_gap: Any, horizon: Any, strategy: Any, interface: Any) -> None:

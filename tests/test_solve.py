@@ -77,7 +77,8 @@ def test_result_serialises_to_the_contract():
     s = dpcopt.load_scenario(EXAMPLES / "crossing-8x8.yaml")
     r = dpcopt.solve(s, method="independent")
     d = json.loads(r.to_json())
-    assert CONTRACT_KEYS <= set(d) <= CONTRACT_KEYS | {"message"}
+    assert CONTRACT_KEYS <= set(d) <= CONTRACT_KEYS | {"message", "bound_source"}
+    assert d["bound_source"] == "independent"
     assert d["method"] == "independent" and d["horizon"] == 14
     assert set(d["paths"]) == set(s.agent_names)
     assert all(len(p) == 15 for p in d["paths"].values())

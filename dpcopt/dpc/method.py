@@ -234,13 +234,25 @@ def _outcome(
         status = "optimal" if cost <= bound + COST_TOLERANCE * max(1.0, bound) else "feasible"
         message = f"valid plan after {extra['iterations']} iterations{grew}"
         return Outcome(
-            status, paths=paths, lower_bound=bound, horizon=tau, message=message, extra=extra
+            status,
+            paths=paths,
+            lower_bound=bound,
+            horizon=tau,
+            message=message,
+            extra=extra,
+            bound_source="independent",
         )
     stop = "the time limit" if why == "time" else f"{settings.max_iterations} iterations"
     tried = f" at horizons {', '.join(map(str, horizons))}" if extensions else ""
     message = f"no valid plan within {stop}{tried}; the best plan seen has total violation {violation:.4g}"
     return Outcome(
-        "unknown", paths=paths, lower_bound=bound, horizon=tau, message=message, extra=extra
+        "unknown",
+        paths=paths,
+        lower_bound=bound,
+        horizon=tau,
+        message=message,
+        extra=extra,
+        bound_source="independent",
     )
 
 
