@@ -42,6 +42,7 @@ from typing import Any
 
 import numpy as np
 
+from dpcopt.geometry import closest_approach
 from dpcopt.scenario import Scenario
 
 __all__ = [
@@ -160,29 +161,6 @@ def segment_touches_box(
         enter = np.maximum(enter, np.minimum(a, b))
         leave = np.minimum(leave, np.maximum(a, b))
     return enter <= leave
-
-
-def closest_approach(d0: np.ndarray, d1: np.ndarray) -> np.ndarray:
-    """Minimum of ``||d0 + s (d1 - d0)||`` over ``s in [0, 1]``, elementwise.
-
-    ``d0`` and ``d1`` are ``(..., 2)`` relative positions of two agents at
-    the two ends of a step; the squared distance is a quadratic in ``s``
-    whose minimiser, clipped to ``[0, 1]``, is ``-d0.e / e.e``.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> float(closest_approach(np.array([-1.0, 1.0]), np.array([1.0, 1.0])))  # passing by
-    1.0
-    >>> float(closest_approach(np.array([1.0, 0.0]), np.array([-1.0, 0.0])))  # a swap
-    0.0
-    """
-    d0 = np.asarray(d0, dtype=float)
-    e = np.asarray(d1, dtype=float) - d0
-    ee = np.einsum("...i,...i->...", e, e)
-    de = np.einsum("...i,...i->...", d0, e)
-    s = np.clip(np.divide(-de, ee, out=np.zeros_like(ee), where=ee > 0), 0.0, 1.0)
-    return np.linalg.norm(d0 + s[..., None] * e, axis=-1)
 
 
 def trajectory_length(trajectory: np.ndarray) -> float:

@@ -7,40 +7,14 @@ independent plan happens to satisfy the constraints it is ``optimal``.
 
 from __future__ import annotations
 
-import numpy as np
-
-from dpcopt.graph import TimeExpandedGraph, default_horizon, grid_graph, time_expanded_graphs
-from dpcopt.paths import cheapest_path
+from dpcopt.graph import default_horizon, time_expanded_graphs
 from dpcopt.result import Outcome
 from dpcopt.scenario import Scenario
 
+# The two helpers live in the model layer (other methods use them); re-exported here.
+from dpcopt.single import independent_paths, infeasibility_reason
+
 __all__ = ["solve_independent", "independent_paths", "infeasibility_reason"]
-
-
-def infeasibility_reason(scenario: Scenario, tegs: tuple[TimeExpandedGraph, ...]) -> str | None:
-    """Why some agent has no path at this horizon, in words; ``None`` if all have one."""
-    graph = grid_graph(scenario.grid, scenario.moves)
-    for k, teg in enumerate(tegs):
-        if not teg.is_empty:
-            continue
-        name = scenario.agents[k].name
-        hops = graph.hops_from(np.array([teg.start]))[0, teg.goal]
-        if not np.isfinite(hops):
-            return f"the goal of agent {name!r} is unreachable from its start"
-        return (
-            f"horizon {teg.horizon} is too short: agent {name!r} needs at least {int(hops)} steps"
-        )
-    return None
-
-
-def independent_paths(
-    scenario: Scenario, tegs: tuple[TimeExpandedGraph, ...]
-) -> tuple[np.ndarray, np.ndarray]:
-    """Each agent's cheapest cells ``(K, tau + 1, 2)`` and costs ``(K,)`` on its own graph."""
-    graph = tegs[0].graph
-    searches = [cheapest_path(teg, scenario.cost) for teg in tegs]
-    paths = np.stack([graph.cells[s.nodes] for s in searches])
-    return paths, np.array([s.cost for s in searches])
 
 
 def solve_independent(

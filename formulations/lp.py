@@ -25,9 +25,9 @@ import numpy as np
 
 from dpcopt.errors import OptionError
 from dpcopt.graph import default_horizon, time_expanded_graphs
-from dpcopt.independent import independent_paths, infeasibility_reason
 from dpcopt.result import Outcome
 from dpcopt.scenario import Scenario
+from dpcopt.single import independent_paths, infeasibility_reason
 from formulations.highs import INTERFACES, run_highs
 from formulations.model import build_model
 

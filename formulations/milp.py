@@ -34,9 +34,9 @@ import numpy as np
 
 from dpcopt.errors import OptionError
 from dpcopt.graph import default_horizon, time_expanded_graphs
-from dpcopt.independent import independent_paths, infeasibility_reason
 from dpcopt.result import Outcome
 from dpcopt.scenario import Scenario
+from dpcopt.single import independent_paths, infeasibility_reason
 from formulations.search import Clock, Search
 
 __all__ = ["solve_milp", "STRATEGIES"]

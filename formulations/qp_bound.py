@@ -34,8 +34,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dpcopt.graph import TimeExpandedGraph, time_expanded_graphs
-from dpcopt.independent import infeasibility_reason
 from dpcopt.scenario import Scenario
+from dpcopt.single import infeasibility_reason
 from formulations.polygons import polygon_normals
 from formulations.qp_problem import (
     Pattern,

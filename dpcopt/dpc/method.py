@@ -14,9 +14,9 @@ from dpcopt.dpc.options import Settings, check_count
 from dpcopt.dpc.penalties import TOLERANCE, penalty_model
 from dpcopt.errors import OptionError
 from dpcopt.graph import default_horizon, time_expanded_graphs
-from dpcopt.independent import independent_paths, infeasibility_reason
 from dpcopt.result import Outcome
 from dpcopt.scenario import Scenario
+from dpcopt.single import independent_paths, infeasibility_reason
 
 __all__ = ["solve_dpc", "extended_horizon"]
 

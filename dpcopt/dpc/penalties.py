@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dpcopt.geometry import closest_approach
 from dpcopt.graph import GridGraph, grid_graph
 from dpcopt.scenario import Scenario
 
@@ -48,26 +49,8 @@ TOLERANCE = 1e-9
 """Hinges at or below this are zero: the validator's tolerance (SCENARIO.md)."""
 
 
-def segment_min_distance(d0: np.ndarray, d1: np.ndarray) -> np.ndarray:
-    """Smallest norm along the straight segment from ``d0`` to ``d1`` (``(..., 2)`` arrays).
-
-    With ``d0``, ``d1`` the relative position of two agents at ``t`` and
-    ``t + 1``, this is their closest approach while both move at constant speed.
-
-    Examples
-    --------
-    >>> float(segment_min_distance(np.array([-1.0, 0.0]), np.array([1.0, 0.0])))  # head-on
-    0.0
-    >>> float(segment_min_distance(np.array([1.0, 0.0]), np.array([1.0, 0.0])))  # following
-    1.0
-    """
-    d0 = np.asarray(d0, dtype=float)
-    dd = np.asarray(d1, dtype=float) - d0
-    den = np.einsum("...i,...i->...", dd, dd)
-    num = -np.einsum("...i,...i->...", d0, dd)
-    s = np.clip(np.divide(num, den, out=np.zeros_like(num), where=den > 0), 0.0, 1.0)
-    closest = d0 + s[..., None] * dd
-    return np.hypot(closest[..., 0], closest[..., 1])
+# The closest approach along motion has one kernel, in the model layer (the validators use it too).
+segment_min_distance = closest_approach
 
 
 @dataclass(frozen=True, eq=False)

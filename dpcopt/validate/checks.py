@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from dpcopt.geometry import closest_approach, closest_approach_sq
 from dpcopt.scenario import Scenario
 from dpcopt.validate.violations import ALONG_MOTION, Violation
 
@@ -112,43 +113,10 @@ def cell_violations(
     return out
 
 
-def motion_min_distance(d0: np.ndarray, d1: np.ndarray) -> np.ndarray:
-    """Closest approach of two agents moving straight at constant speed.
-
-    ``d0``, ``d1``: ``(..., 2)`` separations ``p_k - p_l`` at ``s = 0`` and
-    ``s = 1``; the separation is ``d0 + s (d1 - d0)``, whose squared norm is a
-    quadratic in ``s`` minimised in closed form and clipped to ``[0, 1]``.
-
-    Examples
-    --------
-    >>> # crossing diagonals (0,0)->(1,1) and (1,0)->(0,1) meet in the middle
-    >>> float(motion_min_distance(np.array([-1.0, 0.0]), np.array([1.0, 0.0])))
-    0.0
-    >>> # following in a straight line keeps the distance
-    >>> float(motion_min_distance(np.array([1.0, 0.0]), np.array([1.0, 0.0])))
-    1.0
-    """
-    e = d1 - d0
-    ee = np.einsum("...i,...i->...", e, e)
-    de = np.einsum("...i,...i->...", d0, e)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.where(ee > 0, np.clip(-de / np.where(ee > 0, ee, 1.0), 0.0, 1.0), 0.0)
-    closest = d0 + s[..., None] * e
-    return np.sqrt(np.einsum("...i,...i->...", closest, closest))
-
-
-def _motion_min_sq(
-    dx0: np.ndarray, dy0: np.ndarray, dx1: np.ndarray, dy1: np.ndarray
-) -> np.ndarray:
-    """Squared closest approach along motion, as :func:`motion_min_distance` on x/y planes."""
-    ex, ey = dx1 - dx0, dy1 - dy0
-    ee = ex * ex + ey * ey
-    moving = ee > 0
-    s = np.zeros_like(ee)
-    np.divide(-(dx0 * ex + dy0 * ey), ee, out=s, where=moving)
-    np.clip(s, 0.0, 1.0, out=s)
-    cx, cy = dx0 + s * ex, dy0 + s * ey
-    return cx * cx + cy * cy
+# The closest approach along motion has one kernel, in the model layer (shared with the
+# continuous validator and DPC); the test oracle keeps an independent copy.
+motion_min_distance = closest_approach
+_motion_min_sq = closest_approach_sq
 
 
 def separation_violations(
