@@ -1,8 +1,13 @@
 """Read plan files: the JSON object that ``dpcopt solve --json`` prints (SCENARIO.md "Plan output").
 
-Only the shape of the file is checked here; whether the paths obey the
-scenario is :func:`dpcopt.validate.validate_plan`'s job, which turns a bad
-path into a violation rather than an error.
+Two readers, two meanings:
+
+- :func:`read_plan` gives a :class:`~dpcopt.plan.Plan` checked against the
+  scenario's agents (every agent, integer cells, equal lengths): what a
+  consumer of plans (the controller, a warm start) needs.
+- :func:`read_plan_json` checks only the file's shape and returns the raw
+  ``paths`` and ``horizon``: for the validator, which must see a bad path as
+  a violation, not as an error.
 """
 
 from __future__ import annotations
@@ -13,12 +18,47 @@ from pathlib import Path
 from typing import Any
 
 from dpcopt.errors import PlanError
+from dpcopt.plan import Plan
 from dpcopt.scenario import Scenario
 
-__all__ = ["read_plan", "plan_from_mapping"]
+__all__ = ["read_plan", "read_plan_json"]
 
 
-def read_plan(path: str | Path, scenario: Scenario | None = None) -> dict[str, Any]:
+def read_plan(path: str | Path, scenario: Scenario) -> Plan:
+    """Read a plan JSON file as a :class:`~dpcopt.plan.Plan` for ``scenario``'s agents.
+
+    Whether the plan obeys the scenario's rules is ``dpcopt validate``'s question.
+
+    Raises
+    ------
+    PlanError
+        What :func:`read_plan_json` raises, and an agent missing or unknown,
+        non-integer cells, paths of different lengths, or a ``horizon`` that
+        does not match the paths; the error names the file, key and value.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(2, 1), agents=(Agent("a", (0, 0), (1, 0)),))
+    >>> p = os.path.join(tempfile.mkdtemp(), "plan.json")
+    >>> _ = open(p, "w").write('{"horizon": 1, "paths": {"a": [[0, 0], [1, 0]]}}')
+    >>> read_plan(p, s)
+    Plan(1 agents, horizon 1)
+    """
+    data = read_plan_json(path, scenario)
+    plan = Plan.from_any(scenario, data["paths"], file=str(path))
+    if data["horizon"] is not None and data["horizon"] != plan.horizon:
+        raise PlanError(
+            f"paths have {plan.horizon + 1} cells, so horizon should be {plan.horizon}",
+            file=str(path),
+            key="horizon",
+            value=data["horizon"],
+        )
+    return plan
+
+
+def read_plan_json(path: str | Path, scenario: Scenario | None = None) -> dict[str, Any]:
     """Read a plan JSON file into ``{"paths": {name: cells}, "horizon": int | None}``.
 
     Parameters
@@ -42,7 +82,7 @@ def read_plan(path: str | Path, scenario: Scenario | None = None) -> dict[str, A
     >>> p = os.path.join(tempfile.mkdtemp(), "plan.json")
     >>> text = '{"status": "optimal", "horizon": 1, "paths": {"a": [[0, 0], [1, 0]]}}'
     >>> _ = open(p, "w").write(text)
-    >>> read_plan(p)
+    >>> read_plan_json(p)
     {'paths': {'a': [[0, 0], [1, 0]]}, 'horizon': 1}
     """
     path = Path(path)
@@ -67,19 +107,19 @@ def read_plan(path: str | Path, scenario: Scenario | None = None) -> dict[str, A
             key="file",
         ) from None
     try:
-        return plan_from_mapping(data, scenario)
+        return _plan_data(data, scenario)
     except PlanError as exc:
         raise exc.with_file(str(path)) from None
 
 
-def plan_from_mapping(data: Any, scenario: Scenario | None = None) -> dict[str, Any]:
-    """The ``paths`` and ``horizon`` of a parsed plan object (see :func:`read_plan`).
+def _plan_data(data: Any, scenario: Scenario | None = None) -> dict[str, Any]:
+    """The ``paths`` and ``horizon`` of a parsed plan object (see :func:`read_plan_json`).
 
     Examples
     --------
-    >>> plan_from_mapping({"paths": {"a": [[0, 0]]}})
+    >>> _plan_data({"paths": {"a": [[0, 0]]}})
     {'paths': {'a': [[0, 0]]}, 'horizon': None}
-    >>> plan_from_mapping({"status": "infeasible", "paths": None})
+    >>> _plan_data({"status": "infeasible", "paths": None})
     Traceback (most recent call last):
     ...
     dpcopt.errors.PlanError: paths: the plan holds no paths (status 'infeasible') (got None)

@@ -11,6 +11,7 @@ independent validator, prices them, and makes the result honest.
 
 from __future__ import annotations
 
+import html
 import json
 import math
 from collections.abc import Mapping
@@ -46,6 +47,10 @@ class Outcome:
         Method-specific data (history, model size, trajectories...).
     bound_source : str or None
         Which bound ``lower_bound`` is (``independent``, ``lp``, ``milp``, ``pairwise``...).
+    trajectory : (K, tau + 1, 2) float array or None
+        Continuous methods: waypoints in cell units, straight-line motion between them.
+    trajectory_lower_bound : float or None
+        Continuous methods: a proved lower bound on the length of any valid trajectory.
     """
 
     status: str
@@ -55,6 +60,8 @@ class Outcome:
     message: str | None = None
     extra: Mapping[str, Any] = field(default_factory=dict)
     bound_source: str | None = None
+    trajectory: np.ndarray | None = None
+    trajectory_lower_bound: float | None = None
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -82,9 +89,45 @@ def relative_gap(cost: float | None, lower_bound: float | None) -> float | None:
 class Result:
     """The result of :func:`dpcopt.solve`, whatever the method.
 
-    ``to_dict()`` gives exactly the contract's plan JSON (plus ``message``
-    when there is one); ``extra`` holds method-specific data and is left out
-    of the JSON unless asked for.
+    ``to_dict()`` gives exactly the contract's plan JSON (SCENARIO.md, plus
+    ``message`` when there is one); ``extra`` holds method-specific data and is
+    left out of the JSON unless asked for. In a notebook the result shows as
+    a small table led by status, message, cost, bound and gap.
+
+    Attributes
+    ----------
+    status : {"optimal", "feasible", "infeasible", "unknown"}
+        ``optimal``: proved; ``feasible``: a valid plan, optimality not proved;
+        ``infeasible``: proved that no valid plan exists at ``horizon``;
+        ``unknown``: no valid plan and nothing proved.
+    method : str
+        The method that ran (a key of :data:`dpcopt.solve.METHODS`).
+    cost : float or None
+        The plan's cost by the scenario's rule, priced by the validator.
+    lower_bound : float or None
+        A proved lower bound on the optimal cost at ``horizon``.
+    gap : float or None
+        ``(cost - lower_bound) / cost``.
+    solve_time : float
+        Wall seconds spent in the method (a chained start included), not loading.
+    horizon : int or None
+        ``tau``: each path has ``tau + 1`` cells.
+    paths : mapping name -> tuple of (x, y) cells, or None
+        Every agent's plan, read-only.
+    violations : tuple of Violation
+        What the independent validator found in ``paths`` (empty for a valid plan).
+    message : str or None
+        Why, in words (infeasible, unknown, a time limit, the backend's status).
+    extra : mapping
+        Method-specific data (history, model size, warm-start notes...), read-only.
+    bound_source : str or None
+        Which bound ``lower_bound`` is (``independent``, ``lp``, ``milp``...).
+    trajectory : (K, tau + 1, 2) float ndarray or None
+        Continuous methods (``qp``): every agent's waypoints, read-only.
+    trajectory_cost : float or None
+        The trajectory's length summed over agents (computed by the continuous validator).
+    trajectory_lower_bound : float or None
+        A proved lower bound on the length of any valid continuous trajectory.
     """
 
     status: str
@@ -99,6 +142,9 @@ class Result:
     message: str | None = None
     extra: Mapping[str, Any] = field(default_factory=dict)
     bound_source: str | None = None
+    trajectory: np.ndarray | None = field(default=None, repr=False)
+    trajectory_cost: float | None = None
+    trajectory_lower_bound: float | None = None
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -107,16 +153,17 @@ class Result:
         if self.paths is not None:
             frozen = {k: tuple((int(x), int(y)) for x, y in p) for k, p in self.paths.items()}
             object.__setattr__(self, "paths", MappingProxyType(frozen))
+        if self.trajectory is not None:
+            traj = np.array(self.trajectory, dtype=float)
+            if traj.ndim != 3 or traj.shape[2] != 2:
+                raise ValueError(f"trajectory must be (K, tau + 1, 2), got shape {traj.shape}")
+            traj.setflags(write=False)
+            object.__setattr__(self, "trajectory", traj)
 
     @property
     def success(self) -> bool:
         """True when a valid plan was returned (``optimal`` or ``feasible``)."""
         return self.status in SUCCESS
-
-    @property
-    def exit_code(self) -> int:
-        """0 for a valid plan, 1 otherwise (SCENARIO.md)."""
-        return 0 if self.success else 1
 
     def path_array(self) -> np.ndarray | None:
         """``(K, tau + 1, 2)`` cells in agent order, or ``None`` without a plan."""
@@ -125,6 +172,7 @@ class Result:
         return np.array(list(self.paths.values()), dtype=int)
 
     def to_dict(self, *, extra: bool = False) -> dict[str, Any]:
+        """The plan JSON of SCENARIO.md as Python data (optional keys only when set)."""
         d: dict[str, Any] = {
             "status": self.status,
             "method": self.method,
@@ -140,6 +188,12 @@ class Result:
         }
         if self.bound_source is not None and self.lower_bound is not None:
             d["bound_source"] = self.bound_source
+        if self.trajectory is not None:
+            names = list(self.paths) if self.paths is not None else range(len(self.trajectory))
+            d["trajectory"] = {str(n): self.trajectory[k].tolist() for k, n in enumerate(names)}
+            d["trajectory_cost"] = _num(self.trajectory_cost)
+            if self.trajectory_lower_bound is not None:
+                d["trajectory_lower_bound"] = _num(self.trajectory_lower_bound)
         if self.message:
             d["message"] = self.message
         if extra:
@@ -147,11 +201,85 @@ class Result:
         return d
 
     def to_json(self, *, indent: int | None = None, extra: bool = False) -> str:
+        """:meth:`to_dict` as strict JSON text."""
         return json.dumps(self.to_dict(extra=extra), indent=indent)
 
+    def plot(self, scenario: Any, *, ax: Any = None, **kw: Any) -> Any:
+        """Draw this plan on ``scenario``'s map; returns the matplotlib Axes.
+
+        A convenience for notebooks: forwards to ``dpcopt.plotting.plot_plan``
+        (the faces layer, imported only here and only when called).
+        """
+        try:
+            from dpcopt.plotting import plot_plan
+        except ImportError:  # before the plotting package is merged: the old module
+            from dpcopt.plot import plot_plan  # type: ignore[no-redef]
+
+            kw.setdefault("trajectory", self.trajectory)
+            if ax is not None:
+                kw["ax"] = ax
+            return plot_plan(scenario, self.paths, **kw)
+        return plot_plan(scenario, self, ax=ax, **kw)
+
+    def _headline(self) -> list[tuple[str, str]]:
+        rows = [("status", self.status), ("method", self.method)]
+        if self.message:
+            rows.append(("message", self.message))
+        rows.append(("cost", _fmt(self.cost)))
+        bound = _fmt(self.lower_bound)
+        if self.bound_source is not None and self.lower_bound is not None:
+            bound += f" ({self.bound_source})"
+        rows.append(("lower bound", bound))
+        rows.append(("gap", "-" if self.gap is None else f"{100 * self.gap:.2f}%"))
+        if self.trajectory is not None:
+            rows.append(("trajectory cost", _fmt(self.trajectory_cost)))
+            if self.trajectory_lower_bound is not None:
+                rows.append(("trajectory bound", _fmt(self.trajectory_lower_bound)))
+        agents = "-" if self.paths is None else str(len(self.paths))
+        rows += [
+            ("horizon", "-" if self.horizon is None else str(self.horizon)),
+            ("agents", agents),
+            ("violations", str(len(self.violations))),
+            ("solve time", f"{self.solve_time:.3f} s"),
+        ]
+        return rows
+
     def __repr__(self) -> str:
-        cost = "None" if self.cost is None else f"{self.cost:.6g}"
-        return f"Result(status={self.status!r}, method={self.method!r}, cost={cost}, horizon={self.horizon})"
+        """Status first, then the numbers a reader looks for.
+
+        Examples
+        --------
+        >>> Result("feasible", "dpc", 10.0, 8.0, 0.2, 0.5, 4, None, bound_source="independent")
+        Result(status='feasible', method='dpc', cost=10, lower_bound=8 (independent), gap=20.00%, horizon=4)
+        """
+        parts = [f"status={self.status!r}", f"method={self.method!r}"]
+        if self.message:
+            parts.append(f"message={self.message!r}")
+        bound = _fmt(self.lower_bound, ".6g")
+        if self.bound_source is not None and self.lower_bound is not None:
+            bound += f" ({self.bound_source})"
+        parts += [
+            f"cost={_fmt(self.cost, '.6g')}",
+            f"lower_bound={bound}",
+            f"gap={'None' if self.gap is None else f'{100 * self.gap:.2f}%'}",
+        ]
+        if self.trajectory is not None:
+            parts.append(f"trajectory_cost={_fmt(self.trajectory_cost, '.6g')}")
+        parts.append(f"horizon={self.horizon}")
+        return f"Result({', '.join(parts)})"
+
+    def _repr_html_(self) -> str:
+        """A two-column table for Jupyter."""
+        cells = "".join(
+            f"<tr><th style='text-align:left'>{html.escape(k)}</th>"
+            f"<td style='text-align:left'>{html.escape(v)}</td></tr>"
+            for k, v in self._headline()
+        )
+        return f"<table><caption>dpcopt.Result</caption>{cells}</table>"
+
+
+def _fmt(x: float | None, spec: str = ".4f") -> str:
+    return "None" if x is None else format(x, spec)
 
 
 def _num(x: float | None) -> float | None:

@@ -7,6 +7,12 @@ whose keyword-only parameters are its options; anything else is rejected
 with the list of valid options. The front door times the method, checks the
 plan with the independent validator, prices it by the contract, and never
 lets an invalid plan through as ``optimal`` or ``feasible``.
+
+Methods never call the front door themselves. When an option names another
+method (``milp``'s ``warm_start="dpc"``, ``qp``'s ``start="dpc"``; see
+:data:`CHAINS`), the front door runs that method first, through itself, on a
+share of the time limit, and hands its :class:`~dpcopt.result.Result` to the
+main method, which gets the rest of the time.
 """
 
 from __future__ import annotations
@@ -14,16 +20,16 @@ from __future__ import annotations
 import importlib
 import inspect
 import math
-import time
 from collections.abc import Callable
 from os import PathLike
 from typing import Any
 
+from dpcopt.deadline import Deadline
 from dpcopt.errors import InputError, OptionError
 from dpcopt.result import SUCCESS, Outcome, Result, relative_gap
 from dpcopt.scenario import Scenario
 
-__all__ = ["solve", "METHODS", "method_options", "register_method"]
+__all__ = ["solve", "METHODS", "CHAINS", "method_options", "register_method"]
 
 # name -> "module:function"; imported on first use so that, e.g., cvxpy is
 # only loaded by the methods that need it.
@@ -35,6 +41,15 @@ METHODS: dict[str, str] = {
     "qp": "formulations.qp:solve_qp",
 }
 _LOADED: dict[str, Callable[..., Outcome]] = {}
+
+# method -> (option, share of the time limit, same horizon): when that option is a
+# method name, the front door runs that method first and passes its Result instead.
+# milp's warm start must be at milp's own horizon (a longer plan cannot start it);
+# qp refines whatever horizon its start plan chose.
+CHAINS: dict[str, tuple[str, float, bool]] = {
+    "milp": ("warm_start", 0.25, True),
+    "qp": ("start", 0.5, False),
+}
 BOUND_TOLERANCE = 1e-9  # relative: a bound this close to the cost proves optimality
 
 
@@ -135,10 +150,47 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
             scenario = scenario.with_horizon(options["horizon"])
         except InputError as exc:
             raise OptionError(exc.reason, key="horizon", value=options["horizon"]) from None
-    start = time.perf_counter()
+    deadline = Deadline(time_limit)
+    options = _run_chained(scenario, method, options, valid, deadline)
+    if time_limit is not None:
+        # what the chained run left; never 0, so the method still returns its best so far
+        options["time_limit"] = max(deadline.remaining(), 1e-3)
     outcome = func(scenario, **options)
-    elapsed = time.perf_counter() - start
-    return finish(scenario, method, outcome, elapsed)
+    return finish(scenario, method, outcome, deadline.elapsed())
+
+
+def _run_chained(
+    scenario: Scenario,
+    method: str,
+    options: dict[str, Any],
+    valid: dict[str, Any],
+    deadline: Deadline,
+) -> dict[str, Any]:
+    """``options`` with a chained method's name (see :data:`CHAINS`) replaced by its Result."""
+    if method not in CHAINS:
+        return options
+    key, share, same_horizon = CHAINS[method]
+    first = options.get(key, valid.get(key))
+    if not isinstance(first, str):
+        return options  # a plan, a Result or None: the method reads it itself
+    choices = [m for m in METHODS if m not in CHAINS]
+    if first not in choices:
+        raise OptionError(
+            f"expected a plan or a method to run first ({', '.join(choices)})",
+            key=key,
+            value=first,
+        )
+    chained = scenario
+    if same_horizon and scenario.horizon is None:
+        from dpcopt.graph import default_horizon
+
+        chained = scenario.with_horizon(default_horizon(scenario))
+    sub: dict[str, Any] = {}
+    if deadline.limit is not None:
+        sub["time_limit"] = max(deadline.limit * share, 1e-3)
+    if "progress" in options:
+        sub["progress"] = options["progress"]
+    return {**options, key: solve(chained, method=first, **sub)}
 
 
 def finish(scenario: Scenario, method: str, outcome: Outcome, solve_time: float) -> Result:
@@ -173,6 +225,9 @@ def finish(scenario: Scenario, method: str, outcome: Outcome, solve_time: float)
             lower_bound = cost
             status = "optimal"  # a valid plan that meets a proved bound is optimal
     gap = relative_gap(cost, lower_bound) if status in SUCCESS else None
+    trajectory, trajectory_cost, trajectory_bound, message = _finish_trajectory(
+        scenario, outcome, status, message
+    )
     return Result(
         status=status,
         method=method,
@@ -186,4 +241,28 @@ def finish(scenario: Scenario, method: str, outcome: Outcome, solve_time: float)
         message=message,
         extra=outcome.extra,
         bound_source=bound_source if lower_bound is not None else None,
+        trajectory=trajectory,
+        trajectory_cost=trajectory_cost,
+        trajectory_lower_bound=trajectory_bound,
     )
+
+
+def _finish_trajectory(scenario: Scenario, outcome: Outcome, status: str, message: str | None):
+    """A continuous method's trajectory, checked and measured by the continuous validator.
+
+    ``trajectory_cost`` is the validator's length, not the method's claim; an
+    invalid trajectory is dropped (with a note), and a bound above the length
+    it bounds is clamped to it, as for the grid cost.
+    """
+    if outcome.trajectory is None or status not in SUCCESS:
+        return None, None, None, message
+    from dpcopt.continuous import validate_trajectory
+
+    check = validate_trajectory(scenario, outcome.trajectory, horizon=outcome.horizon)
+    if not check.valid:
+        note = f"trajectory dropped: {check.violations[0].message}"
+        return None, None, None, f"{message}; {note}" if message else note
+    bound = outcome.trajectory_lower_bound
+    if bound is not None and bound >= check.length - BOUND_TOLERANCE * max(1.0, check.length):
+        bound = check.length
+    return outcome.trajectory, check.length, bound, message

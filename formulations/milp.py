@@ -12,7 +12,7 @@ and handed to cvxpy (``solver="HIGHS"``). Two strategies
   level with a plan is the optimum, and every empty level is a proved bound.
 - ``"direct"``: one MILP on the horizon-pruned graphs.
 
-A warm start (a plan, or ``"dpc"`` to run DPC first) is an incumbent: the
+A warm start (a plan; ``"dpc"`` makes :func:`dpcopt.solve` run DPC first) is an incumbent: the
 search stops at its level, and HiGHS gets it as a MIP start through highspy
 (cvxpy does not pass starts to HiGHS; see :mod:`formulations.highs`).
 
@@ -21,7 +21,7 @@ Examples
 >>> from dpcopt.scenario import Agent, GridMap, Scenario
 >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
 ...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0)
->>> out = solve_milp(s)
+>>> out = solve_milp(s, warm_start=None)
 >>> out.status, out.lower_bound
 ('optimal', 6.0)
 """
@@ -34,7 +34,8 @@ import numpy as np
 
 from dpcopt.errors import OptionError
 from dpcopt.graph import default_horizon, time_expanded_graphs
-from dpcopt.result import Outcome
+from dpcopt.plan import Plan
+from dpcopt.result import Outcome, Result
 from dpcopt.scenario import Scenario
 from dpcopt.single import independent_paths, infeasibility_reason
 from formulations.search import Clock, Search
@@ -69,10 +70,13 @@ def solve_milp(
     mip_gap : float, optional
         Relative gap at which HiGHS stops (default 1e-7). A result whose gap
         is not closed is ``feasible``, never ``optimal``.
-    warm_start : None, "dpc", or a plan
-        A plan as a ``(K, tau' + 1, 2)`` array, a ``{name: cells}`` mapping or
-        a :class:`~dpcopt.result.Result` (``tau' <= tau``: agents then wait
-        at their goals); ``"dpc"`` (the default) runs DPC first; ``None`` starts cold.
+    warm_start : None, a plan, or a method name
+        A plan as a :class:`~dpcopt.plan.Plan`, a ``(K, tau' + 1, 2)`` array, a
+        ``{name: cells}`` mapping or a :class:`~dpcopt.result.Result`
+        (``tau' <= tau``: agents then wait at their goals); ``None`` starts
+        cold. Through :func:`dpcopt.solve`, a method name (``"dpc"``, the
+        default) runs that method first on a quarter of the time limit; when it
+        finds no plan, the search starts cold.
     horizon : int, optional
         Overrides the scenario's horizon (default: :func:`dpcopt.graph.default_horizon`).
     strategy : {"budget", "direct"}
@@ -93,12 +97,12 @@ def solve_milp(
     if reason is not None:
         return Outcome("infeasible", horizon=tau, message=reason, extra={"strategy": strategy})
     _, alone = independent_paths(scenario, tegs)
-    start_paths, start_note = _warm_start_paths(scenario, warm_start, tau, clock)
+    start_plan, start_note = _warm_start_paths(scenario, warm_start, tau)
     gap = DEFAULT_MIP_GAP if mip_gap is None else float(mip_gap)
     search = Search(scenario, tau, alone, clock, gap, interface, progress)
     extra_strategy = {"strategy": strategy}
-    if start_paths is not None:
-        accepted = search.offer(start_paths)
+    if start_plan is not None:
+        accepted = search.offer(np.array(start_plan.array))
         start_note = {**start_note, "used": accepted}
         if not accepted:
             start_note["reason"] = "the validator rejected the plan"
@@ -130,64 +134,31 @@ def _check_options(mip_gap: Any, horizon: Any, strategy: Any, interface: Any) ->
         )
 
 
-def _warm_start_paths(
-    scenario: Scenario, warm_start: Any, tau: int, clock: Clock
-) -> tuple[np.ndarray | None, dict]:
-    """The start plan padded to ``tau``, and a note on where it came from."""
+def _warm_start_paths(scenario: Scenario, warm_start: Any, tau: int) -> tuple[Plan | None, dict]:
+    """The start plan padded to ``tau``, and a note on where it came from.
+
+    A method name (``"dpc"``) is resolved by the front door, which runs that
+    method first and passes its Result here; a failed run means a cold start.
+    """
     if warm_start is None:
         return None, {"used": False}
     if isinstance(warm_start, str):
-        if warm_start != "dpc":
-            raise OptionError('expected None, "dpc" or a plan', key="warm_start", value=warm_start)
-        import dpcopt
-
-        left = clock.left()
-        result = dpcopt.solve(
-            scenario,
-            method="dpc",
-            horizon=tau,
-            time_limit=None if left is None else max(left / 4, 0.1),
+        raise OptionError(
+            "a method name is run by dpcopt.solve; solve_milp takes a plan, a Result or None",
+            key="warm_start",
+            value=warm_start,
         )
-        note = {"source": "dpc", "dpc_status": result.status, "dpc_cost": result.cost}
-        if not result.success:
+    if isinstance(warm_start, Result):
+        note = {
+            "source": warm_start.method,
+            f"{warm_start.method}_status": warm_start.status,
+            f"{warm_start.method}_cost": warm_start.cost,
+        }
+        if not warm_start.success:
             return None, {**note, "used": False}
-        plan = result.path_array()
     else:
         note = {"source": "plan"}
-        plan = _plan_array(scenario, warm_start)
-    if plan.shape[1] - 1 > tau:
+    plan = Plan.from_any(scenario, warm_start, key="warm_start", error=OptionError)
+    if plan.horizon > tau:
         return None, {**note, "used": False, "reason": f"plan longer than the horizon {tau}"}
-    if plan.shape[1] - 1 < tau:
-        pad = np.repeat(plan[:, -1:], tau + 1 - plan.shape[1], axis=1)
-        plan = np.concatenate([plan, pad], axis=1)
-    return plan, {**note, "used": True}
-
-
-def _plan_array(scenario: Scenario, plan: Any) -> np.ndarray:
-    if hasattr(plan, "path_array"):
-        plan = plan.path_array()
-    if isinstance(plan, dict):
-        try:
-            plan = [plan[name] for name in scenario.agent_names]
-        except KeyError as exc:
-            raise OptionError(
-                "the plan misses an agent", key="warm_start", value=str(exc)
-            ) from None
-    try:
-        arr = np.asarray(plan, dtype=np.int64)
-    except (TypeError, ValueError):
-        raise OptionError(
-            "expected a plan of integer cells", key="warm_start", value=type(plan).__name__
-        ) from None
-    if (
-        arr.ndim != 3
-        or arr.shape[0] != scenario.num_agents
-        or arr.shape[2] != 2
-        or arr.shape[1] < 1
-    ):
-        raise OptionError(
-            f"expected paths of shape ({scenario.num_agents}, steps, 2)",
-            key="warm_start",
-            value=list(arr.shape),
-        )
-    return arr
+    return plan.padded(tau), {**note, "used": True}

@@ -1,34 +1,30 @@
-"""The continuous formulation (``method="qp"``): an energy bound, or a refined trajectory.
+"""The continuous formulation (``method="qp"``): a grid plan refined into a shorter trajectory.
 
 Positions ``p_k(t)`` live in the plane, in the grid's coordinates (cell
 ``(x, y)`` has centre ``(x, y)``), for ``t = 0..tau`` with start and goal
-fixed. Two modes, both solved with OSQP:
+fixed. A grid plan (``start``: a plan, a :class:`~dpcopt.result.Result`, or,
+through :func:`dpcopt.solve`, a method name, default ``"dpc"``) is smoothed by
+sequential convex programming with OSQP (:mod:`formulations.qp_refine`).
 
-- ``mode="bound"``: the QP relaxation of :mod:`formulations.qp_bound`. Its
-  optimum is a proved lower bound on the squared-step energy
-  (:func:`plan_energy`) of every valid plan at that horizon, reported in
-  ``extra["energy_bound"]`` (with the closed-form
-  ``extra["displacement_bound"]`` beside it). It yields no plan, so the
-  status is ``unknown`` (exit code 1) with a message saying so, and
-  ``lower_bound`` carries the bound on the contract cost that the better of
-  the two energy bounds implies; a relaxation proved infeasible gives
-  ``infeasible``.
-- ``mode="refine"`` (default): a grid plan (from ``start``, default
-  ``"dpc"``, or given as ``paths``) smoothed by sequential convex
-  programming (:mod:`formulations.qp_refine`). ``paths`` stay the grid plan
-  (the front door validates and prices them); ``extra["trajectory"]`` holds
-  the ``(K, tau + 1, 2)`` continuous waypoints, which passed
-  :func:`dpcopt.continuous.validate_trajectory`; ``extra["grid_length"]`` and
-  ``extra["refined_length"]`` their Euclidean lengths. Status ``feasible``.
+What the numbers mean (SCENARIO.md): ``paths``, ``cost``, ``lower_bound`` and
+``gap`` describe the *grid plan* (the front door validates and prices it, so
+every method's numbers compare); the Outcome's ``trajectory`` is the refined
+``(K, tau + 1, 2)`` waypoints, which passed
+:func:`dpcopt.continuous.validate_trajectory`, and ``trajectory_lower_bound``
+the proved bound on any valid trajectory's length (the straight lines from
+start to goal). The front door adds ``trajectory_cost``, its length.
+
+The QP relaxation that bounds every grid plan's squared-step energy is the
+function :func:`energy_bound` (from :mod:`formulations.qp_bound`), not a mode
+of this method.
 
 Examples
 --------
 >>> from dpcopt.scenario import Agent, GridMap, Scenario
 >>> s = Scenario(grid=GridMap.empty(5, 3), agents=(Agent("a", (0, 0), (4, 1)),), horizon=4)
->>> out = solve_qp(s, mode="bound")
->>> out.status, round(out.extra["energy_bound"], 6)  # straight line: 4 steps of (1, 1/4)
-('unknown', 4.25)
->>> out = solve_qp(s, start="independent")
+>>> round(energy_bound(s).bound, 6)  # straight line: 4 steps of (1, 1/4)
+4.25
+>>> out = solve_qp(s, start=[[[0, 0], [1, 0], [2, 1], [3, 1], [4, 1]]])
 >>> out.status, out.extra["refined_length"] <= out.extra["grid_length"]
 ('feasible', True)
 """
@@ -41,10 +37,9 @@ from typing import Any
 import numpy as np
 
 from dpcopt.continuous import as_trajectory, trajectory_length, validate_trajectory
-from dpcopt.dpc.options import check_count
 from dpcopt.errors import OptionError
-from dpcopt.graph import default_horizon
-from dpcopt.result import Outcome
+from dpcopt.plan import Plan
+from dpcopt.result import Outcome, Result
 from dpcopt.scenario import Scenario
 from formulations.qp_bound import (
     EnergyBound,
@@ -52,13 +47,15 @@ from formulations.qp_bound import (
     displacement_bound,
     energy_bound,
 )
-from formulations.qp_problem import OSQP_STATUS, objective_value
+from formulations.qp_problem import OSQP_STATUS
 from formulations.qp_refine import Refinement, RefineSettings, refine_trajectory
 
 __all__ = [
     "solve_qp",
     "plan_energy",
+    "straight_line_bound",
     "energy_bound",
+    "cost_bound_from_energy",
     "displacement_bound",
     "EnergyBound",
     "refine_trajectory",
@@ -67,14 +64,12 @@ __all__ = [
     "OSQP_STATUS",
 ]
 
-MODES = ("refine", "bound")
-
 
 def plan_energy(scenario: Scenario, paths: Any) -> float:
     """``sum_k sum_t ||p_k(t+1) - p_k(t)||^2`` of a plan (cells or waypoints).
 
     ``paths``: ``(K, tau + 1, 2)`` in agent order, or a mapping name -> cells
-    (as in :attr:`dpcopt.result.Result.paths`).
+    (as in :attr:`dpcopt.result.Result.paths`, or a :class:`~dpcopt.plan.Plan`).
 
     Examples
     --------
@@ -87,14 +82,30 @@ def plan_energy(scenario: Scenario, paths: Any) -> float:
     return float(np.square(np.diff(x, axis=1)).sum())
 
 
+def straight_line_bound(scenario: Scenario) -> float:
+    """``sum_k ||goal_k - start_k||``: no continuous trajectory is shorter.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(4, 5), agents=(Agent("a", (0, 0), (3, 4)),))
+    >>> straight_line_bound(s)
+    5.0
+    """
+    return float(np.linalg.norm(scenario.goals - scenario.starts, axis=1).sum())
+
+
+def _check_count(value: Any, key: str, minimum: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise OptionError(f"expected an integer >= {minimum}", key=key, value=value)
+
+
 def solve_qp(
     scenario: Scenario,
     *,
     time_limit: float | None = None,
     progress: bool = False,
-    mode: str = "refine",
-    start: str = "dpc",
-    paths: Any = None,
+    start: Any = "dpc",
     horizon: int | None = None,
     length_weight: float = 1.0,
     smooth_weight: float = 0.5,
@@ -103,37 +114,34 @@ def solve_qp(
     sides: int = 16,
     max_iterations: int = 50,
     tolerance: float = 1e-4,
-    tighten: bool = True,
 ) -> Outcome:
     """The ``qp`` method (see the module docstring).
 
     Parameters
     ----------
-    mode : {"refine", "bound"}
-    start : str
-        ``refine``: the method whose plan is refined (any of
-        :data:`dpcopt.solve.METHODS` but ``qp``); ignored when ``paths`` is given.
-    paths : (K, tau + 1, 2) array-like or mapping name -> cells, optional
-        ``refine``: the grid plan to refine.
+    start : Result, Plan, (K, tau + 1, 2) array-like, mapping name -> cells, or str
+        The grid plan to refine. Through :func:`dpcopt.solve`, a method name
+        (``"dpc"``, the default; any method without a chained option of its own,
+        see :data:`dpcopt.solve.CHAINS`) runs that method first on half the time limit.
     horizon : int, optional
-        Default: the scenario's, or :func:`dpcopt.graph.default_horizon`
-        (``bound``); the start method's choice (``refine``).
+        When given, the start plan must have this horizon.
     length_weight, smooth_weight : float
-        ``refine``: weights of squared steps and squared second differences.
+        Weights of squared steps and squared second differences.
     region_radius, clearance, max_iterations, tolerance
-        ``refine``: see :class:`~formulations.qp_refine.RefineSettings`.
+        See :class:`~formulations.qp_refine.RefineSettings`.
     sides : int
         Sides of the polygons that replace communication discs.
-    tighten : bool
-        ``bound``: add the reach boxes and one-move step limits (still valid).
+
+    Returns
+    -------
+    Outcome
+        ``feasible`` with the grid plan, its bound (from the start Result) and
+        the refined ``trajectory``; ``infeasible``/``unknown`` when the start
+        plan is missing or invalid.
     """
-    if mode not in MODES:
-        raise OptionError(f"expected one of {', '.join(MODES)}", key="mode", value=mode)
-    check_count(sides, "sides", minimum=3)
+    _check_count(sides, "sides", 3)
     if horizon is not None:
-        check_count(horizon, "horizon", minimum=0)
-    if mode == "bound":
-        return _bound(scenario, horizon, sides, tighten, time_limit)
+        _check_count(horizon, "horizon", 0)
     try:
         settings = RefineSettings(
             length_weight=length_weight,
@@ -148,67 +156,39 @@ def solve_qp(
         key, _, reason = str(exc).partition(": ")
         reason = reason.rsplit(", got ", 1)[0]  # OptionError appends the value itself
         raise OptionError(reason, key=key, value=locals().get(key)) from None
-    return _refine(scenario, settings, start, paths, horizon, time_limit, progress)
-
-
-def _bound(scenario, horizon, sides, tighten, time_limit) -> Outcome:
-    if not isinstance(tighten, bool):
-        raise OptionError("expected true or false", key="tighten", value=tighten)
-    tau = default_horizon(scenario) if horizon is None else int(horizon)
-    result = energy_bound(
-        scenario, horizon=tau, sides=sides, tighten=tighten, time_limit=time_limit
-    )
-    extra: dict[str, Any] = {
-        "mode": "bound",
-        "osqp_status": result.osqp_status,
-        "osqp_iterations": result.iterations,
-    }
-    if result.status == "infeasible":
-        return Outcome("infeasible", horizon=tau, message=result.message, extra=extra)
-    if result.status != "bound":
-        return Outcome("unknown", horizon=tau, message=result.message, extra=extra)
-    closed_form = displacement_bound(scenario)
-    extra.update(
-        energy_bound=result.bound,
-        displacement_bound=closed_form,
-        relaxed_energy=result.primal,
-        relaxed_trajectory=None if result.relaxed is None else result.relaxed.tolist(),
-    )
-    note = f"; {result.message}" if result.message else ""
-    return Outcome(
-        "unknown",
-        lower_bound=cost_bound_from_energy(scenario, max(result.bound, closed_form)),
-        horizon=tau,
-        message=(
-            f"bound-only mode, no plan: every valid plan at horizon {tau} has squared-step "
-            f"energy >= {result.bound:.6g}{note}"
-        ),
-        extra=extra,
-    )
-
-
-def _refine(scenario, settings, start, paths, horizon, time_limit, progress) -> Outcome:
     began = time.perf_counter()
-    lower_bound = None
-    source = "paths"
-    if paths is not None:
-        grid = _given_paths(scenario, paths, horizon)
-    else:
-        start_result = _start_plan(scenario, start, horizon, time_limit)
-        source = start
-        if not start_result.success:
-            status = "infeasible" if start_result.status == "infeasible" else "unknown"
-            why = start_result.message or start_result.status
-            return Outcome(
-                status, horizon=start_result.horizon, message=f"start method {start!r}: {why}"
-            )
-        grid = start_result.path_array()
-        lower_bound = start_result.lower_bound
-    tau = grid.shape[1] - 1
+    if isinstance(start, str):
+        raise OptionError(
+            "a method name is run by dpcopt.solve; solve_qp takes a plan or a Result",
+            key="start",
+            value=start,
+        )
+    lower_bound = bound_source = None
+    source = "plan"
+    if isinstance(start, Result):
+        source = start.method
+        if not start.success:
+            status = "infeasible" if start.status == "infeasible" else "unknown"
+            why = start.message or start.status
+            return Outcome(status, horizon=start.horizon, message=f"start method {source!r}: {why}")
+        lower_bound, bound_source = start.lower_bound, start.bound_source
+    plan = Plan.from_any(scenario, start, key="start", error=OptionError)
+    tau = plan.horizon
+    if horizon is not None and int(horizon) != tau:
+        raise OptionError(
+            f"the start plan has horizon {tau}, not the requested one", key="horizon", value=horizon
+        )
+    if scenario.horizon is not None and scenario.horizon != tau:
+        raise OptionError(
+            f"expected {scenario.horizon + 1} cells per agent (the scenario's horizon), "
+            f"got {tau + 1}",
+            key="start",
+            value=plan.array.shape[1],
+        )
+    grid = np.array(plan.array)
     from dpcopt.validate import validate_plan
 
-    named = {name: grid[k].tolist() for k, name in enumerate(scenario.agent_names)}
-    check = validate_plan(scenario, named, horizon=tau)
+    check = validate_plan(scenario, plan.to_mapping(), horizon=tau)
     if not check.valid:
         return Outcome(
             "unknown",
@@ -220,9 +200,7 @@ def _refine(scenario, settings, start, paths, horizon, time_limit, progress) -> 
     ref = refine_trajectory(scenario, grid, settings=settings, time_limit=left, progress=progress)
     final = validate_trajectory(scenario, ref.trajectory, horizon=tau)
     extra = {
-        "mode": "refine",
         "start": source,
-        "trajectory": ref.trajectory.tolist(),
         "grid_length": trajectory_length(grid),
         "refined_length": trajectory_length(ref.trajectory),
         "grid_energy": plan_energy(scenario, grid),
@@ -250,48 +228,7 @@ def _refine(scenario, settings, start, paths, horizon, time_limit, progress) -> 
         horizon=tau,
         message=ref.message,
         extra=extra,
+        bound_source=bound_source,
+        trajectory=ref.trajectory,
+        trajectory_lower_bound=straight_line_bound(scenario),
     )
-
-
-def _start_plan(scenario: Scenario, start: Any, horizon: int | None, time_limit: float | None):
-    from dpcopt.solve import METHODS, solve
-
-    if not isinstance(start, str) or start not in METHODS or start == "qp":
-        choices = ", ".join(m for m in METHODS if m != "qp")
-        raise OptionError(f"expected a planning method ({choices})", key="start", value=start)
-    s = scenario if horizon is None else scenario.with_horizon(int(horizon))
-    options = {} if time_limit is None else {"time_limit": time_limit}
-    return solve(s, method=start, **options)
-
-
-def _given_paths(scenario: Scenario, paths: Any, horizon: int | None) -> np.ndarray:
-    try:
-        arr = as_trajectory(scenario, paths)
-    except ValueError as exc:
-        raise OptionError(str(exc), key="paths", value=_short(paths)) from None
-    if not np.array_equal(arr, np.round(arr)):
-        raise OptionError("expected integer cells (x, y)", key="paths", value=_short(paths))
-    tau = arr.shape[1] - 1
-    if horizon is not None and int(horizon) != tau:
-        raise OptionError(
-            f"paths have horizon {tau}, not the requested one", key="horizon", value=horizon
-        )
-    if scenario.horizon is not None and scenario.horizon != tau:
-        raise OptionError(
-            f"expected {scenario.horizon + 1} cells per agent (the scenario's horizon), "
-            f"got {tau + 1}",
-            key="paths",
-            value=_short(paths),
-        )
-    return arr.astype(int)
-
-
-def _short(value: Any) -> str:
-    text = repr(value if not isinstance(value, np.ndarray) else value.tolist())
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
-def grid_objective(paths: np.ndarray, settings: RefineSettings | None = None) -> float:
-    """The refinement's objective evaluated on a grid plan (what refinement starts from)."""
-    s = settings or RefineSettings()
-    return objective_value(np.asarray(paths, dtype=float), s.length_weight, s.smooth_weight)

@@ -33,7 +33,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dpcopt.graph import TimeExpandedGraph, time_expanded_graphs
+from dpcopt.errors import OptionError
+from dpcopt.graph import TimeExpandedGraph, default_horizon, time_expanded_graphs
 from dpcopt.scenario import Scenario
 from dpcopt.single import infeasibility_reason
 from formulations.polygons import polygon_normals
@@ -137,12 +138,53 @@ def _reach_boxes(tegs: tuple[TimeExpandedGraph, ...]) -> np.ndarray:
 def energy_bound(
     scenario: Scenario,
     *,
-    horizon: int,
+    horizon: int | None = None,
     sides: int = 16,
     tighten: bool = True,
     time_limit: float | None = None,
 ) -> EnergyBound:
-    """Solve the relaxation at ``horizon`` (see the module docstring)."""
+    """A proved lower bound on the squared-step energy of every valid plan at ``horizon``.
+
+    Solves the relaxation of the module docstring with OSQP.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    horizon : int, optional
+        Default: the scenario's, or :func:`dpcopt.graph.default_horizon`.
+    sides : int
+        Sides of the outer polygons that replace communication discs (>= 3).
+    tighten : bool
+        Add the reach boxes and one-move step limits (still valid for every plan).
+    time_limit : float, optional
+        Seconds for OSQP; a bound found by then is still a proved bound.
+
+    Returns
+    -------
+    EnergyBound
+        ``bound`` (when ``status == "bound"``);
+        :func:`cost_bound_from_energy` turns it into a bound on the contract cost.
+
+    Raises
+    ------
+    OptionError
+        A bad ``horizon``, ``sides`` or ``tighten``.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), horizon=4)
+    >>> round(energy_bound(s).bound, 9)  # four steps of 1/2
+    1.0
+    """
+    for key, value, low in (("horizon", horizon, 0), ("sides", sides, 3)):
+        if value is not None and (
+            isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low
+        ):
+            raise OptionError(f"expected an integer >= {low}", key=key, value=value)
+    if not isinstance(tighten, bool):
+        raise OptionError("expected true or false", key="tighten", value=tighten)
+    horizon = default_horizon(scenario) if horizon is None else int(horizon)
     tegs = time_expanded_graphs(scenario, horizon)
     reason = infeasibility_reason(scenario, tegs) or _fixed_step_reason(scenario, horizon)
     if reason is not None:

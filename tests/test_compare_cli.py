@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-import formulations.compare as compare
+import dpcopt.compare as compare
 from dpcopt.cli import main
 from dpcopt.scenario import Agent, GridMap, Scenario
 
@@ -66,23 +66,35 @@ def test_bad_methods_exit_2_with_one_line(write, capsys, methods):
     assert len(err.strip().splitlines()) == 1 and "--methods" in err
 
 
-def test_energy_column_degrades_without_qp(monkeypatch):
-    monkeypatch.setattr(compare, "_energy_tools", lambda: None)
-    s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), horizon=2)
-    c = compare.compare_methods(s, ["independent"], energy=True)
-    assert all(r.energy is None for r in c.rows)
-    assert any("energy column skipped" in n for n in c.notes)
+def test_energy_column_with_the_qp_bound(write, capsys):
+    from formulations.qp import plan_energy
 
-
-def test_energy_column_with_qp():
-    tools = compare._energy_tools()
-    if tools is None:
-        pytest.skip("formulations.qp (another helper's QP) is not there yet")
-    plan_energy, _ = tools
     s = Scenario(grid=GridMap.empty(4, 1), agents=(Agent("a", (0, 0), (3, 0)),), horizon=3)
     c = compare.compare_methods(s, ["independent", "milp"], energy=True)
     for row in c.rows:
         assert row.energy == pytest.approx(3.0)  # three unit steps
-    assert c.energy_bound is None or c.energy_bound <= 3.0 + 1e-6
+    # the straight line at constant speed is a plan, so the relaxation's bound is exact here
+    assert c.energy_bound == pytest.approx(3.0, abs=1e-6)
     assert "energy" in compare.comparison_table(c).splitlines()[0]
     assert plan_energy(s, {"a": [[0, 0], [1, 0], [2, 0], [3, 0]]}) == pytest.approx(3.0)
+    path = write("pocket.yaml", SCENARIO)
+    code, out, _ = _run(capsys, "compare", str(path), "--methods", "independent", "--energy")
+    assert code == 1 and "energy bound (qp)" in out  # independent's plan is not valid here
+
+
+def test_gaps_plot_starts_at_zero_and_its_legend_hides_no_marker():
+    import matplotlib.pyplot as plt
+
+    from dpcopt.plotting.compare import plot_gaps
+
+    s = Scenario(grid=GridMap.empty(4, 1), agents=(Agent("a", (0, 0), (3, 0)),), horizon=3)
+    c = compare.compare_methods(s, ["independent", "milp"])
+    ax = plot_gaps(c)
+    try:
+        assert ax.get_ylim()[0] == 0.0
+        ax.figure.canvas.draw()
+        legend = ax.get_legend().get_window_extent()
+        inside = ax.get_window_extent()
+        assert legend.x0 >= inside.x1  # outside the axes: nothing drawn in them is covered
+    finally:
+        plt.close(ax.figure)

@@ -10,9 +10,10 @@ import pytest
 
 from dpcopt.control import RangeTopology, config_from_scenario, simulate
 from dpcopt.control.parse import grid_boxes
-from dpcopt.control.plan import plan_paths, read_plan
 from dpcopt.errors import InputError, PlanError
 from dpcopt.loading import load_scenario
+from dpcopt.plan import Plan
+from dpcopt.plan_io import read_plan
 from dpcopt.scenario import Agent, GridMap, Scenario
 from dpcopt.topology import SwitchingTopology, Topology
 
@@ -174,9 +175,15 @@ def test_plan_reference_and_followers_modes(tmp_path: Path) -> None:
     assert both.pinning.tolist() == [1.0, 1.0, 1.0]
     np.testing.assert_allclose(both.desired.at(6.0)[0], [[3.5, 1.5], [5.5, 1.5], [3.5, 3.5]])
     with pytest.raises(PlanError, match="missing path"):
-        plan_paths({"paths": {"lead": [[0, 0]]}}, ("lead", "f1"))
+        Plan.from_any(_two("lead", "f1"), {"lead": [[0, 0]]})
     with pytest.raises(PlanError, match="cells like the other"):
-        plan_paths({"paths": {"a": [[0, 0]], "b": [[0, 0], [1, 0]]}}, ("a", "b"))
+        Plan.from_any(_two("a", "b"), {"a": [[0, 0]], "b": [[0, 0], [1, 0]]})
+
+
+def _two(a: str, b: str) -> Scenario:
+    return Scenario(
+        grid=GridMap.empty(3, 1), agents=(Agent(a, (0, 0), (1, 0)), Agent(b, (2, 0), (2, 0)))
+    )
 
 
 def test_paper_scenarios_load_with_table_1_initial_errors() -> None:

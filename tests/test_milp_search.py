@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import dpcopt
+from dpcopt.cli.common import exit_code
 from dpcopt.loading import scenario_from_mapping
 from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
 
@@ -52,7 +53,7 @@ def test_too_short_a_horizon_is_infeasible():
     s = Scenario(grid=GridMap.empty(5, 1), agents=(Agent("a", (0, 0), (4, 0)),), horizon=3)
     for method in ("milp", "lp"):
         r = dpcopt.solve(s, method=method)
-        assert r.status == "infeasible" and r.exit_code == 1
+        assert r.status == "infeasible" and exit_code(r) == 1
         assert "horizon 3 is too short" in r.message
         assert r.paths is None and r.lower_bound is None
 

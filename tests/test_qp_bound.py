@@ -1,19 +1,18 @@
-"""The QP relaxation (``method="qp", mode="bound"``): closed forms, soundness against the
-plans of other methods, and infeasibility."""
+"""The QP relaxation (:func:`formulations.qp_bound.energy_bound`): closed forms, soundness
+against the plans of other methods, and infeasibility."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import method_or_skip
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scenarios_for_tests import random_scenario
 
 from dpcopt.errors import OptionError
 from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
 from dpcopt.solve import solve
-from formulations.qp import plan_energy, solve_qp
+from formulations.qp import plan_energy
 from formulations.qp_bound import cost_bound_from_energy, displacement_bound, energy_bound
 
 # -- closed forms ----------------------------------------------------------
@@ -24,11 +23,11 @@ def test_single_agent_bound_is_the_uniform_straight_line(tighten):
     # 8 moves on an empty map: the straight line at constant speed is feasible
     # and optimal, energy |g - s|^2 / tau.
     s = Scenario(grid=GridMap.empty(7, 5), agents=(Agent("a", (0, 0), (6, 2)),), horizon=8)
-    out = solve_qp(s, mode="bound", tighten=tighten)
-    assert out.status == "unknown" and out.paths is None and "bound-only" in out.message
-    assert out.extra["energy_bound"] == pytest.approx(40 / 8, rel=1e-6)
-    assert out.extra["relaxed_energy"] == pytest.approx(40 / 8, rel=1e-6)
-    assert out.extra["displacement_bound"] == 8.0
+    out = energy_bound(s, tighten=tighten)
+    assert out.status == "bound" and out.horizon == 8
+    assert out.bound == pytest.approx(40 / 8, rel=1e-6)
+    assert out.primal == pytest.approx(40 / 8, rel=1e-6)
+    assert displacement_bound(s) == 8.0
 
 
 def test_two_agents_apart_are_pulled_together_by_communication():
@@ -40,20 +39,20 @@ def test_two_agents_apart_are_pulled_together_by_communication():
         agents=(Agent("a", (0, 0), (6, 0)), Agent("b", (0, 2), (6, 2))),
         horizon=6,
     )
-    free = solve_qp(Scenario(**base), mode="bound").extra["energy_bound"]
+    free = energy_bound(Scenario(**base)).bound
     assert free == pytest.approx(2 * 36 / 6, rel=1e-6)
     sched = (
         CommunicationWindow(0, 0, (), 1.5),
         CommunicationWindow(1, 5, ((0, 1),), 1.5),
         CommunicationWindow(6, 6, (), 1.5),
     )
-    tied = solve_qp(Scenario(**base, communication=sched), mode="bound").extra["energy_bound"]
+    tied = energy_bound(Scenario(**base, communication=sched)).bound
     assert tied == pytest.approx(12.25, rel=1e-5)
 
 
 def test_bound_at_horizon_one_is_the_only_move():
     s = Scenario(grid=GridMap.empty(2, 2), agents=(Agent("a", (0, 0), (1, 1)),), horizon=1)
-    assert solve_qp(s, mode="bound").extra["energy_bound"] == 2.0
+    assert energy_bound(s).bound == 2.0
 
 
 def test_cost_bound_from_energy_rules():
@@ -72,19 +71,18 @@ def test_cost_bound_from_energy_rules():
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 10**6))
 def test_bound_never_exceeds_the_energy_of_a_valid_plan(method, seed):
-    method_or_skip(method)
     s = random_scenario(seed)
-    if s is None:
-        return
-    plan = solve(s, method=method, time_limit=10)
-    if not plan.success:
-        return
-    out = solve_qp(s, mode="bound", horizon=plan.horizon)
-    assert out.status == "unknown", out.message  # a valid plan exists: never "infeasible"
+    assume(s is not None)
+    options = {"warm_start": None} if method == "milp" else {}
+    plan = solve(s, method=method, time_limit=10, **options)
+    assume(plan.success)
+    out = energy_bound(s, horizon=plan.horizon)
+    assert out.status == "bound", out.message  # a valid plan exists: never "infeasible"
     energy = plan_energy(s, plan.paths)
-    assert out.extra["energy_bound"] <= energy + 1e-6
-    assert out.extra["displacement_bound"] <= energy + 1e-9
-    assert out.lower_bound <= plan.cost + 1e-6
+    assert out.bound <= energy + 1e-6
+    assert displacement_bound(s) <= energy + 1e-9
+    best = max(out.bound, displacement_bound(s))
+    assert cost_bound_from_energy(s, best) <= plan.cost + 1e-6
 
 
 def test_dual_bound_matches_the_relaxed_optimum():
@@ -110,8 +108,8 @@ def test_starts_beyond_communication_range_are_infeasible():
         communication=(CommunicationWindow(0, None, ((0, 1),), 3.0),),
         horizon=4,
     )
-    r = solve(s, method="qp", mode="bound")
-    assert r.status == "infeasible" and "start" in r.message and r.lower_bound is None
+    r = energy_bound(s)
+    assert r.status == "infeasible" and "start" in r.message and r.bound is None
 
 
 def test_relaxation_infeasible_between_fixed_ends_is_infeasible():
@@ -127,29 +125,29 @@ def test_relaxation_infeasible_between_fixed_ends_is_infeasible():
             CommunicationWindow(5, 5, (), 3.0),
         ),
     )
-    r = solve(s, method="qp", mode="bound")
+    r = energy_bound(s)
     assert r.status == "infeasible" and "certificate" in r.message
     # Without the reach boxes and step limits the relaxation lets them jump together.
-    loose = solve(s, method="qp", mode="bound", tighten=False)
-    assert loose.status == "unknown" and loose.extra["energy_bound"] > 0
+    loose = energy_bound(s, tighten=False)
+    assert loose.status == "bound" and loose.bound > 0
 
 
 def test_unreachable_goal_is_infeasible():
     s = Scenario(grid=GridMap.from_rows([".@."]), agents=(Agent("a", (0, 0), (2, 0)),), horizon=4)
-    r = solve(s, method="qp", mode="bound")
+    r = energy_bound(s)
     assert r.status == "infeasible" and "unreachable" in r.message
 
 
 def test_bound_options_are_checked():
     s = Scenario(grid=GridMap.empty(2, 1), agents=(Agent("a", (0, 0), (1, 0)),))
     with pytest.raises(OptionError, match="mode"):
-        solve(s, method="qp", mode="fast")
+        solve(s, method="qp", mode="bound")  # the bound is a function, not a mode
     with pytest.raises(OptionError, match="sides"):
-        solve(s, method="qp", mode="bound", sides=2)
+        energy_bound(s, sides=2)
     with pytest.raises(OptionError, match="tighten"):
-        solve(s, method="qp", mode="bound", tighten="yes")
+        energy_bound(s, tighten="yes")
     with pytest.raises(OptionError, match="horizon"):
-        solve(s, method="qp", mode="bound", horizon=-1)
+        energy_bound(s, horizon=-1)
 
 
 def test_plan_energy_of_mapping_and_array():

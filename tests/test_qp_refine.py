@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import osqp
 import pytest
-from conftest import EXAMPLES, method_or_skip
-from hypothesis import given, settings
+from conftest import EXAMPLES
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scenarios_for_tests import random_scenario
 
@@ -27,8 +27,13 @@ def check_refinement(s: Scenario, grid_paths: np.ndarray, result) -> None:
     if result.status == "optimal":
         assert result.lower_bound == result.cost
     np.testing.assert_array_equal(result.path_array(), grid_paths)
-    traj = np.array(result.extra["trajectory"])
+    traj = np.array(result.trajectory)
     assert traj.shape == grid_paths.shape
+    # the contract's fields: the trajectory's length, and a bound that does not exceed it
+    assert result.trajectory_cost == pytest.approx(trajectory_length(traj))
+    assert result.trajectory_lower_bound <= result.trajectory_cost
+    d = result.to_dict()
+    assert set(d["trajectory"]) == set(s.agent_names) and d["trajectory_cost"] > 0
     check = validate_trajectory(s, traj, horizon=grid_paths.shape[1] - 1)
     assert check.valid, check.violations
     w = result.extra["weights"]
@@ -44,7 +49,6 @@ def check_refinement(s: Scenario, grid_paths: np.ndarray, result) -> None:
 @settings(max_examples=15, deadline=None)
 @given(seed=st.integers(0, 10**6))
 def test_refined_random_plans_are_valid_and_no_worse(method, seed):
-    method_or_skip(method)
     s = random_scenario(
         seed,
         width=(4, 7),
@@ -56,13 +60,12 @@ def test_refined_random_plans_are_valid_and_no_worse(method, seed):
         all_pairs=False,
         costs=None,
     )
-    if s is None:
-        return
-    plan = solve(s, method=method, time_limit=10)
-    if not plan.success:
-        return
+    assume(s is not None)
+    options = {"warm_start": None} if method == "milp" else {}
+    plan = solve(s, method=method, time_limit=10, **options)
+    assume(plan.success)
     grid_paths = plan.path_array()
-    result = solve(s, method="qp", paths=grid_paths)
+    result = solve(s, method="qp", start=grid_paths)
     check_refinement(s, grid_paths, result)
 
 
@@ -76,21 +79,35 @@ def test_refined_random_plans_are_valid_and_no_worse(method, seed):
     ],
 )
 def test_refined_examples_from_dpc(name):
-    method_or_skip("dpc")
     s = load_scenario(EXAMPLES / f"{name}.yaml")
     result = solve(s, method="qp", start="dpc")
     check_refinement(s, result.path_array(), result)
     assert result.extra["refined_length"] < result.extra["grid_length"]
 
 
+def test_crossing_numbers_describe_what_they_name():
+    # SCENARIO.md: cost/lower_bound/gap are the grid plan's; the trajectory has its own.
+    s = load_scenario(EXAMPLES / "crossing-8x8.yaml")
+    r = solve(s, method="qp", start="dpc")
+    grid = validate_trajectory(s, r.path_array())
+    assert r.cost == pytest.approx(grid.length)  # distance rule: the grid plan's length
+    assert r.lower_bound is not None and r.lower_bound <= r.cost
+    assert r.trajectory_cost == pytest.approx(validate_trajectory(s, r.trajectory).length)
+    assert r.trajectory_cost <= r.cost  # here the refinement is shorter than the grid plan
+    assert r.trajectory_lower_bound <= r.trajectory_cost
+    d = r.to_dict()
+    assert d["cost"] == r.cost and d["trajectory_cost"] == r.trajectory_cost
+    assert d["trajectory_lower_bound"] == r.trajectory_lower_bound
+
+
 def test_a_staircase_is_straightened():
     # Grid path (0,0) -> (1,0) -> (2,0) -> (3,1): 2 + sqrt 2; the line is sqrt 10.
     s = Scenario(grid=GridMap.empty(4, 2), agents=(Agent("a", (0, 0), (3, 1)),), horizon=3)
     grid_paths = np.array([[[0, 0], [1, 0], [2, 0], [3, 1]]])
-    r = solve(s, method="qp", paths=grid_paths, smooth_weight=0.0, tolerance=1e-7)
+    r = solve(s, method="qp", start=grid_paths, smooth_weight=0.0, tolerance=1e-7)
     check_refinement(s, grid_paths, r)
     # Squared steps alone: the straight line at constant speed.
-    traj = np.array(r.extra["trajectory"])
+    traj = np.array(r.trajectory)
     np.testing.assert_allclose(traj[0], [[0, 0], [1, 1 / 3], [2, 2 / 3], [3, 1]], atol=1e-4)
     assert r.extra["refined_length"] == pytest.approx(np.sqrt(10), abs=1e-4)
 
@@ -103,9 +120,9 @@ def test_waypoints_keep_clear_of_a_wall_corner():
         horizon=5,
     )
     grid_paths = np.array([[[0, 1], [0, 0], [1, 0], [2, 0], [3, 0], [3, 1]]])
-    r = solve(s, method="qp", paths=grid_paths)
+    r = solve(s, method="qp", start=grid_paths)
     check_refinement(s, grid_paths, r)
-    traj = np.array(r.extra["trajectory"])
+    traj = np.array(r.trajectory)
     # Above the block's top edge y = 0.5 by the clearance, wherever x spans the block.
     over = (traj[0, :, 0] > 0.5) & (traj[0, :, 0] < 2.5)
     assert np.all(traj[0, over, 1] <= 0.5 - 0.05 + 1e-9)
@@ -124,7 +141,7 @@ def test_following_at_exactly_the_separation_stays_valid():
     a = [[1, 0], [2, 0], [3, 0], [3, 1], [3, 2], [3, 2]]
     b = [[0, 0], [1, 0], [2, 0], [3, 0], [3, 1], [3, 1]]
     grid_paths = np.array([a, b])
-    check_refinement(s, grid_paths, solve(s, method="qp", paths=grid_paths))
+    check_refinement(s, grid_paths, solve(s, method="qp", start=grid_paths))
 
 
 def test_communication_is_kept_inside_pi():
@@ -135,10 +152,9 @@ def test_communication_is_kept_inside_pi():
         separation=1.0,
         horizon=8,
     )
-    method_or_skip("dpc")
     r = solve(s, method="qp", start="dpc")
     check_refinement(s, r.path_array(), r)
-    traj = np.array(r.extra["trajectory"])
+    traj = np.array(r.trajectory)
     assert np.linalg.norm(traj[0] - traj[1], axis=1).max() <= 2.0 + 1e-9
 
 
@@ -182,7 +198,7 @@ def test_invalid_starting_plan_is_not_refined():
         horizon=2,
     )
     head_on = np.array([[[0, 0], [1, 0], [2, 0]], [[2, 0], [1, 0], [0, 0]]])
-    r = solve(s, method="qp", paths=head_on)
+    r = solve(s, method="qp", start=head_on)
     assert r.status == "unknown" and "not valid" in r.message and r.violations
     with pytest.raises(ValueError, match="valid starting plan"):
         refine_trajectory(s, head_on)
@@ -200,15 +216,15 @@ def test_refine_options_are_checked():
     with pytest.raises(OptionError, match="start"):
         solve(s, method="qp", start="qp")
     with pytest.raises(OptionError, match="smooth_weight"):
-        solve(s, method="qp", paths=good, smooth_weight=-1.0)
+        solve(s, method="qp", start=good, smooth_weight=-1.0)
     with pytest.raises(OptionError, match="clearance"):
-        solve(s, method="qp", paths=good, clearance=0.5)
-    with pytest.raises(OptionError, match="paths"):
-        solve(s, method="qp", paths=[[0, 0], [1, 0]])
-    with pytest.raises(OptionError, match="paths"):
-        solve(s, method="qp", paths=np.array([[[0, 0], [1, 0], [2, 0], [2, 0]]]))
+        solve(s, method="qp", start=good, clearance=0.5)
+    with pytest.raises(OptionError, match="start"):
+        solve(s, method="qp", start=[[0, 0], [1, 0]])
+    with pytest.raises(OptionError, match="start"):
+        solve(s, method="qp", start=np.array([[[0, 0], [1, 0], [2, 0], [2, 0]]]))
     with pytest.raises(OptionError, match="integer"):
-        solve(s, method="qp", paths=good + 0.5)
+        solve(s, method="qp", start=good + 0.5)
 
 
 def test_zero_iterations_return_the_grid_plan():

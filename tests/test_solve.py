@@ -9,6 +9,7 @@ import pytest
 from conftest import EXAMPLES
 
 import dpcopt
+from dpcopt.cli.common import exit_code
 from dpcopt.errors import OptionError
 from dpcopt.result import Outcome
 from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
@@ -54,7 +55,7 @@ def test_independent_is_optimal_when_valid_and_a_bound_when_not():
     )
     r = dpcopt.solve(corridor, method="independent")
     assert r.status == "unknown" and r.violations and r.lower_bound == pytest.approx(8.0)
-    assert r.exit_code == 1 and "validator rejected" in r.message
+    assert exit_code(r) == 1 and "validator rejected" in r.message
 
 
 def test_an_invalid_plan_is_never_feasible():

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from dpcopt.errors import InputError, PlanError
-from dpcopt.plan_io import plan_from_mapping, read_plan
+from dpcopt.plan_io import _plan_data, read_plan_json
 from dpcopt.scenario import Agent, GridMap, Scenario
 from dpcopt.validate import PlanCheck, Violation, validate_plan
 
@@ -138,17 +138,17 @@ def test_read_plan_round_trip(tmp_path, two):
     p = write(
         tmp_path, json.dumps({"status": "optimal", "horizon": 2, "paths": GOOD, "violations": []})
     )
-    plan = read_plan(p)
+    plan = read_plan_json(p)
     assert plan == {"paths": GOOD, "horizon": 2}
     assert validate_plan(two, plan["paths"], horizon=plan["horizon"]).valid
 
 
 def test_read_plan_list_of_paths_with_a_scenario(tmp_path, two):
     p = write(tmp_path, json.dumps({"paths": [GOOD["a"], GOOD["b"], GOOD["a"]]}))
-    plan = read_plan(p, two)
+    plan = read_plan_json(p, two)
     assert list(plan["paths"]) == ["a", "b", "#2"]
     with pytest.raises(PlanError, match="paths"):
-        read_plan(p)
+        read_plan_json(p)
 
 
 @pytest.mark.parametrize(
@@ -167,7 +167,7 @@ def test_read_plan_list_of_paths_with_a_scenario(tmp_path, two):
 def test_read_plan_bad_files_name_file_key_and_value(tmp_path, text, key, words):
     p = write(tmp_path, text)
     with pytest.raises(PlanError) as info:
-        read_plan(p)
+        read_plan_json(p)
     err = info.value
     assert isinstance(err, InputError)
     assert err.file == str(p) and err.key == key and words in str(err)
@@ -176,13 +176,13 @@ def test_read_plan_bad_files_name_file_key_and_value(tmp_path, text, key, words)
 
 def test_read_plan_missing_file_and_directory(tmp_path):
     with pytest.raises(PlanError, match="file not found"):
-        read_plan(tmp_path / "nope.json")
+        read_plan_json(tmp_path / "nope.json")
     with pytest.raises(PlanError, match="directory"):
-        read_plan(tmp_path)
+        read_plan_json(tmp_path)
 
 
-def test_plan_from_mapping_keeps_only_paths_and_horizon():
-    assert plan_from_mapping({"paths": {"a": []}, "cost": 3, "horizon": None}) == {
+def test_plan_data_keeps_only_paths_and_horizon():
+    assert _plan_data({"paths": {"a": []}, "cost": 3, "horizon": None}) == {
         "paths": {"a": []},
         "horizon": None,
     }

@@ -6,6 +6,7 @@ import argparse
 import json
 import sys
 
+from dpcopt.cli.common import EXIT_NO_PLAN, EXIT_PLAN, use_file_backend
 from dpcopt.errors import InputError, OptionError
 from dpcopt.loading import load_scenario
 from dpcopt.outputs import PLOT_SUFFIXES, check_outputs, write_output
@@ -32,7 +33,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--time-limit", type=float, metavar="S", help="seconds per method")
     p.add_argument("--horizon", type=int, metavar="T", help="override the scenario's horizon")
     p.add_argument(
-        "--energy", action="store_true", help="add plan energies and the QP energy bound"
+        "--energy",
+        action="store_true",
+        help="add plan energies and the QP relaxation's energy bound (formulations.qp_bound)",
     )
     p.add_argument("--force", action="store_true", help="replace an existing plot file")
     p.add_argument("--quiet", "-q", action="store_true", help="no per-method lines on stderr")
@@ -40,12 +43,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from formulations.compare import (
-        compare_methods,
-        comparison_table,
-        parse_methods,
-        plot_comparison,
-    )
+    from dpcopt.compare import compare_methods, comparison_table, parse_methods
 
     methods = parse_methods(args.methods)
     if args.time_limit is not None and not args.time_limit > 0:
@@ -78,9 +76,12 @@ def run(args: argparse.Namespace) -> int:
         print(comparison_table(comparison))
 
     def save(path):
+        use_file_backend()
         from dpcopt.plot import save_figure
+        from dpcopt.plotting.compare import plot_gaps
 
-        save_figure(plot_comparison(comparison), path)
+        save_figure(plot_gaps(comparison), path)
 
     write_output(outputs["--plot"], save, option="--plot")
-    return 0 if any(r.status in ("optimal", "feasible") for r in comparison.rows) else 1
+    success = any(r.status in ("optimal", "feasible") for r in comparison.rows)
+    return EXIT_PLAN if success else EXIT_NO_PLAN

@@ -99,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
     )
     plot, anim = outputs["--plot"], outputs["--animate"]
     from dpcopt.control import config_from_scenario, run_metrics, simulate
-    from dpcopt.control.plan import read_plan
+    from dpcopt.plan_io import read_plan
     from dpcopt.result import jsonable
 
     plan = read_plan(args.plan, scenario) if args.plan else None

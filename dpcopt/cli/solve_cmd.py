@@ -8,6 +8,7 @@ from typing import Any
 
 import yaml
 
+from dpcopt.cli.common import exit_code, use_file_backend
 from dpcopt.errors import InputError, OptionError
 from dpcopt.loading import load_scenario
 from dpcopt.outputs import (
@@ -122,6 +123,7 @@ def run(args: argparse.Namespace) -> int:
                 f"dpcopt solve: {result.status}, no plan to animate; --animate skipped\n"
             )
         else:
+            use_file_backend()
             from dpcopt.animate_plan import animate_plan
 
             write_output(
@@ -136,6 +138,7 @@ def run(args: argparse.Namespace) -> int:
                 f"dpcopt solve: method {args.method!r} keeps no history; --plot-history skipped\n"
             )
         else:
+            use_file_backend()
             from dpcopt.dpc import plot_history
 
             write_output(
@@ -143,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
                 lambda p: plot_history(history, p),
                 option="--plot-history",
             )
-    return result.exit_code
+    return exit_code(result)
 
 
 def _title(result) -> str:
@@ -152,6 +155,7 @@ def _title(result) -> str:
 
 
 def _plot(scenario, result, path, step_labels: bool) -> None:
+    use_file_backend()
     from dpcopt.plot import plot_plan, plot_scenario, save_figure
 
     if result.paths is None:
@@ -162,7 +166,7 @@ def _plot(scenario, result, path, step_labels: bool) -> None:
             scenario,
             result.paths,
             step_labels=step_labels,
-            trajectory=result.extra.get("trajectory"),
+            trajectory=result.trajectory,
         )
         ax.set_title(f"{ax.get_title()}\n{_title(result)}")
     save_figure(ax, path)

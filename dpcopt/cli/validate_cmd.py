@@ -11,7 +11,7 @@ import json
 import math
 
 from dpcopt.loading import load_scenario
-from dpcopt.plan_io import read_plan
+from dpcopt.plan_io import read_plan_json
 from dpcopt.validate import PlanCheck, validate_plan
 
 __all__ = ["add_parser", "run", "summary"]
@@ -34,7 +34,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 
 def run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
-    plan = read_plan(args.plan, scenario)
+    plan = read_plan_json(args.plan, scenario)
     check = validate_plan(scenario, plan["paths"], horizon=plan["horizon"])
     if args.json:
         print(json.dumps(check.to_dict()))

@@ -250,7 +250,7 @@ def config_from_scenario(
     scenario : Scenario
         Its ``control`` mapping may be ``None`` (every default).
     plan : mapping of agent name to (tau + 1, 2) cells, optional
-        From :func:`dpcopt.control.plan.read_plan`: the leader (and, with
+        From :func:`dpcopt.plan_io.read_plan` (a :class:`dpcopt.plan.Plan`): the leader (and, with
         ``plan.followers: paths``, every agent) tracks its planned path.
     """
     file = scenario.source

@@ -5,8 +5,10 @@ plan is validated and priced by the contract. The *best proved bound* is the
 largest ``lower_bound`` among the methods that planned at the common horizon
 (a bound at one horizon says nothing about another); each row's gap is
 ``(cost - best) / cost``. With an energy column, each plan's energy
-``sum ||p(t+1) - p(t)||^2`` is reported next to the QP's energy bound
-(:mod:`formulations.qp`, imported only when asked for).
+``sum ||p(t+1) - p(t)||^2`` is reported next to the QP relaxation's energy
+bound (:func:`formulations.qp_bound.energy_bound`, imported only when asked
+for). Orchestration layer: it runs methods through the front door; the figure
+is :func:`dpcopt.plotting.compare.plot_gaps`.
 
 Examples
 --------
@@ -39,7 +41,6 @@ __all__ = [
     "compare_methods",
     "comparison_table",
     "parse_methods",
-    "plot_comparison",
 ]
 
 
@@ -113,19 +114,12 @@ def parse_methods(text: str) -> list[str]:
     return names
 
 
-def _energy_tools():
-    """``(plan_energy, bound_function)`` from :mod:`formulations.qp`, or ``None`` if absent."""
-    try:
-        from formulations.qp import plan_energy
-    except ImportError:
-        return None
+def _energy_bound(scenario: Scenario, horizon: int, time_limit: float | None) -> float | None:
+    """The QP relaxation's proved bound on every plan's squared-step energy, or None."""
+    from formulations.qp_bound import energy_bound
 
-    def bound(scenario: Scenario, time_limit: float | None) -> float | None:
-        result = solve(scenario, method="qp", mode="bound", time_limit=time_limit)
-        value = result.extra.get("energy_bound")
-        return None if value is None else float(value)
-
-    return plan_energy, bound
+    result = energy_bound(scenario, horizon=horizon, time_limit=time_limit)
+    return float(result.bound) if result.status == "bound" else None
 
 
 def compare_methods(
@@ -167,12 +161,9 @@ def compare_methods(
         notes.append(f"proved infeasible at horizon {horizon} by {', '.join(infeasible)}")
     plan_energy = energy_bound = None
     if energy or "qp" in methods:
-        tools = _energy_tools()
-        if tools is None:
-            notes.append("energy column skipped: formulations.qp is not available")
-        else:
-            plan_energy, bound_of = tools
-            energy_bound = bound_of(scenario, time_limit)
+        from formulations.qp import plan_energy
+
+        energy_bound = _energy_bound(scenario, horizon, time_limit)
     rows = []
     for r in results:
         to_best = None
@@ -244,37 +235,3 @@ def _f(x: float | None) -> str:
 
 def _pct(x: float | None) -> str:
     return "-" if x is None else f"{100 * x:.2f}%"
-
-
-def plot_comparison(c: Comparison, ax=None):
-    """Cost (bar) and lower bound (marker) per method, with the best proved bound as a line."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    if ax is None:
-        _, ax = plt.subplots(figsize=(1.4 * len(c.rows) + 2.5, 3.6), layout="constrained")
-    names = [r.method for r in c.rows]
-    xs = range(len(names))
-    costs = [r.cost if r.cost is not None else math.nan for r in c.rows]
-    bounds = [r.lower_bound if r.lower_bound is not None else math.nan for r in c.rows]
-    ax.bar(xs, costs, color="0.75", label="cost")
-    ax.plot(xs, bounds, "v", color="C0", markersize=9, linestyle="none", label="lower bound")
-    if c.best_bound is not None:
-        ax.axhline(c.best_bound, color="C3", lw=1, ls="--", label="best proved bound")
-    for x, r in zip(xs, c.rows):
-        label = r.status if r.gap_to_best is None else f"{r.status}\n{100 * r.gap_to_best:.1f}%"
-        top = r.cost if r.cost is not None else (r.lower_bound or 0.0)
-        ax.annotate(
-            label, (x, top), textcoords="offset points", xytext=(0, 3), ha="center", fontsize=8
-        )
-    ax.set_xticks(list(xs), names)
-    finite = [v for v in costs + bounds if not math.isnan(v)]
-    if finite:
-        lo, hi = min(finite), max(finite)
-        ax.set_ylim(max(0.0, lo - 0.15 * (hi - lo + 1)), hi + 0.25 * (hi - lo + 1))
-    ax.set_ylabel("cost")
-    ax.set_title(f"{c.scenario or 'scenario'}: cost and bound per method (horizon {c.horizon})")
-    ax.legend(fontsize=8, loc="lower right")
-    return ax

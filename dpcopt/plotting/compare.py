@@ -1,0 +1,70 @@
+"""The figure of a method comparison (:func:`dpcopt.compare.compare_methods`).
+
+The comparison is duck-typed (``rows`` with ``method``, ``status``, ``cost``,
+``lower_bound``, ``gap_to_best``; ``best_bound``, ``scenario``, ``horizon``):
+plotting imports nothing from the layers above the model.
+
+Examples
+--------
+>>> import matplotlib.pyplot as plt
+>>> from types import SimpleNamespace as NS
+>>> row = NS(method="dpc", status="feasible", cost=10.0, lower_bound=8.0, gap_to_best=0.1)
+>>> c = NS(rows=(row,), best_bound=9.0, scenario="demo", horizon=4)
+>>> ax = plot_gaps(c)
+>>> float(ax.get_ylim()[0])
+0.0
+>>> plt.close(ax.figure)
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+__all__ = ["plot_gaps"]
+
+
+def plot_gaps(comparison: Any, *, ax: Any = None, **kw: Any) -> Any:
+    """Cost (bar) and lower bound (marker) per method, the best proved bound as a line.
+
+    Parameters
+    ----------
+    comparison : Comparison
+        From :func:`dpcopt.compare.compare_methods`.
+    ax : matplotlib Axes, optional
+        Default: a new figure through :mod:`matplotlib.pyplot` (shown inline in Jupyter).
+    **kw
+        Passed to :meth:`matplotlib.axes.Axes.bar` (e.g. ``color``).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The y-axis starts at 0; the legend sits outside the axes, so it hides no marker.
+    """
+    c = comparison
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots(figsize=(1.4 * len(c.rows) + 4.0, 3.6), layout="constrained")
+    names = [r.method for r in c.rows]
+    xs = list(range(len(names)))
+    costs = [r.cost if r.cost is not None else math.nan for r in c.rows]
+    bounds = [r.lower_bound if r.lower_bound is not None else math.nan for r in c.rows]
+    ax.bar(xs, costs, **{"color": "0.75", "label": "cost", **kw})
+    ax.plot(xs, bounds, "v", color="C0", markersize=9, linestyle="none", label="lower bound")
+    if c.best_bound is not None:
+        ax.axhline(c.best_bound, color="C3", lw=1, ls="--", label="best proved bound")
+    for x, r in zip(xs, c.rows):
+        label = r.status if r.gap_to_best is None else f"{r.status}\n{100 * r.gap_to_best:.1f}%"
+        top = r.cost if r.cost is not None else (r.lower_bound or 0.0)
+        ax.annotate(
+            label, (x, top), textcoords="offset points", xytext=(0, 3), ha="center", fontsize=8
+        )
+    ax.set_xticks(xs, names)
+    finite = [v for v in costs + bounds if not math.isnan(v)]
+    top = max(finite) if finite else 1.0
+    ax.set_ylim(0.0, 1.2 * top if top > 0 else 1.0)  # room for the status labels
+    ax.set_ylabel("cost")
+    ax.set_title(f"{c.scenario or 'scenario'}: cost and bound per method (horizon {c.horizon})")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    return ax
