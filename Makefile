@@ -15,14 +15,17 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/dpcopt solve examples/scenarios/leader-three-followers.yaml
 
-# Default run: excludes tests marked slow; two workers for the two cores.
+# Default run: the layer contracts (pyproject [tool.importlinter]) first, then the tests
+# (excluding those marked slow; two workers for the two cores).
 test: $(STAMP)
+	$(BIN)/lint-imports
 	$(BIN)/python -m pytest -n 2 -m "not slow"
 
 test-all: $(STAMP)
 	$(BIN)/python -m pytest -n 2
 
 lint: $(STAMP)
+	$(BIN)/lint-imports
 	$(BIN)/ruff check dpcopt formulations tests examples benchmarks
 	$(BIN)/ruff format --check dpcopt formulations tests examples benchmarks
 

@@ -1,9 +1,10 @@
-"""From a solver's own status to the contract's (SCENARIO.md), through one table.
+"""From a solver's own status to a *kind*, through one table.
 
 HiGHS reports a *model status* (``kOptimal``, ``kTimeLimit``, ...); cvxpy
 reports its own status strings (``optimal``, ``user_limit``, ...). Both are
-first mapped to a *kind*; the kind, whether an incumbent exists and the
-proved bound then give the contract's status:
+mapped to a kind (:func:`kind_of`); the search (:mod:`formulations.search`)
+turns the kind, whether an incumbent exists and the proved bound into the
+contract's status:
 
 ===========  =====================================  ==========================
 kind         incumbent                              contract status
@@ -22,17 +23,13 @@ Examples
 --------
 >>> HIGHS_KINDS["kTimeLimit"], CVXPY_KINDS["user_limit"]
 ('limit', 'limit')
->>> contract_status("limit", has_incumbent=True, objective=12.0, bound=10.0)
-('feasible', 10.0)
->>> contract_status("optimal", has_incumbent=True, objective=12.0, bound=12.0)
-('optimal', 12.0)
+>>> kind_of("kOptimal"), kind_of("something new")
+('optimal', 'error')
 """
 
 from __future__ import annotations
 
-import math
-
-__all__ = ["HIGHS_KINDS", "CVXPY_KINDS", "kind_of", "contract_status", "GAP_TOLERANCE"]
+__all__ = ["HIGHS_KINDS", "CVXPY_KINDS", "kind_of"]
 
 HIGHS_KINDS: dict[str, str] = {
     "kOptimal": "optimal",
@@ -72,34 +69,7 @@ CVXPY_KINDS: dict[str, str] = {
 }
 """cvxpy status string -> kind (cvxpy's HiGHS interface maps every limit to ``user_limit``)."""
 
-GAP_TOLERANCE = 1e-6
-"""Relative gap under which a solution counts as proved optimal."""
-
 
 def kind_of(raw: str) -> str:
     """The kind of a raw HiGHS or cvxpy status (``error`` for anything unknown)."""
     return HIGHS_KINDS.get(raw) or CVXPY_KINDS.get(raw) or "error"
-
-
-def _closed(objective: float, bound: float | None) -> bool:
-    if bound is None or not math.isfinite(bound):
-        return False
-    return objective - bound <= GAP_TOLERANCE * max(1.0, abs(objective))
-
-
-def contract_status(
-    kind: str, *, has_incumbent: bool, objective: float | None, bound: float | None
-) -> tuple[str, float | None]:
-    """``(status, lower_bound)`` of the contract for a solver outcome.
-
-    ``bound`` is the solver's proved dual bound (``None`` or ``-inf`` when it
-    has none); it is returned as the lower bound when it is finite.
-    """
-    finite = bound if bound is not None and math.isfinite(bound) else None
-    if kind == "infeasible":
-        return "infeasible", None
-    if kind in ("optimal", "limit") and has_incumbent and objective is not None:
-        if kind == "optimal" and (finite is None or _closed(objective, finite)):
-            return "optimal", objective if finite is None else min(finite, objective)
-        return "feasible", finite
-    return "unknown", finite

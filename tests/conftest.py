@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import importlib
 from pathlib import Path
 
 import pytest
-
-from dpcopt.solve import METHODS
 
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLES = REPO / "examples" / "scenarios"
@@ -22,15 +19,6 @@ def movingai_or_skip() -> Path:
             f"MovingAI benchmark data not found at {MOVINGAI} (shared/ lies beside the clone in CI)"
         )
     return MOVINGAI
-
-
-def method_or_skip(method: str) -> None:
-    """Skip the test when the module behind ``method`` cannot be imported (yet)."""
-    module = METHODS[method].partition(":")[0]
-    try:
-        importlib.import_module(module)
-    except ImportError as exc:
-        pytest.skip(f"method {method!r} ({module}) is not importable yet: {exc}")
 
 
 @pytest.fixture

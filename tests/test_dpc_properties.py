@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import dpcopt
@@ -100,8 +100,7 @@ def test_the_front_door_never_has_to_downgrade_dpc(scenario):
 @given(small_scenarios())
 def test_below_the_lone_minimum_horizon_it_is_infeasible(scenario):
     need = minimum_horizon(scenario)
-    if not np.isfinite(need) or need < 1:
-        return
+    assume(np.isfinite(need) and need >= 1)
     short = Scenario(
         grid=scenario.grid,
         agents=scenario.agents,

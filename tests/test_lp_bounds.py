@@ -6,7 +6,6 @@ scenarios (the last link only where DPC plans at the same horizon).
 
 from __future__ import annotations
 
-import importlib.util
 import math
 
 import pytest
@@ -16,7 +15,6 @@ from hypothesis import strategies as st
 import dpcopt
 from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
 
-HAS_DPC = importlib.util.find_spec("dpcopt.dpc") is not None
 TOL = 1e-6
 
 
@@ -107,14 +105,11 @@ def test_bounds_are_ordered(s):
     assert alone.lower_bound <= lp.lower_bound + TOL
     assert lp.lower_bound <= milp.cost + TOL
     assert milp.lower_bound == pytest.approx(milp.cost)
-    if not HAS_DPC:
-        return  # the DPC link is tested by test_dpc_cost_is_above_the_optimum once DPC exists
     dpc = dpcopt.solve(s, method="dpc")
     if dpc.success and dpc.horizon == milp.horizon:
         assert milp.cost <= dpc.cost + TOL
 
 
-@pytest.mark.skipif(not HAS_DPC, reason="dpcopt.dpc (another helper's DPC) is not there yet")
 def test_dpc_cost_is_above_the_optimum_on_the_crossing():
     from test_milp_search import crossing
 

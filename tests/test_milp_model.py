@@ -19,7 +19,7 @@ from formulations.highs import run_highs
 from formulations.levels import Levels, agent_extras
 from formulations.linear import LinearModel
 from formulations.model import build_model
-from formulations.status import contract_status, kind_of
+from formulations.status import kind_of
 
 # A corridor with a pocket above x = 3.
 CORRIDOR = GridMap.from_rows(["@@@.@@@", "......."])
@@ -143,23 +143,6 @@ def test_clique_rows_are_cliques_and_cover_every_conflict(moves, r, check):
 def test_status_table():
     assert kind_of("kOptimal") == "optimal" and kind_of("user_limit") == "limit"
     assert kind_of("kUnboundedOrInfeasible") == "infeasible" and kind_of("weird") == "error"
-    assert contract_status("limit", has_incumbent=False, objective=None, bound=3.0) == (
-        "unknown",
-        3.0,
-    )
-    assert contract_status("limit", has_incumbent=True, objective=5.0, bound=-math.inf) == (
-        "feasible",
-        None,
-    )
-    assert contract_status("infeasible", has_incumbent=False, objective=None, bound=None) == (
-        "infeasible",
-        None,
-    )
-    # a gap left open by a loose mip_gap is not a proof
-    assert contract_status("optimal", has_incumbent=True, objective=5.0, bound=4.0) == (
-        "feasible",
-        4.0,
-    )
 
 
 def test_extras_contain_every_achievable_cost():

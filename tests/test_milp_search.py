@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +13,6 @@ from dpcopt.loading import scenario_from_mapping
 from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
 
 MOVINGAI = Path(__file__).resolve().parents[2] / "shared" / "benchmarks" / "movingai"
-HAS_DPC = importlib.util.find_spec("dpcopt.dpc") is not None
 
 
 def crossing() -> Scenario:
@@ -127,7 +125,6 @@ def test_an_invalid_warm_start_is_ignored():
     assert r.status == "optimal" and r.extra["warm_start"]["used"] is False
 
 
-@pytest.mark.skipif(not HAS_DPC, reason="dpcopt.dpc (another helper's DPC) is not there yet")
 def test_warm_start_from_dpc():
     r = dpcopt.solve(crossing(), method="milp", warm_start="dpc", time_limit=120)
     assert r.extra["warm_start"]["source"] == "dpc"
