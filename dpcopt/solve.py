@@ -99,7 +99,15 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
     method : {"dpc", "independent", "milp", "lp", "qp"}
     **options
         The method's options (see :func:`method_options`); every method takes
-        ``time_limit`` (seconds) and ``progress`` (a bar on stderr).
+        ``time_limit`` (seconds, for the whole call, a chained start included)
+        and ``progress`` (a bar on stderr). An option listed in :data:`CHAINS`
+        (``milp``'s ``warm_start``, ``qp``'s ``start``) may name a method: it
+        runs first, through this function, and its Result is passed on.
+
+    Raises
+    ------
+    OptionError
+        An unknown method or option, or a bad ``time_limit``, ``progress`` or ``horizon``.
 
     Returns
     -------

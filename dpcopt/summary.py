@@ -48,22 +48,28 @@ def summarize(scenario: Scenario, result: Result) -> str:
         f"status    {result.status}",
         f"method    {result.method}",
         f"cost      {_fmt(result.cost)}",
-        f"bound     {_fmt(result.lower_bound)}",
+        f"bound     {_fmt(result.lower_bound)}"
+        + (
+            f" ({result.bound_source})"
+            if result.bound_source and result.lower_bound is not None
+            else ""
+        ),
         f"gap       {'-' if result.gap is None else f'{100 * result.gap:.2f} %'}",
         f"horizon   {result.horizon}",
         f"time      {result.solve_time:.3f} s",
     ]
     if result.message:
         lines.append(f"message   {result.message}")
-    extra = result.extra
-    if "refined_length" in extra and "grid_length" in extra:
-        grid, smooth = extra["grid_length"], extra["refined_length"]
+    if result.trajectory is not None and result.trajectory_cost is not None:
+        # the grid plan's length, not its cost: under the time rule the two differ
+        grid = sum(length for _, length, _ in agent_table(scenario, result))
+        smooth = result.trajectory_cost
+        bound = result.trajectory_lower_bound
         lines.append(
-            f"smoothed  length {smooth:.3f} (grid plan {grid:.3f}, "
-            f"{100 * (grid - smooth) / grid if grid else 0:.1f} % shorter)"
+            f"trajectory length {smooth:.3f} (grid plan {grid:.3f}, "
+            f"{100 * (grid - smooth) / grid if grid else 0:.1f} % shorter"
+            + (f"; bound {bound:.3f})" if bound is not None else ")")
         )
-    if "energy_bound" in extra:
-        lines.append(f"energy    bound {extra['energy_bound']:.4f} (sum of squared step lengths)")
     if result.violations:
         lines.append(f"violations ({len(result.violations)}):")
         lines += [f"  {v}" for v in result.violations[:10]]
