@@ -159,10 +159,11 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
         except InputError as exc:
             raise OptionError(exc.reason, key="horizon", value=options["horizon"]) from None
     deadline = Deadline(time_limit)
-    options = _run_chained(scenario, method, options, valid, deadline)
-    if time_limit is not None:
+    chained = _run_chained(scenario, method, options, valid, deadline)
+    if chained is not options and time_limit is not None:
         # what the chained run left; never 0, so the method still returns its best so far
-        options["time_limit"] = max(deadline.remaining(), 1e-3)
+        chained["time_limit"] = max(deadline.remaining(), 1e-3)
+    options = chained
     outcome = func(scenario, **options)
     return finish(scenario, method, outcome, deadline.elapsed())
 
