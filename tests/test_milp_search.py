@@ -2,18 +2,17 @@
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import dpcopt
+from dpcopt.cli.common import exit_code
 from dpcopt.loading import scenario_from_mapping
 from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
 
 MOVINGAI = Path(__file__).resolve().parents[2] / "shared" / "benchmarks" / "movingai"
-HAS_DPC = importlib.util.find_spec("dpcopt.dpc") is not None
 
 
 def crossing() -> Scenario:
@@ -52,7 +51,7 @@ def test_too_short_a_horizon_is_infeasible():
     s = Scenario(grid=GridMap.empty(5, 1), agents=(Agent("a", (0, 0), (4, 0)),), horizon=3)
     for method in ("milp", "lp"):
         r = dpcopt.solve(s, method=method)
-        assert r.status == "infeasible" and r.exit_code == 1
+        assert r.status == "infeasible" and exit_code(r) == 1
         assert "horizon 3 is too short" in r.message
         assert r.paths is None and r.lower_bound is None
 
@@ -126,7 +125,6 @@ def test_an_invalid_warm_start_is_ignored():
     assert r.status == "optimal" and r.extra["warm_start"]["used"] is False
 
 
-@pytest.mark.skipif(not HAS_DPC, reason="dpcopt.dpc (another helper's DPC) is not there yet")
 def test_warm_start_from_dpc():
     r = dpcopt.solve(crossing(), method="milp", warm_start="dpc", time_limit=120)
     assert r.extra["warm_start"]["source"] == "dpc"
