@@ -15,6 +15,7 @@ from typing import Any
 
 import yaml
 
+from dpcopt.control_schema import check_control_section
 from dpcopt.errors import ScenarioError
 from dpcopt.movingai import read_map, read_scen
 from dpcopt.scenario import MAX_CELLS, Agent, CommunicationWindow, GridMap, Scenario, as_cell
@@ -113,6 +114,10 @@ def _build(data: Any, file: str | None, base: Path) -> Scenario:
     control = top.get("control")
     if control is not None and not isinstance(control, Mapping):
         raise ScenarioError("expected a mapping", key="control", value=control)
+    if control is not None:  # every command checks the section, not only `simulate`
+        check_control_section(
+            control, file=file, agents=[a.name for a in agents], separation=separation
+        )
     return Scenario(
         grid=grid,
         agents=tuple(agents),

@@ -3,7 +3,10 @@
 Everything the simulator needs, in metres and seconds, validated at
 construction. Build one in code, or from a scenario's ``control:`` section
 with :func:`dpcopt.control.parse.config_from_scenario` (which names the file
-and key of any mistake).
+and key of any mistake). Scalar parameters take their defaults and bounds
+from the one table :data:`dpcopt.control_schema.CONTROL`; a config built in
+code raises ``TypeError`` / ``ValueError`` (:class:`ConfigError`) naming the
+attribute.
 
 Examples
 --------
@@ -14,13 +17,17 @@ Examples
 >>> cfg = ControlConfig(names=("a", "b"), position=[[0, 0], [3, 0]],
 ...     desired=Desired(ref, [[0, 0], [2, 0]]), topology=Topology.complete(("a", "b")),
 ...     duration=1.0)
->>> cfg.num_agents, cfg.dimension, cfg.num_steps, cfg.pinning.tolist()
-(2, 2, 100, [1.0, 0.0])
+>>> cfg.num_agents, cfg.dimension, cfg.num_steps, cfg.pinning.tolist(), cfg.R
+(2, 2, 100, [1.0, 0.0], 3.0)
+>>> ControlConfig(names=("a",), position=[[0, 0]], desired=Desired(ref, [[0, 0]]),
+...     topology=Topology.complete(("a",)), r=2.0, R=1.5)
+Traceback (most recent call last):
+...
+ValueError: r: expected r < R = 1.5 (got 2.0)
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -31,49 +38,41 @@ import numpy as np
 from dpcopt.control.links import LinkSpec, RangeTopology
 from dpcopt.control.potential import Obstacles
 from dpcopt.control.references import Desired
-from dpcopt.errors import InputError
+from dpcopt.control_schema import CONFIG_ATTRIBUTES, DEFAULTS, check_config_values
 from dpcopt.topology import SwitchingTopology, Topology
 
-__all__ = ["ControlConfig", "DEFAULTS"]
+__all__ = ["ControlConfig", "ConfigError", "DEFAULTS"]
 
-DEFAULTS: Mapping[str, Any] = MappingProxyType(
-    {
-        "gamma": 2.0,
-        "l0": 1.0,
-        "pinning": 1.0,
-        "R": 3.0,
-        "r": 1.0,
-        "step": 0.01,
-        "duration": 350.0,
-        "record_step": 0.1,
-        "approach_tolerance": 0.5,
-        "tracking_times": (0.0, 10.0, 20.0, 30.0, 40.0, 50.0),
-    }
-)
+_MISSING = object()
 
 
-def _array(value: Any, shape: tuple[int, int], key: str) -> np.ndarray:
+class ConfigError(ValueError):
+    """An invariant of :class:`ControlConfig` broken: names the attribute.
+
+    Examples
+    --------
+    >>> str(ConfigError("leader", "expected an agent index", 5))
+    'leader: expected an agent index (got 5)'
+    """
+
+    def __init__(self, attribute: str, reason: str, value: Any = _MISSING) -> None:
+        self.attribute, self.reason, self.value = attribute, reason, value
+        self.has_value = value is not _MISSING
+        got = "" if value is _MISSING else f" (got {value!r})"
+        super().__init__(f"{attribute}: {reason}{got}")
+
+
+def _array(value: Any, shape: tuple[int, int], attribute: str) -> np.ndarray:
     try:
         a = np.array(value, dtype=float)
     except (TypeError, ValueError):
-        raise InputError(f"expected a {shape[0]}x{shape[1]} array of numbers", key=key) from None
+        raise TypeError(f"{attribute}: expected a {shape[0]}x{shape[1]} array of numbers") from None
     if a.shape != shape:
-        raise InputError(f"expected shape {shape}", key=key, value=list(a.shape))
+        raise ConfigError(attribute, f"expected shape {shape}", list(a.shape))
     if not np.all(np.isfinite(a)):
-        raise InputError("expected finite numbers", key=key, value="nan or inf")
+        raise ConfigError(attribute, "expected finite numbers", "nan or inf")
     a.setflags(write=False)
     return a
-
-
-def _positive(value: Any, key: str, *, allow_zero: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InputError("expected a number", key=key, value=value)
-    v = float(value)
-    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        raise InputError(
-            "expected a finite number " + (">= 0" if allow_zero else "> 0"), key=key, value=value
-        )
-    return v
 
 
 @dataclass(frozen=True)
@@ -100,7 +99,8 @@ class ControlConfig:
     feedforward : (K,) array_like of bool or None
         Agents that add their desired acceleration; ``None``: the pinned ones.
     R, r : float
-        Detection radius and safe distance between agents, ``0 < r < R``.
+        Detection radius and safe distance between agents, ``0 < r < R``;
+        ``R`` None: ``3 r``.
     obstacle_R, obstacle_r : float or None
         The same for obstacles; ``None``: ``R`` and ``r``.
     avoidance : bool
@@ -137,7 +137,7 @@ class ControlConfig:
     l0: float = DEFAULTS["l0"]
     pinning: np.ndarray | None = None
     feedforward: np.ndarray | None = None
-    R: float = DEFAULTS["R"]
+    R: float | None = None
     r: float = DEFAULTS["r"]
     obstacle_R: float | None = None
     obstacle_r: float | None = None
@@ -159,71 +159,53 @@ class ControlConfig:
         names = tuple(self.names)
         k = len(names)
         if k < 1 or len(set(names)) != k:
-            raise InputError("expected unique agent names", key="agents", value=list(names))
+            raise ConfigError("names", "expected unique agent names", list(names))
         set_(self, "names", names)
         pos = np.asarray(self.position, dtype=float)
         if pos.ndim != 2 or pos.shape[1] not in (2, 3):
-            raise InputError(
-                "expected (K, 2) or (K, 3) positions",
-                key="control.initial.position",
-                value=list(pos.shape),
-            )
+            raise ConfigError("position", "expected (K, 2) or (K, 3) positions", list(pos.shape))
         d = pos.shape[1]
-        set_(self, "position", _array(pos, (k, d), "control.initial.position"))
+        set_(self, "position", _array(pos, (k, d), "position"))
         vel = np.zeros((k, d)) if self.velocity is None else self.velocity
-        set_(self, "velocity", _array(vel, (k, d), "control.initial.velocity"))
+        set_(self, "velocity", _array(vel, (k, d), "velocity"))
         est = self.position if self.estimate is None else self.estimate
-        set_(self, "estimate", _array(est, (k, d), "control.initial.estimate_error"))
-        if not isinstance(self.desired, Desired) or self.desired.offsets.shape != (k, d):
-            raise InputError(
-                f"expected desired positions for {k} agents in {d}-D", key="control.offsets"
-            )
+        set_(self, "estimate", _array(est, (k, d), "estimate"))
+        if not isinstance(self.desired, Desired):
+            raise TypeError(f"desired: expected a Desired, got {type(self.desired).__name__}")
+        if self.desired.offsets.shape != (k, d):
+            raise ConfigError("desired", f"expected offsets for {k} agents in {d}-D")
         self._check_topology(names)
+        if isinstance(self.leader, bool) or not isinstance(self.leader, (int, np.integer)):
+            raise TypeError(f"leader: expected an agent index, got {self.leader!r}")
         if not (0 <= self.leader < k):
-            raise InputError("expected an agent index", key="control.leader", value=self.leader)
-        for key in ("gamma", "l0", "R", "r", "step", "duration", "approach_tolerance"):
-            set_(self, key, _positive(getattr(self, key), f"control.{key}"))
-        set_(
-            self,
-            "obstacle_R",
-            self.R if self.obstacle_R is None else _positive(self.obstacle_R, "control.obstacle_R"),
-        )
-        set_(
-            self,
-            "obstacle_r",
-            self.r if self.obstacle_r is None else _positive(self.obstacle_r, "control.obstacle_r"),
-        )
-        if not self.r < self.R:
-            raise InputError(f"expected r < R = {self.R:g}", key="control.r", value=self.r)
-        if not self.obstacle_r < self.obstacle_R:
-            raise InputError(
-                f"expected obstacle_r < obstacle_R = {self.obstacle_R:g}",
-                key="control.obstacle_r",
-                value=self.obstacle_r,
-            )
-        if self.saturation is not None:
-            set_(self, "saturation", _positive(self.saturation, "control.saturation"))
+            raise ConfigError("leader", "expected an agent index", self.leader)
+        # the scalars: bounds, defaults and relations (r < R, duration a multiple of step...)
+        given = {a: getattr(self, a) for a in CONFIG_ATTRIBUTES}
+        given["avoidance"] = bool(given["avoidance"])
+        if given["tracking_times"] is not None:
+            given["tracking_times"] = list(given["tracking_times"])
+        for a, v in check_config_values(given).items():
+            set_(self, a, tuple(v) if a == "tracking_times" else v)
         pin = self.pinning
         if pin is None:
             pin = np.zeros(k)
             pin[self.leader] = DEFAULTS["pinning"]
         pin = np.array(pin, dtype=float).reshape(-1)
         if pin.shape != (k,) or np.any(pin < 0) or not np.all(np.isfinite(pin)):
-            raise InputError(f"expected {k} gains >= 0", key="control.pinning", value=pin.tolist())
+            raise ConfigError("pinning", f"expected {k} gains >= 0", pin.tolist())
         pin.setflags(write=False)
         set_(self, "pinning", pin)
         ff = pin > 0 if self.feedforward is None else np.array(self.feedforward, dtype=bool)
         if ff.shape != (k,):
-            raise InputError(f"expected {k} flags", key="control.feedforward", value=ff.tolist())
+            raise ConfigError("feedforward", f"expected {k} flags", ff.tolist())
         ff.setflags(write=False)
         set_(self, "feedforward", ff)
         obs = Obstacles.build(d) if self.obstacles is None else self.obstacles
+        if not isinstance(obs, Obstacles):
+            raise TypeError(f"obstacles: expected Obstacles, got {type(obs).__name__}")
         if obs.dimension != d:
-            raise InputError(
-                f"expected {d}-D obstacles", key="control.obstacles", value=obs.dimension
-            )
+            raise ConfigError("obstacles", f"expected {d}-D obstacles", obs.dimension)
         set_(self, "obstacles", obs)
-        self._check_time()
         set_(self, "parameters", MappingProxyType(dict(self.parameters)))
         if self.avoidance:
             self._check_start()
@@ -232,25 +214,23 @@ class ControlConfig:
         spec = self.topology
         if isinstance(spec, (Topology, SwitchingTopology)):
             if tuple(spec.agents) != names:
-                raise InputError(
-                    "topology agents differ from the scenario's (same order needed)",
-                    key="control.topology",
-                    value=list(spec.agents),
+                raise ConfigError(
+                    "topology",
+                    "agents differ from names (same order needed)",
+                    list(spec.agents),
                 )
         elif isinstance(spec, RangeTopology):
             if any(not (0 <= i < len(names)) for i in spec.deaf):
-                raise InputError("unknown agent index", key="control.topology", value=spec.deaf)
+                raise ConfigError("topology", "unknown agent index in deaf", spec.deaf)
         else:
-            raise InputError(
-                "expected a Topology, SwitchingTopology or RangeTopology",
-                key="control.topology",
-                value=type(spec).__name__,
+            raise TypeError(
+                "topology: expected a Topology, SwitchingTopology or RangeTopology,"
+                f" got {type(spec).__name__}"
             )
 
     def _check_start(self) -> None:
         """Everyone starts outside every barrier: the potential is undefined inside one."""
-        for what, pts in (("position", self.position), ("estimate_error", self.estimate)):
-            key = f"control.initial.{what}"
+        for what, pts in (("position", self.position), ("estimate", self.estimate)):
             est = "estimated " if what != "position" else ""
             if self.num_agents > 1:
                 diff = pts[:, None, :] - pts[None, :, :]
@@ -258,60 +238,22 @@ class ControlConfig:
                 dist[np.diag_indices(len(pts))] = np.inf
                 k, l = np.unravel_index(int(np.argmin(dist)), dist.shape)
                 if dist[k, l] <= self.r:
-                    raise InputError(
+                    raise ConfigError(
+                        what,
                         f"agents {self.names[k]} and {self.names[l]} start {est}"
                         f"{dist[k, l]:.3g} m apart, expected more than r = {self.r:g}",
-                        file=self.source,
-                        key=key,
-                        value=[self.names[k], self.names[l]],
+                        [self.names[k], self.names[l]],
                     )
             if len(self.obstacles):
                 clear = self.obstacles.clearance(pts)
                 k, m = np.unravel_index(int(np.argmin(clear)), clear.shape)
                 if clear[k, m] <= self.obstacle_r:
-                    raise InputError(
+                    raise ConfigError(
+                        what,
                         f"agent {self.names[k]} starts {est}{clear[k, m]:.3g} m from obstacle {m},"
                         f" expected more than obstacle_r = {self.obstacle_r:g}",
-                        file=self.source,
-                        key=key,
-                        value=self.names[k],
+                        self.names[k],
                     )
-
-    def _check_time(self) -> None:
-        n = round(self.duration / self.step)
-        if n < 1 or abs(n * self.step - self.duration) > 1e-9 * max(1.0, self.duration):
-            raise InputError(
-                f"expected a multiple of step = {self.step:g}",
-                key="control.duration",
-                value=self.duration,
-            )
-        every = self.record_every
-        if every is None:
-            every = max(1, round(DEFAULTS["record_step"] / self.step))
-        if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
-            raise InputError("expected an integer >= 1", key="control.record_every", value=every)
-        object.__setattr__(self, "record_every", int(every))
-        given = self.tracking_times
-        if given is None:
-            given = [t for t in DEFAULTS["tracking_times"] if t <= self.duration]
-        times = tuple(float(_positive(t, "control.tracking_times", allow_zero=True)) for t in given)
-        for t in times:
-            if t > self.duration + 1e-9:
-                raise InputError(
-                    f"after the end of the run ({self.duration:g} s)",
-                    key="control.tracking_times",
-                    value=t,
-                )
-        object.__setattr__(self, "tracking_times", times)
-        if self.settle_time is not None:
-            st = _positive(self.settle_time, "control.settle_time", allow_zero=True)
-            if st > self.duration:
-                raise InputError(
-                    f"after the end of the run ({self.duration:g} s)",
-                    key="control.settle_time",
-                    value=st,
-                )
-            object.__setattr__(self, "settle_time", st)
 
     @property
     def num_agents(self) -> int:
@@ -347,22 +289,10 @@ class ControlConfig:
             "agents": list(self.names),
             "leader": self.names[self.leader],
             "dimension": self.dimension,
-            "gamma": self.gamma,
-            "l0": self.l0,
+            **{a: getattr(self, a) for a in CONFIG_ATTRIBUTES},
+            "tracking_times": list(self.tracking_times),
             "pinning": self.pinning.tolist(),
             "feedforward": self.feedforward.tolist(),
-            "R": self.R,
-            "r": self.r,
-            "obstacle_R": self.obstacle_R,
-            "obstacle_r": self.obstacle_r,
-            "avoidance": self.avoidance,
-            "saturation": self.saturation,
-            "step": self.step,
-            "duration": self.duration,
-            "record_every": self.record_every,
-            "tracking_times": list(self.tracking_times),
-            "settle_time": self.settle_time,
-            "approach_tolerance": self.approach_tolerance,
             "initial_position": self.position.tolist(),
             "initial_velocity": self.velocity.tolist(),
             "initial_estimate_error": (self.estimate - self.position).tolist(),
