@@ -119,3 +119,59 @@ def test_lq_adds_the_cost_of_eq_11(tmp_path: Path, capsys) -> None:
     out = json.loads(capsys.readouterr().out)
     assert code == 0
     assert out["lq_cost"] > 0 and out["lq_horizon"] == pytest.approx(3.0)
+
+
+JUMP = {  # lead jumps 3 cells at t = 0 -> 1; otherwise a valid plan for SCENARIO
+    "horizon": 4,
+    "paths": {
+        "lead": [[2, 2], [5, 2], [6, 2], [6, 2], [6, 2]],
+        "f1": [[2, 5], [3, 5], [4, 5], [5, 5], [6, 5]],
+    },
+}
+
+
+def _plan(tmp_path: Path, plan, name="plan.json") -> Path:
+    p = tmp_path / name
+    p.write_text(json.dumps(plan))
+    return p
+
+
+def test_an_invalid_plan_is_simulated_with_a_one_line_warning(tmp_path: Path, capsys) -> None:
+    s, p = _write(tmp_path), _plan(tmp_path, JUMP)
+    assert main(["validate", str(s), str(p)]) == 1  # the validator's own verdict
+    capsys.readouterr()
+    code = main(["simulate", str(s), "--plan", str(p), "--json", "-q"])
+    out, err = capsys.readouterr()
+    assert code == 0 and json.loads(out)["plan_valid"] is False
+    assert err.count("\n") == 1 and "warning" in err and "invalid plan" in err
+    assert "move: lead at t=0" in err and str(p) in err
+
+
+def test_strict_refuses_an_invalid_plan_with_exit_1(tmp_path: Path, capsys) -> None:
+    s, p = _write(tmp_path), _plan(tmp_path, JUMP)
+    code = main(["simulate", str(s), "--plan", str(p), "--strict", "--json", "-q"])
+    out, err = capsys.readouterr()
+    assert code == 1 and out == ""
+    assert err.count("\n") == 1 and "refused" in err and "move: lead at t=0" in err
+
+
+def test_strict_accepts_a_valid_plan(tmp_path: Path, capsys) -> None:
+    valid = json.loads(json.dumps(JUMP))
+    valid["paths"]["lead"] = [[2, 2], [3, 2], [4, 2], [5, 2], [6, 2]]
+    s, p = _write(tmp_path), _plan(tmp_path, valid)
+    code = main(["simulate", str(s), "--plan", str(p), "--strict", "--json", "-q"])
+    out, err = capsys.readouterr()
+    assert code == 0 and json.loads(out)["plan_valid"] is True and err == ""
+
+
+@pytest.mark.parametrize(
+    "cell",
+    [[float("nan"), 2], [float("inf"), 2], ["3", 2], [True, 2], [3.5, 2], 3, [3, 2, 0], None],
+)
+def test_a_malformed_plan_is_bad_input(tmp_path: Path, capsys, cell) -> None:
+    bad = json.loads(json.dumps(JUMP))
+    bad["paths"]["lead"][1] = cell
+    s, p = _write(tmp_path), _plan(tmp_path, bad)
+    code = main(["simulate", str(s), "--plan", str(p), "--strict", "-q"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "paths.lead" in err and str(p) in err

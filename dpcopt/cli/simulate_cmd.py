@@ -2,7 +2,15 @@
 
 Exit codes: 0 the run kept every pair at least ``r`` apart and no agent
 entered an obstacle; 1 it did not (a separation breach or an obstacle
-entry, reported in the metrics); 2 bad input.
+entry, reported in the metrics), or ``--strict`` refused an invalid plan;
+2 bad input.
+
+A ``--plan`` is first checked by the independent validator
+(:func:`dpcopt.validate.validate_plan`): a malformed one (cells that are not
+two integers, paths of unequal length, ...) is bad input; a well-formed one
+that breaks the scenario's rules (a jump, a blocked cell, a separation...)
+gets a one-line warning on stderr and is simulated, or with ``--strict`` is
+refused with exit 1, the code ``dpcopt validate`` gives an invalid plan.
 """
 
 from __future__ import annotations
@@ -27,13 +35,19 @@ def add_parser(sub) -> argparse.ArgumentParser:
         help="simulate formation control with estimation and collision avoidance",
         description="Simulate the scenario's control: section (docs/control.md): leader and "
         "followers with distributed position estimation and collision avoidance. "
-        "Exit 0: no separation breach and no obstacle entered; 1: there was one; 2: bad input.",
+        "Exit 0: no separation breach and no obstacle entered; 1: there was one (or --strict "
+        "refused an invalid plan); 2: bad input.",
     )
     p.add_argument("scenario", help="scenario file with a control: section (YAML or JSON)")
     p.add_argument(
         "--plan",
         metavar="PLAN.json",
         help="track the paths of this plan (output of dpcopt solve --json)",
+    )
+    p.add_argument(
+        "--strict",
+        action="store_true",
+        help="refuse (exit 1) a plan that the validator finds invalid; default: warn and simulate",
     )
     p.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
     p.add_argument("--plot", metavar="OUT.png", help="draw trajectories and tracking errors")
@@ -89,6 +103,24 @@ def _input_files(scenario, args: argparse.Namespace) -> list:
     return files
 
 
+def _plan_is_valid(scenario, plan: dict, args: argparse.Namespace) -> bool:
+    """Check the plan with the independent validator; one line on stderr when it is invalid."""
+    from dpcopt.validate import validate_plan
+
+    check = validate_plan(scenario, {name: cells.tolist() for name, cells in plan.items()})
+    if check.valid:
+        return True
+    n = len(check.violations)
+    found = f"{n} violation{'s' if n != 1 else ''}, first: {check.violations[0]}"
+    where = f"{args.plan}: invalid plan for {args.scenario} ({found})"
+    if args.strict:
+        line = f"dpcopt simulate: {where}; refused (--strict), `dpcopt validate` lists them all"
+    else:
+        line = f"dpcopt simulate: warning: {where}; simulating it anyway (--strict refuses it)"
+    sys.stderr.write(" ".join(line.split()) + "\n")
+    return False
+
+
 def run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     outputs = check_outputs(
@@ -104,6 +136,9 @@ def run(args: argparse.Namespace) -> int:
 
     plan = read_plan(args.plan, scenario) if args.plan else None
     config = config_from_scenario(scenario, plan=plan)
+    plan_valid = None if plan is None else _plan_is_valid(scenario, plan, args)
+    if plan_valid is False and args.strict:
+        return 1
     bar = None
     if not args.quiet and config.num_steps >= PROGRESS_MIN_STEPS:
         from tqdm import tqdm
@@ -124,6 +159,7 @@ def run(args: argparse.Namespace) -> int:
     metrics = run_metrics(result)
     if args.plan:
         metrics["plan"] = str(args.plan)
+        metrics["plan_valid"] = plan_valid
     if args.lq:
         from dpcopt.lq import lq_summary
 
