@@ -4,7 +4,7 @@ One table of keys (type, bounds, default, doc, sub-sections) drives:
 
 - reading a scenario's ``control:`` section (:func:`read_control`, used by
   :func:`dpcopt.control.parse.config_from_scenario`), with errors naming the
-  file, the key path (``control.estimator.gain`` style) and the value;
+  file, the key path (``control.reference.circle.radius``) and the value;
 - the load-time check every command runs (:func:`check_control_section`,
   called by :func:`dpcopt.loading.scenario_from_mapping`), so ``solve``,
   ``show`` and ``validate`` reject what ``simulate`` rejects;
@@ -140,69 +140,58 @@ def _no_overlap(v: Values, ctx: Context) -> tuple[str, Any] | None:
     return None
 
 
+# fmt: off
 WINDOW = Section(
     (
         Key("from", Number(), "start (s).", required=True),
         Key("to", Number(), "end (s), inclusive.", required=True),
         Key("edges", _Edges(), "the links in force.", required=True),
     ),
-    rules=(
-        Rule(
-            "to",
-            lambda w, c: (
-                None if w["to"] >= w["from"] else f"ends before it starts at {w['from']:g}"
-            ),
-        ),
-    ),
+    rules=(Rule("to", lambda w, c: None if w["to"] >= w["from"]
+                else f"ends before it starts at {w['from']:g}"),),
 )
 TOPOLOGY = Forms(
     words=("complete",),
     forms=(
-        (
-            ("range",),
-            Section(
-                (
-                    Key("range", POSITIVE, "link range (m).", required=True),
-                    Key("weight", POSITIVE, "a_kl of a link.", default=1.0),
-                    Key("leader_listens", Flag(), "the leader uses followers.", default=False),
-                )
-            ),
-        ),
+        (("range",), Section((
+            Key("range", POSITIVE, "link range (m).", required=True),
+            Key("weight", POSITIVE, "a_kl of a link.", default=1.0),
+            Key("leader_listens", Flag(), "the leader uses followers.", default=False),
+        ))),
         (("file",), Section((Key("file", Text(), "topology file.", required=True),))),
-        (
-            ("edges", "schedule"),
-            Section(
-                (
-                    Key("agents", _Agents(), "the scenario's agents, any order."),
-                    Key("edges", _Edges(), "fixed links."),
-                    Key(
-                        "schedule", ListOf(WINDOW, "a non-empty list of windows", True), "windows."
-                    ),
-                ),
-                one_of=("edges", "schedule"),
-                rules=(Rule("schedule", _no_overlap, needs=("schedule",)),),
+        (("edges", "schedule"), Section(
+            (
+                Key("agents", _Agents(), "the scenario's agents, any order."),
+                Key("edges", _Edges(), "fixed links."),
+                Key("schedule", ListOf(WINDOW, "a non-empty list of windows", True), "windows."),
             ),
-        ),
+            one_of=("edges", "schedule"),
+            rules=(Rule("schedule", _no_overlap, needs=("schedule",)),),
+        )),
     ),
     text="`complete` or mapping",
 )
 OBSTACLE = Forms(
     forms=((("box",), Section((Key("box", _Box(), "corners lo, hi.", required=True),))),),
-    fallback=Section(
-        (
-            Key("centre", Vector((2, "d")), "centre (m).", required=True),
-            Key("radius", POSITIVE, "radius (m).", required=True),
-        )
-    ),
+    fallback=Section((
+        Key("centre", Vector((2, "d")), "centre (m).", required=True),
+        Key("radius", POSITIVE, "radius (m).", required=True),
+    )),
 )
+# fmt: on
 
 
 # -- derived defaults and rules ----------------------------------------------------------
 def _duration(v: Values, ctx: Context) -> float:
-    plan = ctx.plan_steps
+    plan = ctx.inputs.get("plan_steps")
     base = DURATION if plan is None else plan * v["plan"]["step_time"] + PLAN_TAIL
     n = math.ceil(base / v["step"] - 1e-9)  # a multiple of step: the user did not choose it
     return base if abs(n * v["step"] - base) <= 1e-9 * max(1.0, base) else n * v["step"]
+
+
+def _r(v: Values, ctx: Context) -> float:
+    separation = ctx.inputs.get("separation") or 0.0  # cells
+    return separation * (v.get("cell_size") or 1.0) if separation > 0 else R_SAFE
 
 
 def _after_end(name: str):
@@ -247,43 +236,25 @@ def _per_agent(name: str, doc: str, shown: str) -> Key:
     return Key(name, PerAgent(), doc, default={}, shown=shown)
 
 
+# fmt: off
 REFERENCE = Section(
     (
-        Key(
-            "circle",
-            Section(
-                (
-                    Key("centre", Vector(), "centre (m), `dimension` numbers.", required=True),
-                    Key("radius", POSITIVE, "radius (m).", required=True),
-                    Key("period", POSITIVE, "seconds per lap.", required=True),
-                    Key("start_angle", Number(), "degrees; 0 is on the +x side.", default=0.0),
-                    Key("clockwise", Flag(), "direction of travel.", default=False),
-                )
-            ),
-            "the paper's circular path.",
-            shown="-",
-        ),
-        Key(
-            "waypoints",
-            Section(
-                (
-                    Key(
-                        "points",
-                        ListOf(Vector(), "a non-empty list of points", True, "list of points"),
-                        "positions (m); the leader holds the last one.",
-                        required=True,
-                    ),
-                    Key("speed", POSITIVE, "m/s.", default=1.0),
-                )
-            ),
-            "a polyline travelled at constant speed.",
-            shown="-",
-        ),
+        Key("circle", Section((
+            Key("centre", Vector(), "centre (m), `dimension` numbers.", required=True),
+            Key("radius", POSITIVE, "radius (m).", required=True),
+            Key("period", POSITIVE, "seconds per lap.", required=True),
+            Key("start_angle", Number(), "degrees; 0 is on the +x side.", default=0.0),
+            Key("clockwise", Flag(), "direction of travel.", default=False),
+        )), "the paper's circular path.", shown="-"),
+        Key("waypoints", Section((
+            Key("points", ListOf(Vector(), "a non-empty list of points", True, "list of points"),
+                "positions (m); the leader holds the last one.", required=True),
+            Key("speed", POSITIVE, "m/s.", default=1.0),
+        )), "a polyline travelled at constant speed.", shown="-"),
     ),
     one_of=("circle", "waypoints"),
 )
 
-# fmt: off
 CONTROL = Section(
     (
         Key("dimension", Integer(options=(2, 3)), "In 3-D the start cells are at depth 0.", default=2),
@@ -320,7 +291,7 @@ CONTROL = Section(
             "acceleration (`pinned`: those with `b > 0`).", default="pinned"),
         Key("r", POSITIVE, "safe distance between agents (m); the barrier of eq. (17).",
             shown=f"`constraints.separation * cell_size`, else `{R_SAFE:g}`",
-            derive=lambda v, c: c.separation * (v.get("cell_size") or 1.0) if c.separation > 0 else R_SAFE),
+            derive=_r),
         Key("R", POSITIVE, "detection radius (m), `R > r`; the potential is 0 beyond it. Keep it "
             "below the formation's spacing, or the formation settles compressed.", shown="`3 r`",
             derive=lambda v, c: 3.0 * v["r"]),
@@ -439,8 +410,7 @@ def read_control(
     ctx = Context(
         file=file,
         agents=None if agents is None else tuple(agents),
-        separation=float(separation or 0.0),
-        plan_steps=plan_steps,
+        inputs={"separation": float(separation or 0.0), "plan_steps": plan_steps},
         checking=checking,
     )
     ctx.root = Values()

@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from dpcopt.errors import ScenarioError
@@ -83,16 +83,16 @@ class Context:
     """What reading depends on beyond the mapping itself.
 
     ``agents``: the scenario's agent names (None: names are not checked);
-    ``separation``: ``constraints.separation`` in cells; ``plan_steps``:
-    steps of the plan being followed, if any; ``checking``: a load-time
-    check, when the plan (and so a defaulted duration) is not known yet;
-    ``code``: errors name attributes (``ValueError``) rather than file keys.
+    ``inputs``: other values the defaults derive from (the section's own
+    business); ``checking``: a load-time check, when some inputs are not
+    known yet; ``code``: errors name attributes (``TypeError`` /
+    ``ValueError``) rather than file keys; ``root``: the top section's
+    values read so far.
     """
 
     file: str | None = None
     agents: tuple[str, ...] | None = None
-    separation: float = 0.0
-    plan_steps: int | None = None
+    inputs: Mapping[str, Any] = field(default_factory=dict)
     checking: bool = False
     code: bool = False
     root: Values | None = None
@@ -181,20 +181,16 @@ class _Scalar:
 
 @dataclass(frozen=True)
 class Number(_Scalar):
-    """A finite number in ``[low, high]``; ``above``: ``low`` itself excluded."""
+    """A finite number ``>= low`` (``> low`` when ``above``)."""
 
     low: float | None = None
     above: bool = False
-    high: float | None = None
 
     @property
     def text(self) -> str:
-        parts = []
-        if self.low is not None:
-            parts.append(f"{'>' if self.above else '>='} {self.low:g}")
-        if self.high is not None:
-            parts.append(f"<= {self.high:g}")
-        return " ".join(["number", *parts])
+        return (
+            "number" if self.low is None else f"number {'>' if self.above else '>='} {self.low:g}"
+        )
 
     def problem(self, v: Any, ctx: Context) -> tuple[type, str] | None:
         if not is_number(v):
@@ -203,8 +199,6 @@ class Number(_Scalar):
             return ValueError, "expected a finite number"
         if self.low is not None and (v < self.low or (self.above and v == self.low)):
             return ValueError, f"expected a number {'>' if self.above else '>='} {self.low:g}"
-        if self.high is not None and v > self.high:
-            return ValueError, f"expected a number <= {self.high:g}"
         return None
 
     def convert(self, v: Any) -> float:
