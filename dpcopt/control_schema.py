@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
@@ -131,6 +132,14 @@ class _Agents:
         return [str(a) for a in v]
 
 
+def _found(v: Values, ctx: Context) -> str | None:
+    base = ctx.inputs.get("base")  # the scenario's folder, when reading a file
+    path = Path(v["file"])
+    if base is None or (path if path.is_absolute() else Path(base) / path).is_file():
+        return None
+    return "file not found"
+
+
 def _no_overlap(v: Values, ctx: Context) -> tuple[str, Any] | None:
     end = -math.inf
     for i, w in enumerate(v["schedule"]):
@@ -158,7 +167,8 @@ TOPOLOGY = Forms(
             Key("weight", POSITIVE, "a_kl of a link.", default=1.0),
             Key("leader_listens", Flag(), "the leader uses followers.", default=False),
         ))),
-        (("file",), Section((Key("file", Text(), "topology file.", required=True),))),
+        (("file",), Section((Key("file", Text(), "topology file.", required=True),),
+                            rules=(Rule("file", _found),))),
         (("edges", "schedule"), Section(
             (
                 Key("agents", _Agents(), "the scenario's agents, any order."),
@@ -379,6 +389,7 @@ def read_control(
     agents: tuple[str, ...] | list[str] | None = None,
     separation: float = 0.0,
     plan_steps: int | None = None,
+    base: str | Path | None = None,
     checking: bool = False,
 ) -> Values:
     """Check a ``control:`` mapping and return every key's value, defaults filled in.
@@ -396,6 +407,8 @@ def read_control(
     plan_steps : int, optional
         Steps of the plan to follow: the default duration is their time
         (``plan.step_time`` each) plus :data:`PLAN_TAIL`.
+    base : str or Path, optional
+        The scenario's folder: ``topology.file`` must exist there.
     checking : bool
         A load-time check: relations with a defaulted duration are left for
         later, when a plan may set it.
@@ -410,7 +423,7 @@ def read_control(
     ctx = Context(
         file=file,
         agents=None if agents is None else tuple(agents),
-        inputs={"separation": float(separation or 0.0), "plan_steps": plan_steps},
+        inputs={"separation": float(separation or 0.0), "plan_steps": plan_steps, "base": base},
         checking=checking,
     )
     ctx.root = Values()
@@ -423,6 +436,7 @@ def check_control_section(
     file: str | None = None,
     agents: tuple[str, ...] | list[str] | None = None,
     separation: float = 0.0,
+    base: str | Path | None = None,
 ) -> None:
     """The load-time check of a scenario's ``control:`` section (every command runs it).
 
@@ -431,7 +445,7 @@ def check_control_section(
     ScenarioError
         For the first unknown key or bad value, naming file, key and value.
     """
-    read_control(mapping, file=file, agents=agents, separation=separation, checking=True)
+    read_control(mapping, file=file, agents=agents, separation=separation, base=base, checking=True)
 
 
 def check_config_values(values: Mapping[str, Any]) -> Values:

@@ -116,7 +116,7 @@ def _build(data: Any, file: str | None, base: Path) -> Scenario:
         raise ScenarioError("expected a mapping", key="control", value=control)
     if control is not None:  # every command checks the section, not only `simulate`
         check_control_section(
-            control, file=file, agents=[a.name for a in agents], separation=separation
+            control, file=file, agents=list(names), separation=separation, base=base
         )
     return Scenario(
         grid=grid,

@@ -151,3 +151,16 @@ def test_the_same_scenario_with_a_good_section_is_accepted(tmp_path: Path, capsy
     plan.write_text(json.dumps(PLAN))
     assert main(["validate", str(scenario), str(plan)]) == 0
     assert main(["show", str(scenario)]) == 0
+
+
+def test_a_missing_topology_file_is_found_at_load_time(tmp_path: Path, capsys) -> None:
+    scenario = tmp_path / "s.yaml"
+    control = {"topology": {"file": "nope.yaml"}}
+    scenario.write_text(yaml.safe_dump({**SCENARIO, "control": control}))
+    assert main(["show", str(scenario)]) == 2
+    err = capsys.readouterr().err
+    assert "control.topology.file" in err and "file not found" in err and "nope.yaml" in err
+    (tmp_path / "nope.yaml").write_text(
+        yaml.safe_dump({"agents": ["a", "b"], "edges": [["b", "a"]]})
+    )
+    assert main(["show", str(scenario)]) == 0

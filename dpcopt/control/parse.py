@@ -194,8 +194,14 @@ def config_from_scenario(
     file = scenario.source
     names = scenario.agent_names
     steps = None if plan is None else len(plan[names[0]]) - 1
+    base = Path(file).parent if file else None
     v = read_control(
-        scenario.control, file=file, agents=names, separation=scenario.separation, plan_steps=steps
+        scenario.control,
+        file=file,
+        agents=names,
+        separation=scenario.separation,
+        plan_steps=steps,
+        base=base,
     )
     k, d, cell = len(names), v["dimension"], v["cell_size"]
     leader = names.index(v["leader"])
