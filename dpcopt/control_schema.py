@@ -49,7 +49,6 @@ from dpcopt.schema import (
     Key,
     ListOf,
     Number,
-    Numbers,
     PerAgent,
     Rule,
     Section,
@@ -338,7 +337,7 @@ CONTROL = Section(
             "next begins); `{range: m, weight: 1.0, leader_listens: false}` (a link while the true "
             "distance <= range; the leader ignores followers unless `leader_listens`); `{file: topology.yaml}` (relative to the scenario, format of "
             "`dpcopt.topology`).", default="complete", shown="`complete`"),
-        Key("tracking_times", Numbers(), "times (s) at which the tracking error is reported.",
+        Key("tracking_times", ListOf(NONNEGATIVE, "a list of numbers", text="list of numbers >= 0"), "times (s) at which the tracking error is reported.",
             shown=f"`{list(TRACKING_TIMES)}` (those within the run)".replace(".0", ""),
             derive=lambda v, c: [t for t in TRACKING_TIMES if t <= v["duration"]]),
         Key("settle_time", NONNEGATIVE, "start (s) of the window of the \"settled\" distance "

@@ -50,7 +50,6 @@ __all__ = [
     "Text",
     "Agent",
     "Vector",
-    "Numbers",
     "PerAgent",
     "ListOf",
     "Section",
@@ -286,23 +285,6 @@ class Vector(_Scalar):
         return None
 
     def convert(self, v: Any) -> list[float]:
-        return [float(x) for x in v]
-
-
-@dataclass(frozen=True)
-class Numbers:
-    low: float = 0.0
-
-    @property
-    def text(self) -> str:
-        return f"list of numbers >= {self.low:g}"
-
-    def read(self, v: Any, path: str, ctx: Context) -> list[float]:
-        if not is_list(v):
-            ctx.fail(path, "expected a list of numbers", v, TypeError)
-        for x in v:
-            if not _finite(x) or x < self.low:
-                ctx.fail(path, f"expected finite numbers >= {self.low:g}", x)
         return [float(x) for x in v]
 
 
