@@ -30,7 +30,7 @@ from dpcopt.control import (
     RangeTopology,
     simulate,
 )
-from dpcopt.topology import Topology
+from dpcopt.formation.topology import Topology
 
 
 def grid_team(

@@ -4,7 +4,7 @@
 spanning-tree verdict, the Laplacian's eigenvalues, the paper's and the exact
 thresholds, the numeric threshold by bisection, and Gamma's 2K eigenvalues at
 the gain. Also timed: the networkx spanning-tree check of
-:meth:`Topology.has_spanning_tree` and, for scale, :func:`dpcopt.lq.lq_summary`
+:meth:`Topology.has_spanning_tree` and, for scale, :func:`dpcopt.formation.lq.lq_summary`
 on a synthetic 20-agent, 5001-sample run.
 
 Usage::
@@ -34,9 +34,9 @@ if "--blas-threads" in sys.argv:  # must happen before numpy is imported
 
 import numpy as np  # noqa: E402
 
-from dpcopt.lq import lq_summary  # noqa: E402
-from dpcopt.stability import analyze  # noqa: E402
-from dpcopt.topology import Topology  # noqa: E402
+from dpcopt.formation.lq import lq_summary  # noqa: E402
+from dpcopt.formation.stability import analyze  # noqa: E402
+from dpcopt.formation.topology import Topology  # noqa: E402
 
 
 def random_digraph(k: int, seed: int, *, out_degree: float = 3.0) -> Topology:

@@ -36,18 +36,15 @@ __all__ = [
 # Submodules that ``dpcopt.<name>`` reaches without an explicit import (they load
 # matplotlib, casadi... only when first used).
 _SUBMODULES = {
-    "analysis",
     "continuous",
     "control",
     "dpc",
+    "formation",
     "graph",
     "independent",
-    "lq",
     "paths",
-    "plot",
-    "stability",
+    "plotting",
     "summary",
-    "topology",
     "validate",
 }
 

@@ -36,8 +36,8 @@ from matplotlib.figure import Figure
 
 from dpcopt.control import SimulationResult, config_from_scenario, run_metrics, simulate
 from dpcopt.control.metrics import TRACKING_ERROR, jsonable
-from dpcopt.control.plots import plot_space_time, plot_tracking_error, plot_trajectories
 from dpcopt.loading import load_scenario
+from dpcopt.plotting import plot_space_time, plot_tracking_error, plot_trajectories
 
 HERE = Path(__file__).resolve().parent
 SCENARIOS = {
@@ -183,8 +183,8 @@ def table2(out: Output, metrics: dict[str, dict[str, Any]]) -> list[list[Any]]:
 
 def figure_paths(run: SimulationResult, title: str) -> Figure:
     fig = Figure(figsize=(12, 5.5), layout="constrained")
-    plot_space_time(fig.add_subplot(1, 2, 1, projection="3d"), run)
-    plot_trajectories(fig.add_subplot(1, 2, 2), run)
+    plot_space_time(run, ax=fig.add_subplot(1, 2, 1, projection="3d"))
+    plot_trajectories(run, ax=fig.add_subplot(1, 2, 2))
     fig.suptitle(title)
     return fig
 
@@ -193,7 +193,7 @@ def figure_error(runs: dict[str, SimulationResult], axis: int) -> Figure:
     fig = Figure(figsize=(12, 4.5), layout="constrained")
     for i, (case, run) in enumerate(runs.items()):
         ax = fig.add_subplot(1, 2, i + 1)
-        plot_tracking_error(ax, run, axis)
+        plot_tracking_error(run, ax=ax, axis=axis)
         ax.set_title(f"tracking error, {'xy'[axis]} direction ({SHORT[case]})")
     return fig
 

@@ -248,9 +248,6 @@ def _pct(x: float | None) -> str:
 
 def plot_comparison(c: Comparison, ax=None):
     """Cost (bar) and lower bound (marker) per method, with the best proved bound as a line."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
     if ax is None:

@@ -1,13 +1,11 @@
 """Draw refined trajectories (``Result.extra["trajectory"]``) on matplotlib axes.
 
-:func:`dpcopt.plot.plot_plan` already overlays a trajectory on the grid plan
+:func:`dpcopt.plotting.plot_plan` already overlays a trajectory on the grid plan
 (``dpcopt solve --plot``); this helper draws the waypoints alone, in the same
 agent colours, for notebooks and for plotting over another figure.
 
 Examples
 --------
->>> import matplotlib
->>> matplotlib.use("Agg")
 >>> import matplotlib.pyplot as plt
 >>> from dpcopt.scenario import Agent, GridMap, Scenario
 >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 1)),))
@@ -41,9 +39,9 @@ def plot_trajectory(
     ``trajectory``: ``(K, tau + 1, 2)`` in agent order or a mapping name ->
     waypoints. ``markers`` marks the waypoints (the steps); ``line_kwargs``
     go to :meth:`matplotlib.axes.Axes.plot`. The axes are not rescaled or
-    inverted: draw the map first (:func:`dpcopt.plot.plot_scenario`).
+    inverted: draw the map first (:func:`dpcopt.plotting.plot_scenario`).
     """
-    from dpcopt.plot import agent_colors
+    from dpcopt.plotting.colors import agent_colors
 
     x = as_trajectory(scenario, trajectory)
     colors = agent_colors(scenario.num_agents)

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from PIL import Image
 
-from dpcopt.animate_plan import animate_plan
 from dpcopt.cli import main
+from dpcopt.plotting import animate_plan
 from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
 
 

@@ -12,9 +12,9 @@ from dpcopt.control import RangeTopology, config_from_scenario, simulate
 from dpcopt.control.parse import grid_boxes
 from dpcopt.control.plan import plan_paths, read_plan
 from dpcopt.errors import InputError, PlanError
+from dpcopt.formation.topology import SwitchingTopology, Topology
 from dpcopt.loading import load_scenario
 from dpcopt.scenario import Agent, GridMap, Scenario
-from dpcopt.topology import SwitchingTopology, Topology
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "scenarios"
 

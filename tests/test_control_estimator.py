@@ -15,7 +15,7 @@ from dpcopt.control.estimator import (
     left_null_vector,
 )
 from dpcopt.control.metrics import run_metrics
-from dpcopt.topology import SwitchingTopology, Topology
+from dpcopt.formation.topology import SwitchingTopology, Topology
 
 
 def _spanning_digraph(k: int, rng: np.random.Generator) -> np.ndarray:

@@ -57,8 +57,8 @@ def test_saturation_keeps_direction_and_caps_norm() -> None:
 @settings(max_examples=15, deadline=None)
 @given(seed=st.integers(0, 10_000), k=st.integers(2, 6))
 def test_agrees_with_the_stability_module_on_laplacians(seed: int, k: int) -> None:
-    from dpcopt.stability import analyze
-    from dpcopt.topology import Topology
+    from dpcopt.formation.stability import analyze
+    from dpcopt.formation.topology import Topology
 
     rng = np.random.default_rng(seed)
     a = rng.uniform(0.1, 2.0, (k, k)) * (rng.random((k, k)) < 0.5)

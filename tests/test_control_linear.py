@@ -14,7 +14,7 @@ from dpcopt.control import (
     simulate,
 )
 from dpcopt.control.dynamics import linear_closed_loop
-from dpcopt.topology import Topology
+from dpcopt.formation.topology import Topology
 
 NAMES = ("lead", "a", "b", "c")
 # a directed graph with a spanning tree rooted at the leader and a cycle a -> b -> c -> a

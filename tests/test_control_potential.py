@@ -11,7 +11,7 @@ from dpcopt.control import ControlConfig, Desired, Obstacles, PiecewiseLinearRef
 from dpcopt.control.closed_loop import ClosedLoop
 from dpcopt.control.dynamics import pack
 from dpcopt.control.potential import potential, potential_gradient
-from dpcopt.topology import Topology
+from dpcopt.formation.topology import Topology
 
 R, r = 3.0, 1.2
 

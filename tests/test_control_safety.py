@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference, simulate
 from dpcopt.control.law import gamma_threshold
-from dpcopt.topology import Topology
+from dpcopt.formation.topology import Topology
 
 r, R = 1.0, 2.0
 

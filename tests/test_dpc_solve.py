@@ -11,7 +11,7 @@ import pytest
 from conftest import EXAMPLES, movingai_or_skip
 
 import dpcopt
-from dpcopt.dpc import HISTORY_KEYS, extended_horizon, plot_history, solve_dpc
+from dpcopt.dpc import HISTORY_KEYS, extended_horizon, solve_dpc
 from dpcopt.errors import OptionError
 from dpcopt.loading import load_scenario, scenario_from_mapping
 from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
@@ -204,14 +204,6 @@ def test_history_records_every_iteration():
     valid = [h for h in history if h["violation"] == 0]
     assert valid and valid[-1]["cost"] == r.cost
     assert all(h["violation"] == 0 for h in history if h["phase"] == "improve")
-
-
-def test_plot_history_writes_an_image(tmp_path):
-    r = dpcopt.solve(CHAIN, method="dpc")
-    out = plot_history(r.extra["history"], tmp_path / "history.png")
-    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    with pytest.raises(ValueError, match="empty"):
-        plot_history([], tmp_path / "none.png")
 
 
 def test_progress_bar_goes_to_stderr(capsys):

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from scipy.linalg import expm, solve_continuous_are
 
 from dpcopt.errors import InputError
-from dpcopt.lq import lq_cost, lq_optimal, lq_summary, weight_matrix
+from dpcopt.formation.lq import lq_cost, lq_optimal, lq_summary, weight_matrix
 
 
 def _free_response(a: np.ndarray, x0: np.ndarray, t: np.ndarray) -> np.ndarray:

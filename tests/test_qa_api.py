@@ -27,7 +27,7 @@ def test_qp_horizon_option_on_a_scenario_with_a_horizon(write):
 
 
 def test_plot_plan_missing_agent_is_a_value_error(write):
-    from dpcopt.plot import plot_plan
+    from dpcopt.plotting import plot_plan
 
     s = load_scenario(write("s.yaml", SCENARIO))
     with pytest.raises(ValueError, match="b"):
@@ -35,7 +35,7 @@ def test_plot_plan_missing_agent_is_a_value_error(write):
 
 
 def test_plot_plan_without_paths_says_so(write):
-    from dpcopt.plot import plot_plan
+    from dpcopt.plotting import plot_plan
 
     s = load_scenario(write("s.yaml", SCENARIO))
     with pytest.raises((ValueError, TypeError), match="(?i)plan|paths"):

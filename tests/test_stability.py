@@ -11,7 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import linear_sum_assignment
 
-from dpcopt.analysis.spectrum import (
+from dpcopt.errors import InputError
+from dpcopt.formation.spectrum import (
     closed_loop_matrix,
     exact_threshold,
     hurwitz_stable,
@@ -20,14 +21,9 @@ from dpcopt.analysis.spectrum import (
     paper_threshold,
     sigma_pairs,
 )
-from dpcopt.errors import InputError
-from dpcopt.stability import (
-    SWITCHING_NOTE,
-    analyze,
-    analyze_switching,
-    default_gain,
-)
-from dpcopt.topology import SwitchingTopology, Topology
+from dpcopt.formation.stability import analyze, default_gain
+from dpcopt.formation.switching import SWITCHING_NOTE, analyze_switching
+from dpcopt.formation.topology import SwitchingTopology, Topology
 
 
 def _names(k: int) -> tuple[str, ...]:

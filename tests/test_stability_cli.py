@@ -133,3 +133,60 @@ def test_negative_gain_is_a_usage_error(run, cycle_file):
     with pytest.raises(SystemExit) as info:
         run("--topology", str(cycle_file), "--gamma", "-1")
     assert info.value.code == 2
+
+
+def _control_scenario(tmp_path, control: str):
+    scenario = tmp_path / "c.yaml"
+    scenario.write_text(
+        "map: {size: [8, 8]}\n"
+        "agents:\n"
+        "  - {name: a, start: [0, 0], goal: [0, 0]}\n"
+        "  - {name: b, start: [3, 0], goal: [3, 0]}\n"
+        "  - {name: c, start: [3, 3], goal: [3, 3]}\n"
+        "  - {name: d, start: [0, 3], goal: [0, 3]}\n" + control
+    )
+    return scenario
+
+
+def test_pinned_leader_reports_both_loops(run, tmp_path):
+    # the directed 4-cycle (a uses b, b uses c, ...) with the leader a pinned (b = 1)
+    scenario = _control_scenario(
+        tmp_path,
+        "control:\n  leader: a\n  topology: {edges: [[a, b], [b, c], [c, d], [d, a]]}\n",
+    )
+    code, out, _ = run(str(scenario), "--json", "--gamma", "0.6")
+    d = json.loads(out)
+    assert code == 0 and d["topology_source"] == "control.topology"
+    assert d["gamma_exact"] == pytest.approx(math.sqrt(2) / 2) and d["stable"] is False
+    assert d["pinned"]["pinned_agents"] == ["a"] and d["pinned"]["pinning"] == [1.0, 0, 0, 0]
+    assert round(d["pinned"]["gamma_exact"], 3) == 0.543 and d["pinned"]["stable"] is True
+    _, text, _ = run(str(scenario), "--gamma", "0.6")
+    assert "consensus loop on L" in text and "pinned loop on L + B" in text
+    assert "0.543" in text and "0.707107" in text
+
+
+def test_pinning_gain_and_leader_come_from_the_control_section(run, tmp_path):
+    scenario = _control_scenario(
+        tmp_path,
+        "control:\n  leader: c\n  pinning: 2.5\n  gamma: 3\n"
+        "  topology: {edges: [[a, b], [b, c], [c, d], [d, a]]}\n",
+    )
+    d = json.loads(run(str(scenario), "--json")[1])
+    assert d["pinned"]["pinning"] == [0, 0, 2.5, 0] and d["gamma"] == 3.0
+    assert d["gamma_given"] is True
+
+
+@pytest.mark.parametrize("form", ["complete", None])
+def test_complete_topology_of_the_control_section_is_honoured(run, tmp_path, form):
+    # the scenario's communication pairs form a chain; the controller runs the complete graph
+    comm = "constraints:\n  communication: {distance: 5, pairs: [[a, b], [b, c], [c, d]]}\n"
+    control = "control:\n  leader: a\n" + (f"  topology: {form}\n" if form else "")
+    d = json.loads(run(str(_control_scenario(tmp_path, comm + control)), "--json")[1])
+    assert sorted(round(m[0], 9) for m in d["mu"]) == [-4.0, -4.0, -4.0, 0.0]
+    assert d["pinned"]["reached"] is True
+
+
+def test_bad_control_section_is_bad_input(run, tmp_path):
+    scenario = _control_scenario(tmp_path, "control:\n  leader: zz\n")
+    code, out, err = run(str(scenario))
+    assert code == 2 and out == "" and "control.leader" in err

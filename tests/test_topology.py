@@ -12,15 +12,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dpcopt.errors import InputError
-from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
-from dpcopt.topology import (
+from dpcopt.formation.topology import (
     SwitchingTopology,
     Topology,
-    load_topology,
     switching_topology_from_scenario,
-    topology_from_mapping,
     topology_from_scenario,
 )
+from dpcopt.formation.topology_files import load_topology, topology_from_mapping
+from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
 
 NAMES3 = ("a", "b", "c")
 

@@ -6,9 +6,10 @@ import argparse
 import json
 import sys
 
+from dpcopt.cli.figures import save_plot
 from dpcopt.errors import InputError, OptionError
 from dpcopt.loading import load_scenario
-from dpcopt.outputs import PLOT_SUFFIXES, check_outputs, write_output
+from dpcopt.outputs import PLOT_SUFFIXES, check_outputs
 
 __all__ = ["add_parser", "run", "DEFAULT_METHODS"]
 
@@ -77,10 +78,5 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(comparison_table(comparison))
 
-    def save(path):
-        from dpcopt.plot import save_figure
-
-        save_figure(plot_comparison(comparison), path)
-
-    write_output(outputs["--plot"], save, option="--plot")
+    save_plot(outputs["--plot"], lambda: plot_comparison(comparison), option="--plot")
     return 0 if any(r.status in ("optimal", "feasible") for r in comparison.rows) else 1

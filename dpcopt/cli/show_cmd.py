@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import argparse
 
+from dpcopt.cli.figures import save_plot
 from dpcopt.graph import default_horizon, minimum_horizon
 from dpcopt.loading import load_scenario
-from dpcopt.outputs import PLOT_SUFFIXES, check_output, write_output
+from dpcopt.outputs import PLOT_SUFFIXES, check_output
 
 __all__ = ["add_parser", "run"]
 
@@ -54,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
         pairs = ", ".join(f"{s.agents[a].name}-{s.agents[b].name}" for a, b in w.pairs)
         print(f"communication pi = {w.distance:g}, {when}: {pairs}")
     if out is not None:
-        from dpcopt.plot import plot_scenario, save_figure
+        from dpcopt.plotting import plot_scenario
 
-        write_output(out, lambda p: save_figure(plot_scenario(s), p), option="--plot")
+        save_plot(out, lambda: plot_scenario(s), option="--plot")
     return 0

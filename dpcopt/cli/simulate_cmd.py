@@ -13,8 +13,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from dpcopt.cli.figures import save_plot, write_animation
 from dpcopt.loading import load_scenario
-from dpcopt.outputs import ANIMATION_SUFFIXES, PLOT_SUFFIXES, check_outputs, write_output
+from dpcopt.outputs import ANIMATION_SUFFIXES, PLOT_SUFFIXES, check_outputs
 
 __all__ = ["add_parser", "run", "format_summary"]
 
@@ -125,17 +126,19 @@ def run(args: argparse.Namespace) -> int:
     if args.plan:
         metrics["plan"] = str(args.plan)
     if args.lq:
-        from dpcopt.lq import lq_summary
+        from dpcopt.formation.lq import lq_summary
 
         metrics.update(lq_summary(result))
-    if plot is not None:
-        from dpcopt.control.plots import save_summary
-
-        write_output(plot, lambda p: save_summary(result, p), option="--plot")
+    save_plot(plot, result.plot, option="--plot")
     if anim is not None:
-        from dpcopt.control.animate import save_animation
+        from dpcopt.plotting import animate_simulation
 
-        write_output(anim, lambda p: save_animation(result, p), option="--animate")
+        write_animation(
+            anim,
+            lambda p, progress: animate_simulation(result, p, progress=progress),
+            option="--animate",
+            quiet=args.quiet,
+        )
     if args.json:
         print(json.dumps(jsonable(metrics)))
     else:

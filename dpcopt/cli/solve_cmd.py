@@ -8,6 +8,7 @@ from typing import Any
 
 import yaml
 
+from dpcopt.cli.figures import save_plot, write_animation
 from dpcopt.errors import InputError, OptionError
 from dpcopt.loading import load_scenario
 from dpcopt.outputs import (
@@ -113,21 +114,22 @@ def run(args: argparse.Namespace) -> int:
         print(summarize(scenario, result))
     text = result.to_json(indent=1) + "\n"
     write_output(outputs["--out"], lambda p: p.write_text(text, encoding="utf-8"), option="--out")
-    write_output(
-        outputs["--plot"], lambda p: _plot(scenario, result, p, args.step_labels), option="--plot"
-    )
+    save_plot(outputs["--plot"], lambda: _plot(scenario, result, args.step_labels), option="--plot")
     if outputs["--animate"] is not None:
         if result.paths is None:
             sys.stderr.write(
                 f"dpcopt solve: {result.status}, no plan to animate; --animate skipped\n"
             )
         else:
-            from dpcopt.animate_plan import animate_plan
+            from dpcopt.plotting import animate_plan
 
-            write_output(
+            write_animation(
                 outputs["--animate"],
-                lambda p: animate_plan(scenario, result.paths, p, title=_title(result)),
+                lambda p, progress: animate_plan(
+                    scenario, result, p, title=_title(result), progress=progress
+                ),
                 option="--animate",
+                quiet=args.quiet,
             )
     if outputs["--plot-history"] is not None:
         history = result.extra.get("history")
@@ -136,12 +138,10 @@ def run(args: argparse.Namespace) -> int:
                 f"dpcopt solve: method {args.method!r} keeps no history; --plot-history skipped\n"
             )
         else:
-            from dpcopt.dpc import plot_history
+            from dpcopt.plotting import plot_history
 
-            write_output(
-                outputs["--plot-history"],
-                lambda p: plot_history(history, p),
-                option="--plot-history",
+            save_plot(
+                outputs["--plot-history"], lambda: plot_history(history), option="--plot-history"
             )
     return result.exit_code
 
@@ -151,8 +151,8 @@ def _title(result) -> str:
     return f"{result.method}: {result.status}, cost {cost}"
 
 
-def _plot(scenario, result, path, step_labels: bool) -> None:
-    from dpcopt.plot import plot_plan, plot_scenario, save_figure
+def _plot(scenario, result, step_labels: bool):
+    from dpcopt.plotting import plot_plan, plot_scenario
 
     if result.paths is None:
         ax = plot_scenario(scenario)
@@ -160,9 +160,9 @@ def _plot(scenario, result, path, step_labels: bool) -> None:
     else:
         ax = plot_plan(
             scenario,
-            result.paths,
+            result,
             step_labels=step_labels,
             trajectory=result.extra.get("trajectory"),
         )
         ax.set_title(f"{ax.get_title()}\n{_title(result)}")
-    save_figure(ax, path)
+    return ax

@@ -1,9 +1,13 @@
 """dpcopt stability: does the formation law converge on this topology, and from which gain?
 
-Reads a scenario (its communication pairs, undirected; a ``schedule`` gives
-a switching topology) or a topology file, prints the three gain thresholds
-and the verdict at ``--gamma`` (see ``docs/stability.md``). Exit code 0 when
-the analysis ran, whatever the verdict; 2 on bad input.
+Reads a topology file, or a scenario: with a ``control:`` section, the
+topology and leader pinning the controller runs (every form ``control.topology``
+accepts; a range topology by its links at the start positions), else its
+communication pairs (undirected; a ``schedule`` gives a switching topology).
+Prints the three gain thresholds of the consensus loop on ``L``, those of the
+pinned loop on ``L + B`` when a leader is pinned, and the verdicts at
+``--gamma`` (see ``docs/stability.md``). Exit code 0 when the analysis ran,
+whatever the verdict; 2 on bad input.
 """
 
 from __future__ import annotations
@@ -11,25 +15,23 @@ from __future__ import annotations
 import argparse
 import json
 import math
-from pathlib import Path
+from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
+from dpcopt.cli.figures import save_plot
 from dpcopt.errors import InputError
-from dpcopt.outputs import PLOT_SUFFIXES, check_output, write_output
-from dpcopt.stability import (
-    StabilityReport,
-    SwitchingStabilityReport,
-    analyze,
-    analyze_switching,
-)
-from dpcopt.topology import (
+from dpcopt.formation.stability import PinnedLoopReport, StabilityReport, analyze
+from dpcopt.formation.switching import SwitchingStabilityReport, analyze_switching
+from dpcopt.formation.topology import (
     SwitchingTopology,
     Topology,
-    load_topology,
     switching_topology_from_scenario,
-    topology_from_mapping,
     topology_from_scenario,
 )
+from dpcopt.formation.topology_files import load_topology
+from dpcopt.outputs import PLOT_SUFFIXES, check_output
 
 __all__ = ["add_parser", "run"]
 
@@ -71,43 +73,50 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     return p
 
 
-def _load(args: argparse.Namespace) -> tuple[Topology | SwitchingTopology, float | None]:
-    """The topology to analyse and the gain: ``--gamma``, else the scenario's ``control.gamma``."""
+@dataclass(frozen=True)
+class _Input:
+    topology: Topology | SwitchingTopology
+    gamma: float | None
+    pinning: np.ndarray | None = None
+    source: str = "topology file"
+
+
+def _load(args: argparse.Namespace) -> _Input:
+    """The topology, the gain (``--gamma``, else ``control.gamma``) and the controller's pinning."""
     if (args.scenario is None) == (args.topology is None):
         raise InputError("expected a SCENARIO or --topology FILE, not both or neither", key="input")
     if args.topology is not None:
-        return load_topology(args.topology), args.gamma
+        return _Input(load_topology(args.topology), args.gamma)
     from dpcopt.loading import load_scenario
 
     scenario = load_scenario(args.scenario)
-    gamma = args.gamma
-    if gamma is None:
-        given = (scenario.control or {}).get("gamma")
-        if isinstance(given, (int, float)) and not isinstance(given, bool):
-            gamma = float(given)
-    control = _control_topology(scenario)
-    if control is not None:
-        return control, gamma
+    if scenario.control is not None:
+        return _control_input(scenario, args.gamma)
     if scenario.is_scheduled:
-        return switching_topology_from_scenario(scenario), gamma
-    return topology_from_scenario(scenario), gamma
+        return _Input(switching_topology_from_scenario(scenario), args.gamma, None, "schedule")
+    return _Input(topology_from_scenario(scenario), args.gamma, None, "communication pairs")
 
 
-def _control_topology(scenario) -> Topology | SwitchingTopology | None:
-    """The topology the controller uses, when the scenario's control: section gives one.
+def _control_input(scenario: Any, gamma: float | None) -> _Input:
+    """What :mod:`dpcopt.control` runs: its topology, its pinning (the leader's), its gain.
 
-    Range-based switching has no fixed graph to analyse; the communication
-    pairs are used then, as for scenarios without a control section.
+    The section is read by the controller's own parser, so every topology
+    form it accepts is honoured and a bad section is bad input here too. A
+    range topology has no fixed graph: its links at the start positions are
+    analysed.
     """
-    spec = (scenario.control or {}).get("topology")
-    if not isinstance(spec, dict) or "range" in spec:
-        return None
-    if "file" in spec:
-        base = Path(scenario.source).parent if scenario.source else Path.cwd()
-        return load_topology(base / spec["file"])
-    data = dict(spec)
-    data.setdefault("agents", list(scenario.agent_names))
-    return topology_from_mapping(data, file=scenario.source)
+    from dpcopt.control import RangeTopology, config_from_scenario
+
+    cfg = config_from_scenario(scenario)
+    topology = cfg.topology
+    source = "control.topology"
+    if isinstance(topology, RangeTopology):
+        topology = Topology(cfg.names, topology.adjacency(cfg.position))
+        source = "control.topology range, links at the start positions"
+    if gamma is None and "gamma" in scenario.control:
+        gamma = float(cfg.gamma)
+    pinning = np.asarray(cfg.pinning, dtype=float)
+    return _Input(topology, gamma, pinning if np.any(pinning > 0) else None, source)
 
 
 def _fmt(value: float | None) -> str:
@@ -120,7 +129,7 @@ def _summary_lines(r: StabilityReport, indent: str = "") -> list[str]:
     numeric = f"numeric  bisection, {r.numeric_method}:"
     lines = [
         f"{indent}{k} agents; directed spanning tree: {tree}",
-        f"{indent}gain thresholds (beta = {r.beta:g}):",
+        f"{indent}consensus loop on L, gain thresholds (beta = {r.beta:g}):",
         f"{indent}  {'paper    sqrt(2/-Re mu), sufficient only:':<42} {_fmt(r.gamma_paper)}",
         f"{indent}  {'exact    closed form, stable above it:':<42} {_fmt(r.gamma_exact)}",
         f"{indent}  {numeric:<42} {_fmt(r.gamma_numeric)}",
@@ -131,6 +140,27 @@ def _summary_lines(r: StabilityReport, indent: str = "") -> list[str]:
         verdict += " (no directed spanning tree: no gain gives consensus)"
     rate = "" if r.max_real_nonzero is None else f", largest nonzero Re = {r.max_real_nonzero:.4g}"
     lines.append(f"{indent}at gamma = {r.gamma:g} ({how}): {verdict}{rate}")
+    if r.pinned is not None:
+        lines += _pinned_lines(r.pinned, r.gamma, indent)
+    return lines
+
+
+def _pinned_lines(p: PinnedLoopReport, gamma: float, indent: str) -> list[str]:
+    who = ", ".join(f"{a} (b = {b:g})" for a, b in zip(p.pinned_agents, p.pinning[p.pinning > 0]))
+    numeric = f"numeric  bisection, {p.numeric_method}:"
+    missing = "none (an agent hears no pinned agent)"
+    lines = [
+        f"{indent}pinned loop on L + B (what the controller runs; pinned: {who}):",
+        f"{indent}  {'exact    closed form, stable above it:':<42} "
+        + (missing if p.gamma_exact is None else f"{p.gamma_exact:.6g}"),
+        f"{indent}  {numeric:<42} "
+        + (missing if p.gamma_numeric is None else f"{p.gamma_numeric:.6g}"),
+    ]
+    verdict = "STABLE (tracks the reference)" if p.stable else "NOT stable"
+    if not p.reached:
+        verdict += " (some agent hears no pinned agent: no gain makes its error vanish)"
+    rate = "" if p.max_real is None else f", largest Re = {p.max_real:.4g}"
+    lines.append(f"{indent}pinned loop at gamma = {gamma:g}: {verdict}{rate}")
     return lines
 
 
@@ -151,7 +181,8 @@ def _switching_lines(s: SwitchingStabilityReport) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    topology, gamma = _load(args)
+    given = _load(args)
+    topology, gamma, pinning = given.topology, given.gamma, given.pinning
     plot = check_output(
         args.plot,
         option="--plot",
@@ -161,25 +192,21 @@ def run(args: argparse.Namespace) -> int:
     )
     if isinstance(topology, SwitchingTopology):
         report: StabilityReport | SwitchingStabilityReport = analyze_switching(
-            topology, gamma=gamma, beta=args.beta, numeric=args.numeric
+            topology, gamma=gamma, beta=args.beta, pinning=pinning, numeric=args.numeric
         )
         lines = _switching_lines(report)
-        labelled = [
-            (f"[{t0:g}, {'end' if math.isinf(t1) else f'{t1:g}'}]", r)
-            for t0, t1, r in report.windows
-        ] + [("union", report.union)]
     else:
-        report = analyze(topology, gamma=gamma, beta=args.beta, numeric=args.numeric)
-        lines = _summary_lines(report)
-        labelled = [("", report)]
-    if plot is not None:
-        from dpcopt.analysis.plots import stability_figure
-
-        write_output(
-            plot, lambda p: stability_figure(labelled).savefig(p, dpi=120), option="--plot"
+        report = analyze(
+            topology, gamma=gamma, beta=args.beta, pinning=pinning, numeric=args.numeric
         )
+        lines = _summary_lines(report)
+    lines.insert(0, f"topology from {given.source}")
+    if plot is not None:
+        from dpcopt.plotting import plot_stability
+
+        save_plot(plot, lambda: plot_stability(report), option="--plot")
     if args.json:
-        print(json.dumps(report.to_dict()))
+        print(json.dumps({**report.to_dict(), "topology_source": given.source}))
     else:
         print("\n".join(lines))
         if args.plot:

@@ -9,7 +9,7 @@ Examples
 --------
 >>> import numpy as np
 >>> from dpcopt.control.references import Desired, PiecewiseLinearReference
->>> from dpcopt.topology import Topology
+>>> from dpcopt.formation.topology import Topology
 >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
 >>> cfg = ControlConfig(names=("a", "b"), position=[[0, 0], [3, 0]],
 ...     desired=Desired(ref, [[0, 0], [2, 0]]), topology=Topology.complete(("a", "b")),
@@ -32,7 +32,7 @@ from dpcopt.control.links import LinkSpec, RangeTopology
 from dpcopt.control.potential import Obstacles
 from dpcopt.control.references import Desired
 from dpcopt.errors import InputError
-from dpcopt.topology import SwitchingTopology, Topology
+from dpcopt.formation.topology import SwitchingTopology, Topology
 
 __all__ = ["ControlConfig", "DEFAULTS"]
 

@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from dpcopt.analysis.spectrum import exact_threshold
+from dpcopt.formation.spectrum import exact_threshold
 
 __all__ = ["linear_input", "saturate", "gamma_threshold"]
 
@@ -64,7 +64,7 @@ def gamma_threshold(matrix: np.ndarray, *, tol: float = 1e-9) -> float:
     """The exact threshold gamma* for ``[[0, I], [-M, -gamma M]]`` (PAPER_NOTES section 3).
 
     ``gamma* = max |Im mu| / (|mu| sqrt(-Re mu))`` over the nonzero
-    eigenvalues ``mu`` of ``-M`` (:func:`dpcopt.analysis.spectrum.exact_threshold`
+    eigenvalues ``mu`` of ``-M`` (:func:`dpcopt.formation.spectrum.exact_threshold`
     at ``beta = 0``); 0 when they are all real. ``M`` is the Laplacian ``L``
     (pure consensus) or ``L + B`` (a pinned leader), which is why the zeros and
     real parts are found here with a tolerance, not over the SCCs of a topology.

@@ -1,6 +1,6 @@
 """Who talks to whom during a run: fixed, scheduled, or range-based topologies.
 
-Fixed and scheduled topologies come from :mod:`dpcopt.topology`. A
+Fixed and scheduled topologies come from :mod:`dpcopt.formation.topology`. A
 :class:`RangeTopology` is the paper's "interactive switching topology":
 ``a_kl(t) = weight`` while ``||eta_k - eta_l|| <= range`` (true positions:
 it is the acoustic link that reaches or not), else 0.
@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.distance import pdist, squareform
 
-from dpcopt.topology import SwitchingTopology, Topology
+from dpcopt.formation.topology import SwitchingTopology, Topology
 
 __all__ = ["RangeTopology", "CommunicationModel", "LinkSpec"]
 

@@ -30,8 +30,8 @@ import numpy as np
 from dpcopt.control.estimator import left_null_vector
 from dpcopt.control.law import gamma_threshold
 from dpcopt.control.result import SimulationResult
+from dpcopt.formation.topology import Topology
 from dpcopt.result import jsonable  # re-exported: it was defined here first
-from dpcopt.topology import Topology
 
 __all__ = ["run_metrics", "approach_time", "pair_distance_range", "jsonable", "TRACKING_ERROR"]
 

@@ -35,8 +35,9 @@ from dpcopt.control.plan import cells_to_metres
 from dpcopt.control.potential import Obstacles
 from dpcopt.control.references import CircleReference, Desired, PiecewiseLinearReference
 from dpcopt.errors import InputError
+from dpcopt.formation.topology import Topology
+from dpcopt.formation.topology_files import load_topology, topology_from_mapping
 from dpcopt.scenario import GridMap, Scenario
-from dpcopt.topology import Topology, load_topology, topology_from_mapping
 
 __all__ = ["config_from_scenario", "CONTROL_KEYS", "grid_boxes"]
 
@@ -196,7 +197,7 @@ def _topology(sec: Section, names: tuple[str, ...], leader: int, base: Path | No
     order = [spec.agents.index(n) for n in names]
     if isinstance(spec, Topology):
         return Topology(names, spec.adjacency[np.ix_(order, order)])
-    from dpcopt.topology import SwitchingTopology
+    from dpcopt.formation.topology import SwitchingTopology
 
     return SwitchingTopology(
         names,

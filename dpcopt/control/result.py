@@ -113,3 +113,12 @@ class SimulationResult:
     def index_at(self, time: float) -> int:
         """Index of the recorded time closest to ``time``."""
         return int(np.argmin(np.abs(self.t - time)))
+
+    def plot(self, *, ax=None, **kw):
+        """:func:`dpcopt.plotting.plot_simulation` of this run (paths, space-time, errors).
+
+        Returns the :class:`dpcopt.plotting.Panels` of the figure.
+        """
+        from dpcopt.plotting.simulation import plot_simulation
+
+        return plot_simulation(self, ax=ax, **kw)

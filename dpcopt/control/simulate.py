@@ -12,7 +12,7 @@ Examples
 --------
 >>> import numpy as np
 >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference, simulate
->>> from dpcopt.topology import Topology
+>>> from dpcopt.formation.topology import Topology
 >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
 >>> cfg = ControlConfig(names=("a",), position=[[2.0, 0.0]], desired=Desired(ref, [[0, 0]]),
 ...     topology=Topology.complete(("a",)), duration=20.0, step=0.05)

@@ -14,12 +14,13 @@ Modules: :mod:`~dpcopt.dpc.penalties` (hinges and best-response prices),
 (iterations and update orders), :mod:`~dpcopt.dpc.improve` (improvement
 sweeps), :mod:`~dpcopt.dpc.options` (validated options),
 :mod:`~dpcopt.dpc.method` (:func:`solve_dpc`: horizon extension, the outcome),
-:mod:`~dpcopt.dpc.history` (convergence records and :func:`plot_history`).
+:mod:`~dpcopt.dpc.history` (convergence records; drawn by
+:func:`dpcopt.plotting.plot_history`).
 See ``docs/dpc.md`` for the options, their defaults and the measurements
 behind them.
 """
 
-from dpcopt.dpc.history import HISTORY_KEYS, plot_history
+from dpcopt.dpc.history import HISTORY_KEYS
 from dpcopt.dpc.method import extended_horizon, solve_dpc
 
-__all__ = ["solve_dpc", "plot_history", "extended_horizon", "HISTORY_KEYS"]
+__all__ = ["solve_dpc", "extended_horizon", "HISTORY_KEYS"]

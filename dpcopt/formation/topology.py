@@ -7,18 +7,7 @@ so information flows from ``l`` to ``k``. Its Laplacian is
 ``L = diag(A 1) - A``. A :class:`SwitchingTopology` is a sequence of time
 windows, each with its own topology.
 
-Files (YAML or JSON, read by :func:`load_topology`)::
-
-    agents: [leader, f1, f2]
-    edges:                    # [k, l, w]: a_kl = w > 0 (k uses l's information)
-      - [f1, leader, 1.0]     # [k, l] is short for [k, l, 1]
-      - [f2, f1, 0.5]
-
-or, for a switching topology, instead of ``edges``::
-
-    schedule:                 # windows [from, to], inclusive, in the caller's time unit
-      - {from: 0,  to: 9,  edges: [[f1, leader, 1], [f2, leader, 1]]}
-      - {from: 10, to: 20, edges: [[f1, leader, 1], [f2, f1, 1]]}
+Topology files (YAML or JSON) are read by :mod:`dpcopt.formation.topology_files`.
 
 Examples
 --------
@@ -32,9 +21,8 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import networkx as nx
@@ -45,8 +33,6 @@ from dpcopt.errors import InputError
 __all__ = [
     "Topology",
     "SwitchingTopology",
-    "topology_from_mapping",
-    "load_topology",
     "topology_from_scenario",
     "switching_topology_from_scenario",
 ]
@@ -106,7 +92,7 @@ class Topology:
             a = np.array(self.adjacency, dtype=float)
         except (TypeError, ValueError) as exc:
             raise InputError(
-                f"expected a {k}x{k} array of numbers ({exc})",
+                f"expected {k}x{k} numbers ({exc})",
                 key="adjacency",
                 value=self.adjacency,
             ) from None
@@ -312,38 +298,6 @@ def _time(value: Any, key: str, *, file: str | None = None, inf: bool = False) -
     if math.isnan(value) or (math.isinf(value) and not (inf and value > 0)):
         raise InputError("expected a finite number", file=file, key=key, value=value)
     return float(value)
-
-
-# -- files -------------------------------------------------------------------
-
-
-def topology_from_mapping(
-    data: Mapping[str, Any], *, file: str | None = None
-) -> Topology | SwitchingTopology:
-    """Build a topology from the parsed file contents (see the module docstring).
-
-    Examples
-    --------
-    >>> topology_from_mapping({"agents": ["a", "b"], "edges": [["b", "a", 2]]}).adjacency.tolist()
-    [[0.0, 0.0], [2.0, 0.0]]
-    >>> topology_from_mapping({"agents": ["a"], "edges": [["a", "z"]]}, file="t.yaml")
-    Traceback (most recent call last):
-    ...
-    dpcopt.errors.InputError: t.yaml: edges[0][1]: unknown agent (expected one of ['a']) (got 'z')
-    """
-    from dpcopt.analysis.topology_files import parse_topology
-
-    return parse_topology(data, file=file)
-
-
-def load_topology(path: str | Path) -> Topology | SwitchingTopology:
-    """Read a topology file: JSON when it ends in ``.json``, YAML otherwise.
-
-    Syntax errors name the file and line; bad values the file, key and value.
-    """
-    from dpcopt.loading import read_structured
-
-    return topology_from_mapping(read_structured(path), file=str(path))
 
 
 # -- scenarios ---------------------------------------------------------------

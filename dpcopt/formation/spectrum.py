@@ -1,21 +1,33 @@
-"""Spectra of the closed loop Gamma and the three gain thresholds (pure kernels).
+"""Spectra of the closed loops and their gain thresholds (pure kernels).
 
-The closed loop of eq. (19) without the avoidance term is ``d/dt [x; v] =
-Gamma [x; v]`` with ``Gamma = [[0, I], [-L, -gamma L - beta I]]`` (per
-coordinate; ``beta = 0`` in the paper). Each eigenvalue ``mu = a + ib`` of
-``-L`` gives two eigenvalues of Gamma (PAPER_NOTES section 3)::
+Two loops are analysed, named by the matrix ``M`` they run on:
+
+- the **consensus loop**, ``M = L``: the paper's eq. (19) without the
+  avoidance term, where the team agrees on a common motion (two structural
+  zero eigenvalues for ``beta = 0``);
+- the **pinned loop**, ``M = L + B`` with ``B = diag(b)``: what
+  :mod:`dpcopt.control` runs, where the pinned agents (``b_k > 0``, the
+  leader) also track their reference, so the error goes to zero, not to a
+  common offset.
+
+Either closed loop is ``d/dt [x; v] = Gamma [x; v]`` with ``Gamma = [[0, I],
+[-M, -gamma M - beta I]]`` (per coordinate; ``beta = 0`` in the paper). Each
+eigenvalue ``mu = a + ib`` of ``-M`` gives two eigenvalues of Gamma
+(PAPER_NOTES section 3)::
 
     sigma = ((gamma mu - beta) +/- sqrt((gamma mu - beta)^2 + 4 mu)) / 2.
 
 Numerical care: ``mu = 0`` is never detected with a tolerance. The Laplacian
 is block triangular over the strongly connected components (SCCs) of the
-graph; each source SCC (one whose agents use no one outside it) contributes
-exactly one zero eigenvalue, which is removed structurally, and the others none.
+graph (and so is ``L + B``); each source SCC (one whose agents use no one
+outside it) contributes exactly one zero eigenvalue, which is removed
+structurally, and the others none. In the pinned loop a source SCC with a
+pinned agent contributes none either (its block is nonsingular).
 Working block by block also keeps defective eigenvalues of trees and chains
 exact. An eigenvalue whose imaginary part is below :data:`IMAG_RTOL` times the
 Laplacian's scale (its largest row sum) is treated as real.
 
-:mod:`dpcopt.stability` builds the user-facing reports on these.
+:mod:`dpcopt.formation.stability` builds the user-facing reports on these.
 """
 
 from __future__ import annotations
@@ -29,7 +41,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
 from dpcopt.errors import InputError
-from dpcopt.topology import Topology
+from dpcopt.formation.topology import Topology
 
 __all__ = [
     "LaplacianSpectrum",
@@ -41,6 +53,9 @@ __all__ = [
     "max_real_nonzero",
     "numeric_threshold",
     "hurwitz_stable",
+    "loop_matrix",
+    "max_real_curve",
+    "check_pinning",
 ]
 
 IMAG_RTOL = 1e-6
@@ -55,21 +70,24 @@ NumericMethod = Literal["auto", "gamma-matrix", "sigma-formula"]
 
 @dataclass(frozen=True)
 class LaplacianSpectrum:
-    """Eigenvalues of ``-L`` split into the structural zeros and the rest.
+    """Eigenvalues of ``-M`` (``M = L``, or ``L + B``) split into the structural zeros and the rest.
 
     Attributes
     ----------
     nonzero : ndarray of complex
-        The eigenvalues ``mu != 0`` of ``-L`` (``Re mu < 0``), imaginary parts
+        The eigenvalues ``mu != 0`` of ``-M`` (``Re mu < 0``), imaginary parts
         below the tolerance set to 0.
     num_zero : int
-        Multiplicity of ``mu = 0``: the number of source SCCs.
+        Multiplicity of ``mu = 0``: the number of source SCCs (in the pinned
+        loop, of source SCCs without a pinned agent).
     scale : float
-        The largest row sum of the adjacency (1 when there are no edges).
+        The largest diagonal entry of ``M`` (1 when it is 0).
     blocks : tuple of ndarray
         Agent indices of each SCC.
     sources : tuple of int
-        Indices into ``blocks`` of the source SCCs.
+        Indices into ``blocks`` of the SCCs that contribute a zero (see ``num_zero``).
+    pinned : bool
+        True for the spectrum of ``L + B``.
     """
 
     nonzero: np.ndarray
@@ -77,10 +95,12 @@ class LaplacianSpectrum:
     scale: float
     blocks: tuple[np.ndarray, ...]
     sources: tuple[int, ...]
+    pinned: bool = False
 
     @property
     def has_spanning_tree(self) -> bool:
-        return self.num_zero == 1
+        """Consensus loop: one source SCC. Pinned loop: every agent hears a pinned one."""
+        return self.num_zero == (0 if self.pinned else 1)
 
 
 def _scc_blocks(adjacency: np.ndarray) -> tuple[tuple[np.ndarray, ...], tuple[int, ...]]:
@@ -96,21 +116,61 @@ def _scc_blocks(adjacency: np.ndarray) -> tuple[tuple[np.ndarray, ...], tuple[in
     return blocks, tuple(i for i in range(n) if not not_source[i])
 
 
-def laplacian_spectrum(topology: Topology) -> LaplacianSpectrum:
-    """The eigenvalues of ``-L``, block by block over the SCCs.
+def check_pinning(pinning: Any, k: int) -> np.ndarray:
+    """``K`` finite pinning gains ``b_k >= 0`` as a float array (bad input: InputError).
 
     Examples
     --------
-    >>> from dpcopt.topology import Topology
+    >>> check_pinning([1, 0], 2).tolist()
+    [1.0, 0.0]
+    """
+    try:
+        b = np.array(pinning, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise InputError(f"expected {k} gains >= 0", key="pinning", value=pinning) from None
+    if b.shape != (k,) or not np.all(np.isfinite(b)) or np.any(b < 0):
+        raise InputError(f"expected {k} finite gains >= 0", key="pinning", value=b.tolist())
+    return b
+
+
+def loop_matrix(topology: Topology, pinning: Any = None) -> np.ndarray:
+    """``M = L`` (consensus loop, ``pinning`` None) or ``L + diag(pinning)`` (pinned loop).
+
+    Examples
+    --------
+    >>> from dpcopt.formation.topology import Topology
+    >>> loop_matrix(Topology(("a", "b"), [[0, 0], [1, 0]]), [2, 0]).tolist()
+    [[2.0, 0.0], [-1.0, 1.0]]
+    """
+    m = topology.laplacian()
+    if pinning is not None:
+        m += np.diag(check_pinning(pinning, topology.num_agents))
+    return m
+
+
+def laplacian_spectrum(topology: Topology, *, pinning: Any = None) -> LaplacianSpectrum:
+    """The eigenvalues of ``-L`` (or of ``-(L + B)`` with ``pinning``), block by block over the SCCs.
+
+    Examples
+    --------
+    >>> from dpcopt.formation.topology import Topology
     >>> chain = Topology(("a", "b", "c"), [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
     >>> s = laplacian_spectrum(chain)
     >>> s.num_zero, s.nonzero.tolist()
     (1, [(-1+0j), (-1+0j)])
+    >>> p = laplacian_spectrum(chain, pinning=[2, 0, 0])
+    >>> p.num_zero, sorted(p.nonzero.real.tolist())
+    (0, [-2.0, -1.0, -1.0])
     """
     a = topology.adjacency
-    lap = topology.laplacian()
-    scale = float(a.sum(axis=1).max()) or 1.0
+    pinned = pinning is not None
+    lap = loop_matrix(topology, pinning)
+    scale = float(lap.diagonal().max(initial=0.0)) or 1.0
     blocks, sources = _scc_blocks(a)
+    if pinned:
+        b = lap.diagonal() - a.sum(axis=1)
+        # a source SCC with a pinned agent has a nonsingular block: no zero
+        sources = tuple(i for i in sources if not np.any(b[blocks[i]] > 0))
     source_set = set(sources)
     values: list[np.ndarray] = []
     singles = [b[0] for i, b in enumerate(blocks) if len(b) == 1 and i not in source_set]
@@ -132,9 +192,9 @@ def laplacian_spectrum(topology: Topology) -> LaplacianSpectrum:
         values.append(mu)
     nonzero = np.concatenate(values) if values else np.zeros(0, complex)
     nonzero = np.where(np.abs(nonzero.imag) <= IMAG_RTOL * scale, nonzero.real + 0j, nonzero)
-    # Re mu < 0 for every nonzero eigenvalue of a Laplacian (Gershgorin); clip rounding
+    # Re mu < 0 for every nonzero eigenvalue (Gershgorin, diagonal dominance); clip rounding
     nonzero = np.minimum(nonzero.real, -np.finfo(float).tiny) + 1j * nonzero.imag
-    return LaplacianSpectrum(nonzero, len(sources), scale, blocks, sources)
+    return LaplacianSpectrum(nonzero, len(sources), scale, blocks, sources, pinned)
 
 
 def closed_loop_matrix(topology: Topology, gamma: float, *, beta: float = 0.0) -> np.ndarray:
@@ -142,7 +202,7 @@ def closed_loop_matrix(topology: Topology, gamma: float, *, beta: float = 0.0) -
 
     Examples
     --------
-    >>> from dpcopt.topology import Topology
+    >>> from dpcopt.formation.topology import Topology
     >>> closed_loop_matrix(Topology.complete(("a", "b")), 2.0).tolist()
     [[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0], [-1.0, 1.0, -2.0, 2.0], [1.0, -1.0, 2.0, -2.0]]
     """
@@ -257,14 +317,13 @@ def check_gain(value: Any, name: str) -> float:
     return float(value)
 
 
-def _gamma_matrix_max_real(topology: Topology, spectrum: LaplacianSpectrum, beta: float):
+def _gamma_matrix_max_real(lap: np.ndarray, spectrum: LaplacianSpectrum, beta: float):
     """``gamma -> max Re`` of Gamma's eigenvalues minus its structural zeros, from LAPACK.
 
     Gamma is block triangular over the SCCs like L (a permutation similarity),
     so each SCC's own ``[[0, I], [-L_S, -gamma L_S - beta I]]`` is formed and
     handed to numpy, batched by size; the closed forms are not used.
     """
-    lap = topology.laplacian()
     zeros_per_source = 1 if beta > 0 else 2
     groups: dict[tuple[int, bool], list[np.ndarray]] = {}
     for i, block in enumerate(spectrum.blocks):
@@ -294,6 +353,7 @@ def numeric_threshold(
     topology: Topology,
     *,
     beta: float = 0.0,
+    pinning: Any = None,
     method: NumericMethod = "auto",
     rtol: float = 1e-10,
     spectrum: LaplacianSpectrum | None = None,
@@ -304,12 +364,13 @@ def numeric_threshold(
     SCC block, see above); ``"sigma-formula"`` evaluates the per-mu sigmas on
     the Laplacian's eigenvalues; ``"auto"`` uses the first when no SCC has
     more than :data:`GAMMA_MATRIX_MAX_BLOCK` agents. Returns ``(threshold,
-    method used)``, threshold None without a spanning tree. The bracket is
-    found by doubling, so no closed form enters.
+    method used)``, threshold None without a spanning tree (pinned loop,
+    ``pinning`` given: when some agent hears no pinned agent). The bracket
+    is found by doubling, so no closed form enters.
 
     Examples
     --------
-    >>> from dpcopt.topology import Topology
+    >>> from dpcopt.formation.topology import Topology
     >>> cycle = Topology(("a", "b", "c", "d"), np.roll(np.eye(4), 1, axis=1))
     >>> value, used = numeric_threshold(cycle)
     >>> round(value, 6), used
@@ -318,14 +379,15 @@ def numeric_threshold(
     beta = check_gain(beta, "beta")
     if method not in ("auto", "gamma-matrix", "sigma-formula"):
         raise InputError("expected auto, gamma-matrix or sigma-formula", key="method", value=method)
-    spectrum = spectrum if spectrum is not None else laplacian_spectrum(topology)
+    if spectrum is None:
+        spectrum = laplacian_spectrum(topology, pinning=pinning)
     if method == "auto":
         largest = max(len(b) for b in spectrum.blocks)
         method = "gamma-matrix" if largest <= GAMMA_MATRIX_MAX_BLOCK else "sigma-formula"
     if not spectrum.has_spanning_tree:
         return None, method
     if method == "gamma-matrix":
-        max_real = _gamma_matrix_max_real(topology, spectrum, beta)
+        max_real = _gamma_matrix_max_real(loop_matrix(topology, pinning), spectrum, beta)
     else:
 
         def max_real(gamma: float) -> float:
@@ -351,3 +413,28 @@ def numeric_threshold(
     if lo == 0.0:
         return 0.0, method  # stable at every gain probed, down to the resolution
     return 0.5 * (lo + hi), method
+
+
+def max_real_curve(mu: np.ndarray, gammas: np.ndarray, *, beta: float = 0.0) -> np.ndarray:
+    """Largest real part of Gamma's non-structural eigenvalues at each gain in ``gammas``.
+
+    ``mu`` are the eigenvalues of ``-M`` with the structural zeros exactly 0
+    (as in :attr:`dpcopt.formation.stability.StabilityReport.mu`). NaN where
+    there is no such eigenvalue.
+
+    Examples
+    --------
+    >>> max_real_curve(np.array([0, -2 + 0j]), np.array([0.0, 1.0])).tolist()
+    [0.0, -1.0]
+    """
+    mu = np.asarray(mu, dtype=complex)
+    nonzero = mu[mu != 0]
+    num_zero = int(np.count_nonzero(mu == 0))
+    out = np.full(len(gammas), np.nan)
+    for i, g in enumerate(np.asarray(gammas, dtype=float)):
+        values = sigma_pairs(nonzero, g, beta=beta).ravel().real
+        if beta > 0 and num_zero:
+            values = np.append(values, -beta)
+        if values.size:
+            out[i] = values.max()
+    return out

@@ -1,8 +1,9 @@
-"""Pictures of scenarios and plans (matplotlib).
+"""Pictures of scenarios and plans: the map, starts and goals, each agent's path.
 
-The functions draw on a given :class:`matplotlib.axes.Axes`, or make a new
-:class:`matplotlib.figure.Figure` without pyplot, so they work the same in
-notebooks (the figure displays inline) and headless in the CLI.
+Each function draws on ``ax`` or, when it is None, on a new pyplot figure
+(shown inline by Jupyter) and returns the Axes. A plan is a solver's result
+(anything with ``.paths``), a mapping agent name -> cells, or an array
+``(K, tau + 1, 2)``.
 
 Examples
 --------
@@ -10,44 +11,38 @@ Examples
 >>> s = Scenario(grid=GridMap.from_rows(["...", ".@.", "..."]), agents=(Agent("a", (0, 0), (2, 2)),))
 >>> ax = plot_plan(s, {"a": [(0, 0), (1, 0), (2, 1), (2, 2)]}, step_labels=True)
 >>> ax.get_title()
-'a 3x3 map, 1 agent'
+'3x3 map, 1 agent'
+>>> import matplotlib.pyplot as plt; plt.close(ax.figure)
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from dpcopt.plotting._figure import new_axes
+from dpcopt.plotting.colors import agent_colors
 from dpcopt.scenario import Scenario
 
-__all__ = ["plot_map", "plot_scenario", "plot_plan", "save_figure", "agent_colors"]
+__all__ = ["plot_map", "plot_scenario", "plot_plan", "plan_title"]
 
 
-def _axes(ax):
-    if ax is not None:
-        return ax
-    from matplotlib.figure import Figure
+def plot_map(scenario: Scenario, *, ax: Any = None) -> Any:
+    """The grid: blocked cells dark, free cells light, cell (x, y) centred on (x, y).
 
-    fig = Figure(figsize=(6.4, 6.4), layout="constrained")
-    return fig.add_subplot()
+    Parameters
+    ----------
+    scenario : Scenario
+    ax : matplotlib Axes, optional
+        Where to draw; None: a new pyplot figure.
 
-
-def agent_colors(k: int) -> list:
-    """One distinct colour per agent (tab10, then tab20, then a colormap)."""
-    import matplotlib as mpl
-
-    if k <= 10:
-        return [mpl.colormaps["tab10"](i) for i in range(k)]
-    if k <= 20:
-        return [mpl.colormaps["tab20"](i) for i in range(k)]
-    return [mpl.colormaps["turbo"](i / max(1, k - 1)) for i in range(k)]
-
-
-def plot_map(scenario: Scenario, ax=None):
-    """The grid: blocked cells dark, free cells light, cell (x, y) centred on (x, y)."""
-    ax = _axes(ax)
+    Returns
+    -------
+    matplotlib Axes
+    """
+    ax = new_axes(ax)
     g = scenario.grid
     ax.imshow(
         ~g.free,
@@ -71,15 +66,28 @@ def plot_map(scenario: Scenario, ax=None):
     return ax
 
 
-def _title(scenario: Scenario) -> str:
+def plan_title(scenario: Scenario) -> str:
+    """``"name: 8x8 map, 4 agents"`` (no article: "a 8x8 map" reads wrong).
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> plan_title(Scenario(grid=GridMap.empty(8, 8), agents=(Agent("a", (0, 0), (1, 1)),), name="x"))
+    'x: 8x8 map, 1 agent'
+    """
     k = scenario.num_agents
     name = f"{scenario.name}: " if scenario.name else ""
-    return f"{name}a {scenario.grid.width}x{scenario.grid.height} map, {k} agent{'s' if k != 1 else ''}"
+    return (
+        f"{name}{scenario.grid.width}x{scenario.grid.height} map, {k} agent{'s' if k != 1 else ''}"
+    )
 
 
-def plot_scenario(scenario: Scenario, ax=None, *, labels: bool | None = None):
-    """Map, starts (circles), goals (stars) and communication pairs at step 0 (dashed)."""
-    ax = plot_map(scenario, ax)
+def plot_scenario(scenario: Scenario, *, ax: Any = None, labels: bool | None = None) -> Any:
+    """Map, starts (circles), goals (stars) and communication pairs at step 0 (dashed).
+
+    ``labels``: name the agents (default: when there are at most 12). Returns the Axes.
+    """
+    ax = plot_map(scenario, ax=ax)
     k = scenario.num_agents
     colors = agent_colors(k)
     starts, goals = scenario.starts, scenario.goals
@@ -92,26 +100,48 @@ def plot_scenario(scenario: Scenario, ax=None, *, labels: bool | None = None):
     if labels if labels is not None else k <= 12:
         for a, (x, y) in zip(scenario.agents, starts):
             ax.annotate(a.name, (x, y), xytext=(4, 4), textcoords="offset points", fontsize=8)
-    ax.set_title(_title(scenario))
+    ax.set_title(plan_title(scenario))
     return ax
 
 
 def plot_plan(
     scenario: Scenario,
-    paths: Mapping[str, Sequence[Sequence[int]]] | np.ndarray,
-    ax=None,
+    plan: Any,
     *,
+    ax: Any = None,
     step_labels: bool = False,
     trajectory: np.ndarray | Sequence | None = None,
     title: str | None = None,
-):
+) -> Any:
     """Each agent's path in its own colour over the map, with start and goal markers.
 
-    ``trajectory`` (``(K, tau + 1, 2)``, e.g. a QP refinement) is drawn as solid
-    lines over the dotted grid paths.
+    Parameters
+    ----------
+    scenario : Scenario
+    plan : Result, mapping or array
+        A solver's result (anything with ``.paths``: ``plot_plan(s, r)``), a
+        mapping agent name -> cells, or an array ``(K, tau + 1, 2)``.
+    ax : matplotlib Axes, optional
+        Where to draw; None: a new pyplot figure.
+    step_labels : bool
+        Write the step number on every cell of every path.
+    trajectory : array_like ``(K, tau + 1, 2)``, optional
+        A continuous trajectory (a QP refinement), drawn solid over the
+        dotted grid paths.
+    title : str, optional
+        Default: :func:`plan_title`.
+
+    Returns
+    -------
+    matplotlib Axes
+
+    Raises
+    ------
+    ValueError
+        The plan is missing (an infeasible result) or has the wrong shape.
     """
-    ax = plot_scenario(scenario, ax)
-    arr = _as_array(scenario, paths)
+    ax = plot_scenario(scenario, ax=ax)
+    arr = plan_cells(scenario, plan)
     colors = agent_colors(scenario.num_agents)
     smooth = None if trajectory is None else np.asarray(trajectory, dtype=float)
     rng = np.random.default_rng(0)
@@ -146,11 +176,17 @@ def plot_plan(
                 )
     if scenario.num_agents <= 12:
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
-    ax.set_title(title or _title(scenario))
+    ax.set_title(title or plan_title(scenario))
     return ax
 
 
-def _as_array(scenario: Scenario, paths) -> np.ndarray:
+def plan_cells(scenario: Scenario, plan: Any) -> np.ndarray:
+    """The plan as a float array ``(K, tau + 1, 2)`` in the scenario's agent order.
+
+    ``plan``: anything with ``.paths`` (a Result, duck-typed so that this
+    module does not import :mod:`dpcopt.result`), a mapping or an array.
+    """
+    paths = getattr(plan, "paths", plan)
     if paths is None:
         raise ValueError(
             "no plan to draw: paths is None (the result is infeasible or unknown); "
@@ -167,13 +203,3 @@ def _as_array(scenario: Scenario, paths) -> np.ndarray:
             f"expected paths of shape (K={scenario.num_agents}, T+1, 2), got {arr.shape}"
         )
     return arr
-
-
-def save_figure(ax_or_fig, path: str | Path, *, dpi: int = 120) -> Path:
-    """Save the figure of an Axes (or a Figure) to ``path``; the format follows the suffix."""
-    fig = getattr(ax_or_fig, "figure", ax_or_fig)
-    from dpcopt import __version__
-
-    meta = {"Software": f"dpcopt {__version__}"} if str(path).lower().endswith(".png") else None
-    fig.savefig(path, dpi=dpi, metadata=meta)
-    return Path(path)

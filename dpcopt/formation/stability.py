@@ -1,7 +1,16 @@
-"""Does a gain make the formation converge? The paper's threshold, the exact one, a numeric one.
+"""Does a gain make the formation converge? Two loops, three thresholds each.
 
-The closed loop of the formation law (19), without the avoidance term, is
-``Gamma = [[0, I], [-L, -gamma L - beta I]]``; the team reaches consensus iff
+The **consensus loop** is the closed loop of the formation law (19) without
+the avoidance term, ``Gamma = [[0, I], [-L, -gamma L - beta I]]``: the paper's
+analysis, in which the team agrees on a common motion. The **pinned loop**
+replaces ``L`` by ``L + B``, ``B = diag(b)`` with ``b_k > 0`` for the agents
+that track their reference (the leader): the loop :mod:`dpcopt.control`
+actually runs, whose error goes to zero. The two thresholds differ (directed
+4-cycle, one agent pinned with ``b = 1``: 0.7071 for consensus, 0.5433
+pinned); :func:`analyze` reports the pinned loop in
+:attr:`StabilityReport.pinned` when given ``pinning``.
+
+Consensus: the team reaches consensus iff
 the topology has a directed spanning tree and every eigenvalue of Gamma other
 than the structural zeros (two for ``beta = 0``, one for ``beta > 0``) has a
 negative real part (PAPER_NOTES section 3). :func:`analyze` reports:
@@ -17,32 +26,37 @@ negative real part (PAPER_NOTES section 3). :func:`analyze` reports:
 For ``beta = 0`` stability needs ``gamma > gamma_exact`` (strictly: at
 ``gamma = 0`` an undirected team oscillates forever). For ``beta > 0`` and
 ``gamma_exact = 0`` every ``gamma >= 0`` is stable. Without a spanning tree
-no gain works: the thresholds are None and ``stable`` is False.
+no gain works: the thresholds are None and ``stable`` is False. The pinned
+loop has no structural zero when every agent hears (directly or not) a
+pinned agent; otherwise no gain makes its error vanish.
 
 Examples
 --------
 >>> import numpy as np
->>> from dpcopt.topology import Topology
+>>> from dpcopt.formation.topology import Topology
 >>> cycle = Topology(("a", "b", "c", "d"), np.roll(np.eye(4), 1, axis=1))
 >>> r = analyze(cycle, gamma=1.0)
 >>> round(r.gamma_exact, 4), round(r.gamma_paper, 4), round(r.gamma_numeric, 4)
 (0.7071, 1.4142, 0.7071)
 >>> r.stable, analyze(cycle, gamma=0.5).stable
 (True, False)
+>>> p = analyze(cycle, gamma=0.6, pinning=[1, 0, 0, 0]).pinned
+>>> round(p.gamma_exact, 4), round(p.gamma_numeric, 4), p.stable
+(0.5433, 0.5433, True)
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from dpcopt.analysis.spectrum import (
+from dpcopt.formation.spectrum import (
     LaplacianSpectrum,
     NumericMethod,
     check_gain,
+    check_pinning,
     exact_threshold,
     hurwitz_stable,
     laplacian_spectrum,
@@ -51,24 +65,15 @@ from dpcopt.analysis.spectrum import (
     paper_threshold,
     sigma_pairs,
 )
-from dpcopt.topology import SwitchingTopology, Topology
+from dpcopt.formation.topology import Topology
 
 __all__ = [
+    "PinnedLoopReport",
     "StabilityReport",
-    "SwitchingStabilityReport",
     "analyze",
-    "analyze_switching",
     "default_gain",
     "closed_loop_eigenvalues",
-    "SWITCHING_NOTE",
 ]
-
-SWITCHING_NOTE = (
-    "Per-mode checks are necessary, not sufficient: under arbitrary switching the team may stay"
-    " in any mode, so every mode must be stable, but switching among stable modes can still"
-    " diverge (and switching through modes without spanning trees can converge when their"
-    " union has one)."
-)
 
 
 def _pairs(values: np.ndarray) -> list[list[float]]:
@@ -82,8 +87,79 @@ def _readonly(values: np.ndarray) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class PinnedLoopReport:
+    """The pinned loop ``[[0, I], [-(L + B), -gamma (L + B) - beta I]]`` at the report's gain.
+
+    This is the loop :mod:`dpcopt.control` runs: the pinned agents
+    (``b_k > 0``) track their reference, the others their neighbours.
+
+    Attributes
+    ----------
+    pinning : ndarray, shape (K,)
+        The gains ``b_k`` (``B = diag(b)``).
+    pinned_agents : tuple of str
+        The agents with ``b_k > 0``.
+    gamma_paper, gamma_exact, gamma_numeric : float or None
+        The three thresholds of the consensus loop's report, on the
+        eigenvalues of ``-(L + B)``; None when some agent hears no pinned agent.
+    numeric_method : {"gamma-matrix", "sigma-formula"}
+    reached : bool
+        Every agent hears, directly or not, a pinned agent (``L + B`` is nonsingular).
+    stable : bool
+        ``reached`` and every eigenvalue of the loop in the open left half-plane.
+    max_real : float or None
+        The largest real part of the loop's eigenvalues (none are structural).
+    eigenvalues : ndarray of complex, shape (2K,)
+        The loop's eigenvalues, sorted by decreasing real part.
+    mu : ndarray of complex, shape (K,)
+        The eigenvalues of ``-(L + B)``, sorted by decreasing real part.
+    """
+
+    pinning: np.ndarray
+    pinned_agents: tuple[str, ...]
+    gamma_paper: float | None
+    gamma_exact: float | None
+    gamma_numeric: float | None
+    numeric_method: str
+    reached: bool
+    stable: bool
+    max_real: float | None
+    eigenvalues: np.ndarray
+    mu: np.ndarray
+
+    def __post_init__(self) -> None:
+        pin = np.array(self.pinning, dtype=float)
+        pin.setflags(write=False)
+        object.__setattr__(self, "pinning", pin)
+        object.__setattr__(self, "eigenvalues", _readonly(self.eigenvalues))
+        object.__setattr__(self, "mu", _readonly(self.mu))
+        if self.eigenvalues.shape != (2 * pin.size,) or self.mu.shape != pin.shape:
+            raise ValueError(f"expected {2 * pin.size} eigenvalues and {pin.size} mu")
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: the ``pinned`` object of ``dpcopt stability --json``."""
+        return {
+            "loop": "L + B",
+            "pinning": self.pinning.tolist(),
+            "pinned_agents": list(self.pinned_agents),
+            "gamma_paper": self.gamma_paper,
+            "gamma_exact": self.gamma_exact,
+            "gamma_numeric": self.gamma_numeric,
+            "numeric_method": self.numeric_method,
+            "reached": self.reached,
+            "stable": self.stable,
+            "max_real": self.max_real,
+            "eigenvalues": _pairs(self.eigenvalues),
+            "mu": _pairs(self.mu),
+        }
+
+
+@dataclass(frozen=True)
 class StabilityReport:
     """The result of :func:`analyze` for one topology at one gain.
+
+    The flat fields describe the **consensus loop** on ``L``; ``pinned`` the
+    **pinned loop** on ``L + B`` when :func:`analyze` was given ``pinning``.
 
     Attributes
     ----------
@@ -97,7 +173,7 @@ class StabilityReport:
         The three thresholds; None without a spanning tree.
     numeric_method : {"gamma-matrix", "sigma-formula"}
         How ``gamma_numeric`` was computed (see
-        :func:`dpcopt.analysis.spectrum.numeric_threshold`).
+        :func:`dpcopt.formation.spectrum.numeric_threshold`).
     spanning_tree : bool
     roots : tuple of str
         The agents that can root a directed spanning tree.
@@ -112,6 +188,8 @@ class StabilityReport:
         decreasing real part.
     mu : ndarray of complex, shape (K,)
         The eigenvalues of ``-L`` (zeros exact), sorted by decreasing real part.
+    pinned : PinnedLoopReport or None
+        The pinned loop, when pinning gains were given.
     """
 
     agents: tuple[str, ...]
@@ -128,10 +206,13 @@ class StabilityReport:
     max_real_nonzero: float | None
     eigenvalues: np.ndarray
     mu: np.ndarray
+    pinned: PinnedLoopReport | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "eigenvalues", _readonly(self.eigenvalues))
         object.__setattr__(self, "mu", _readonly(self.mu))
+        if self.pinned is not None and self.pinned.pinning.shape != (len(self.agents),):
+            raise ValueError(f"expected {len(self.agents)} pinning gains")
         if self.eigenvalues.shape != (2 * len(self.agents),):
             raise ValueError(
                 f"expected {2 * len(self.agents)} eigenvalues, got {self.eigenvalues.shape}"
@@ -142,7 +223,7 @@ class StabilityReport:
 
         Examples
         --------
-        >>> from dpcopt.topology import Topology
+        >>> from dpcopt.formation.topology import Topology
         >>> d = analyze(Topology.complete(("a", "b")), gamma=1.0).to_dict()
         >>> d["gamma_exact"], d["stable"], d["eigenvalues"][:2]
         (0.0, True, [[0.0, 0.0], [0.0, 0.0]])
@@ -164,7 +245,14 @@ class StabilityReport:
             "agents": list(self.agents),
             "eigenvalues": _pairs(self.eigenvalues),
             "mu": _pairs(self.mu),
+            "pinned": None if self.pinned is None else self.pinned.to_dict(),
         }
+
+    def plot(self, *, ax: Any = None, **kw: Any) -> Any:
+        """:func:`dpcopt.plotting.plot_stability` of this report (eigenvalues; decay vs gain)."""
+        from dpcopt.plotting.formation import plot_stability
+
+        return plot_stability(self, ax=ax, **kw)
 
 
 def _sorted(values: np.ndarray) -> np.ndarray:
@@ -179,18 +267,20 @@ def closed_loop_eigenvalues(
     return _sorted(np.concatenate([sigma_pairs(spectrum.nonzero, gamma, beta=beta).ravel(), zeros]))
 
 
-def default_gain(gamma_exact: float | None) -> float:
+def default_gain(*thresholds: float | None) -> float:
     """The gain :func:`analyze` evaluates at when none is given.
 
-    Twice the exact threshold, comfortably stable; 1 when the threshold is 0
-    (every positive gain works) or undefined (no spanning tree).
+    Twice the largest exact threshold (of the consensus and, when pinned, the
+    pinned loop), comfortably stable; 1 when they are 0 (every positive gain
+    works) or undefined (no spanning tree).
 
     Examples
     --------
-    >>> default_gain(0.7), default_gain(0.0), default_gain(None)
-    (1.4, 1.0, 1.0)
+    >>> default_gain(0.7), default_gain(0.0), default_gain(None), default_gain(0.5, 0.6)
+    (1.4, 1.0, 1.0, 1.2)
     """
-    return 2.0 * gamma_exact if gamma_exact else 1.0
+    largest = max((t for t in thresholds if t is not None), default=0.0)
+    return 2.0 * largest if largest else 1.0
 
 
 def analyze(
@@ -198,6 +288,7 @@ def analyze(
     *,
     gamma: float | None = None,
     beta: float = 0.0,
+    pinning: Any = None,
     numeric: NumericMethod = "auto",
 ) -> StabilityReport:
     """Thresholds, eigenvalues and the verdict for ``topology`` at gain ``gamma``.
@@ -209,12 +300,25 @@ def analyze(
         The velocity-consensus gain of eq. (19); None: :func:`default_gain`.
     beta : float
         Absolute velocity damping (the lower-right block ``-gamma L - beta I``).
+    pinning : array_like, shape (K,), optional
+        Pinning gains ``b_k >= 0`` (``dpcopt.control``: ``control.pinning``
+        for the leader, 0 for the others). Given: the report's ``pinned``
+        describes the loop on ``L + B``.
     numeric : {"auto", "gamma-matrix", "sigma-formula"}
         Method of ``gamma_numeric``.
 
+    Returns
+    -------
+    StabilityReport
+
+    Raises
+    ------
+    InputError
+        A negative or non-finite gain, or pinning gains of the wrong shape.
+
     Examples
     --------
-    >>> from dpcopt.topology import Topology
+    >>> from dpcopt.formation.topology import Topology
     >>> r = analyze(Topology(("a", "b"), [[0, 0], [0, 0]]), gamma=5.0)
     >>> r.spanning_tree, r.stable, r.gamma_exact
     (False, False, None)
@@ -227,8 +331,15 @@ def analyze(
     g_exact = exact_threshold(spectrum.nonzero, beta=beta) if tree else None
     g_paper = paper_threshold(spectrum.nonzero) if tree else None
     g_numeric, method = numeric_threshold(topology, beta=beta, method=numeric, spectrum=spectrum)
+    pin = None if pinning is None else check_pinning(pinning, topology.num_agents)
+    pinned_spectrum = None if pin is None else laplacian_spectrum(topology, pinning=pin)
+    pinned_exact = (
+        exact_threshold(pinned_spectrum.nonzero, beta=beta)
+        if pinned_spectrum is not None and pinned_spectrum.has_spanning_tree
+        else None
+    )
     given = gamma is not None
-    gain = check_gain(gamma, "gamma") if given else default_gain(g_exact)
+    gain = check_gain(gamma, "gamma") if given else default_gain(g_exact, pinned_exact)
     mu = _sorted(np.concatenate([np.zeros(spectrum.num_zero, complex), spectrum.nonzero]))
     roots = tuple(topology.agents[i] for i in spectrum.blocks[spectrum.sources[0]]) if tree else ()
     return StabilityReport(
@@ -246,110 +357,36 @@ def analyze(
         max_real_nonzero=max_real_nonzero(spectrum, gain, beta=beta),
         eigenvalues=closed_loop_eigenvalues(spectrum, gain, beta=beta),
         mu=mu,
+        pinned=None
+        if pin is None
+        else _pinned_loop(topology, pin, pinned_spectrum, pinned_exact, gain, beta, numeric),
     )
 
 
-def _max_or_none(values: list[float | None]) -> float | None:
-    return None if any(v is None for v in values) else max(values)  # type: ignore[type-var]
-
-
-@dataclass(frozen=True)
-class SwitchingStabilityReport:
-    """Each mode of a switching topology and its union graph, at one common gain.
-
-    ``stable`` is True when every mode is stable: necessary for stability
-    under arbitrary switching, not sufficient (:data:`SWITCHING_NOTE`).
-    """
-
-    windows: tuple[tuple[float, float, StabilityReport], ...]
-    union: StabilityReport
-    note: str = SWITCHING_NOTE
-
-    @property
-    def modes(self) -> tuple[StabilityReport, ...]:
-        return tuple(w[2] for w in self.windows)
-
-    @property
-    def stable(self) -> bool:
-        return all(m.stable for m in self.modes)
-
-    @property
-    def spanning_tree(self) -> bool:
-        return all(m.spanning_tree for m in self.modes)
-
-    @property
-    def gamma_exact(self) -> float | None:
-        """The largest exact threshold over the modes (None if a mode has no spanning tree)."""
-        return _max_or_none([m.gamma_exact for m in self.modes])
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready; the thresholds are maxima over the modes, the eigenvalues per mode."""
-        first = self.modes[0]
-        reals = [m.max_real_nonzero for m in self.modes if m.max_real_nonzero is not None]
-        return {
-            "switching": True,
-            "note": self.note,
-            "gamma": first.gamma,
-            "gamma_given": first.gamma_given,
-            "beta": first.beta,
-            "gamma_paper": _max_or_none([m.gamma_paper for m in self.modes]),
-            "gamma_exact": self.gamma_exact,
-            "gamma_numeric": _max_or_none([m.gamma_numeric for m in self.modes]),
-            "spanning_tree": self.spanning_tree,
-            "stable": self.stable,
-            "max_real_nonzero": max(reals) if reals else None,
-            "modes": [
-                {"from": _time(t0), "to": _time(t1), **m.to_dict()} for t0, t1, m in self.windows
-            ],
-            "union": self.union.to_dict(),
-        }
-
-
-def _time(t: float) -> float | int | None:
-    if math.isinf(t):
-        return None  # JSON has no infinity: "until the end"
-    return int(t) if float(t).is_integer() else t
-
-
-def analyze_switching(
-    switching: SwitchingTopology,
-    *,
-    gamma: float | None = None,
-    beta: float = 0.0,
-    numeric: NumericMethod = "auto",
-) -> SwitchingStabilityReport:
-    """:func:`analyze` for every mode and for the union graph, at one gain.
-
-    Without ``gamma`` every mode is evaluated at :func:`default_gain` of the
-    largest exact threshold over the modes.
-
-    Examples
-    --------
-    >>> from dpcopt.topology import SwitchingTopology, Topology
-    >>> names = ("a", "b")
-    >>> s = SwitchingTopology(names, ((0, 4, Topology(names, [[0, 1], [0, 0]])),
-    ...                               (5, 9, Topology(names, [[0, 0], [1, 0]]))))
-    >>> r = analyze_switching(s, gamma=1.0)
-    >>> [m.stable for m in r.modes], r.union.stable, r.stable
-    ([True, True], True, True)
-    """
-    if not isinstance(switching, SwitchingTopology):
-        raise TypeError(f"expected a SwitchingTopology, got {type(switching).__name__}")
-    if gamma is None:
-        first = [analyze(t, beta=beta, numeric=numeric) for t in switching.topologies]
-        gamma = default_gain(_max_or_none([m.gamma_exact for m in first]))
-        given = False
-    else:
-        given = True
-    windows = []
-    for t0, t1, topo in switching.windows:
-        report = analyze(topo, gamma=gamma, beta=beta, numeric=numeric)
-        if not given:
-            report = _as_default(report)
-        windows.append((t0, t1, report))
-    union = analyze(switching.union(), gamma=gamma, beta=beta, numeric=numeric)
-    return SwitchingStabilityReport(tuple(windows), union if given else _as_default(union))
-
-
-def _as_default(report: StabilityReport) -> StabilityReport:
-    return replace(report, gamma_given=False)
+def _pinned_loop(
+    topology: Topology,
+    pin: np.ndarray,
+    spectrum: LaplacianSpectrum,
+    g_exact: float | None,
+    gain: float,
+    beta: float,
+    numeric: NumericMethod,
+) -> PinnedLoopReport:
+    reached = spectrum.has_spanning_tree
+    g_numeric, method = numeric_threshold(
+        topology, beta=beta, pinning=pin, method=numeric, spectrum=spectrum
+    )
+    mu = _sorted(np.concatenate([np.zeros(spectrum.num_zero, complex), spectrum.nonzero]))
+    return PinnedLoopReport(
+        pinning=pin,
+        pinned_agents=tuple(a for a, b in zip(topology.agents, pin) if b > 0),
+        gamma_paper=paper_threshold(spectrum.nonzero) if reached else None,
+        gamma_exact=g_exact,
+        gamma_numeric=g_numeric,
+        numeric_method=method,
+        reached=reached,
+        stable=reached and hurwitz_stable(spectrum.nonzero, gain, beta=beta),
+        max_real=max_real_nonzero(spectrum, gain, beta=beta),
+        eigenvalues=closed_loop_eigenvalues(spectrum, gain, beta=beta),
+        mu=mu,
+    )

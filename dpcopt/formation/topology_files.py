@@ -1,21 +1,43 @@
-"""The topology file format of :func:`dpcopt.topology.load_topology` (YAML or JSON, parsed).
+"""Topology files: :func:`load_topology` reads one, :func:`topology_from_mapping` parses it.
+
+A file (YAML or JSON, read by :func:`load_topology`)::
+
+    agents: [leader, f1, f2]
+    edges:                    # [k, l, w]: a_kl = w > 0 (k uses l's information)
+      - [f1, leader, 1.0]     # [k, l] is short for [k, l, 1]
+      - [f2, f1, 0.5]
+
+or, for a switching topology, instead of ``edges``::
+
+    schedule:                 # windows [from, to], inclusive, in the caller's time unit
+      - {from: 0,  to: 9,  edges: [[f1, leader, 1], [f2, leader, 1]]}
+      - {from: 10, to: 20, edges: [[f1, leader, 1], [f2, f1, 1]]}
 
 Every bad value raises :class:`~dpcopt.errors.InputError` naming the file,
-the key and the value. The format is described in :mod:`dpcopt.topology`.
+the key and the value. This module builds on :mod:`dpcopt.formation.topology`
+(which does not import it back).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from dpcopt.errors import InputError
-from dpcopt.topology import SwitchingTopology, Topology, _agent_index, _check_agents, _time
+from dpcopt.formation.topology import (
+    SwitchingTopology,
+    Topology,
+    _agent_index,
+    _check_agents,
+    _time,
+)
+from dpcopt.loading import read_structured
 
-__all__ = ["parse_topology"]
+__all__ = ["topology_from_mapping", "load_topology"]
 
 _TOP_KEYS = {"agents", "edges", "schedule"}
 _WINDOW_KEYS = {"from", "to", "edges"}
@@ -62,10 +84,20 @@ def _reject_unknown(data: Mapping, allowed: set[str], *, file: str | None, key: 
         )
 
 
-def parse_topology(
+def topology_from_mapping(
     data: Mapping[str, Any], *, file: str | None = None
 ) -> Topology | SwitchingTopology:
-    """:func:`dpcopt.topology.topology_from_mapping` (which documents it)."""
+    """Build a topology from the parsed file contents (see the module docstring).
+
+    Examples
+    --------
+    >>> topology_from_mapping({"agents": ["a", "b"], "edges": [["b", "a", 2]]}).adjacency.tolist()
+    [[0.0, 0.0], [2.0, 0.0]]
+    >>> topology_from_mapping({"agents": ["a"], "edges": [["a", "z"]]}, file="t.yaml")
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.InputError: t.yaml: edges[0][1]: unknown agent (expected one of ['a']) (got 'z')
+    """
     if not isinstance(data, Mapping):
         raise InputError(
             "expected a mapping with agents and edges or schedule",
@@ -118,3 +150,11 @@ def parse_topology(
         adj = _edges_to_adjacency(agents, w["edges"], file=file, key=f"{key}.edges")
         windows.append((start, stop, Topology(agents, adj)))
     return SwitchingTopology(agents, tuple(windows))
+
+
+def load_topology(path: str | Path) -> Topology | SwitchingTopology:
+    """Read a topology file: JSON when it ends in ``.json``, YAML otherwise.
+
+    Syntax errors name the file and line; bad values the file, key and value.
+    """
+    return topology_from_mapping(read_structured(path), file=str(path))

@@ -1,1 +1,0 @@
-"""Numerical kernels of :mod:`dpcopt.stability` (pure functions, no I/O)."""

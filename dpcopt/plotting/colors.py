@@ -1,0 +1,24 @@
+"""One colour per agent, the same in every figure and animation.
+
+Examples
+--------
+>>> len(agent_colors(3)), len(set(agent_colors(25)))
+(3, 25)
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["agent_colors"]
+
+
+def agent_colors(k: int) -> list[Any]:
+    """``k`` distinct RGBA colours: tab10 up to 10 agents, tab20 up to 20, then turbo."""
+    import matplotlib as mpl
+
+    if k <= 10:
+        return [mpl.colormaps["tab10"](i) for i in range(k)]
+    if k <= 20:
+        return [mpl.colormaps["tab20"](i) for i in range(k)]
+    return [mpl.colormaps["turbo"](i / max(1, k - 1)) for i in range(k)]
