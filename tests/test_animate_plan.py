@@ -36,3 +36,14 @@ def test_cli_animate_refuses_other_suffixes_and_skips_without_a_plan(tmp_path, c
     )
     assert "no plan to animate" in capsys.readouterr().err
     assert not (tmp_path / "a.gif").exists()
+
+
+def test_cli_animate_says_what_it_wrote_unless_quiet(tmp_path, capsys):
+    scen = tmp_path / "s.yaml"
+    scen.write_text("map: {size: [3, 1]}\nagents: [{name: a, start: [0, 0], goal: [2, 0]}]\n")
+    gif = tmp_path / "a.gif"
+    assert main(["solve", str(scen), "-m", "independent", "--animate", str(gif)]) == 0
+    assert f"wrote {gif}" in capsys.readouterr().err and gif.exists()
+    args = ["solve", str(scen), "-m", "independent", "--animate", str(gif), "--force", "--quiet"]
+    assert main(args) == 0
+    assert capsys.readouterr().err == ""
