@@ -190,3 +190,27 @@ def test_bad_control_section_is_bad_input(run, tmp_path):
     scenario = _control_scenario(tmp_path, "control:\n  leader: zz\n")
     code, out, err = run(str(scenario))
     assert code == 2 and out == "" and "control.leader" in err
+
+
+def test_control_topology_file_schedule_and_range_forms(run, tmp_path):
+    (tmp_path / "t.yaml").write_text(CYCLE)
+    d = json.loads(
+        run(str(_control_scenario(tmp_path, "control:\n  topology: {file: t.yaml}\n")), "--json")[1]
+    )
+    assert d["gamma_exact"] == pytest.approx(math.sqrt(2) / 2) and d["pinned"]["pinned_agents"] == [
+        "a"
+    ]
+    schedule = (
+        "control:\n  topology:\n    schedule:\n"
+        "      - {from: 0, to: 5, edges: [[b, a], [c, a], [d, a]]}\n"
+        "      - {from: 6, to: 9, edges: [[b, a], [c, b]]}\n"
+    )
+    d = json.loads(run(str(_control_scenario(tmp_path, schedule)), "--json")[1])
+    assert d["switching"] is True and [m["pinned"]["reached"] for m in d["modes"]] == [True, False]
+    # range 3.5 m with 1 m cells: a-b and b-c and c-d and d-a are 3 m apart, the diagonals 4.24 m
+    d = json.loads(
+        run(str(_control_scenario(tmp_path, "control:\n  topology: {range: 3.5}\n")), "--json")[1]
+    )
+    assert "range" in d["topology_source"]
+    # the leader listens to no one (leader_listens: false), so only it roots a spanning tree
+    assert d["roots"] == ["a"] and d["pinned"]["reached"] is True
