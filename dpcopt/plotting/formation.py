@@ -104,6 +104,8 @@ def _thresholds(reports: Any) -> dict[str, float | None]:
     }
     pinned = [r.pinned for _, r in pairs if r.pinned is not None and r.pinned.reached]
     if pinned:
+        # two loops on one axis: say which loop each threshold belongs to
+        out = {f"consensus {name}": value for name, value in out.items()}
         out["pinned exact (L + B)"] = max(p.gamma_exact for p in pinned)
     return out
 
