@@ -156,3 +156,14 @@ def test_no_module_selects_a_backend_and_plotting_imports_no_solver():
             if n and n.split(".")[:2] in (["dpcopt", "solve"], ["dpcopt", "result"])
         }
         assert not bad, (path, bad)
+
+
+def test_animate_simulation_writes_one_frame_per_sample(tmp_path):
+    from PIL import Image
+
+    from dpcopt.plotting import animate_simulation
+
+    run = _run()
+    out = animate_simulation(run, tmp_path / "run.gif", frames=5)
+    with Image.open(out) as im:
+        assert im.format == "GIF" and im.n_frames == 5

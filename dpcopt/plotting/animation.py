@@ -24,17 +24,14 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from dpcopt.plotting.colors import agent_colors
 from dpcopt.plotting.plan import plan_cells, plot_scenario
-from dpcopt.plotting.simulation import plot_obstacles
+from dpcopt.plotting.simulation import SimulationResult, plot_obstacles
 from dpcopt.scenario import Scenario
-
-if TYPE_CHECKING:  # annotations only: dpcopt.control.result imports this package back
-    from dpcopt.control.result import SimulationResult
 
 __all__ = ["animate_plan", "animate_simulation"]
 

@@ -11,15 +11,38 @@ Plots use the metric frame with ``y`` upwards. The result is duck-typed
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
+
+import numpy as np
 
 from dpcopt.plotting._figure import Panels, new_axes, new_figure, panel_axes
 from dpcopt.plotting.colors import agent_colors
 
-if TYPE_CHECKING:  # annotations only: dpcopt.control.result imports this module back
-    from dpcopt.control.result import SimulationResult
+
+class SimulationResult(Protocol):
+    """What the figures read of a :class:`dpcopt.control.result.SimulationResult`.
+
+    A protocol, not an import: that class imports this module for ``.plot()``,
+    and an import back would close a cycle.
+    """
+
+    t: np.ndarray
+    position: np.ndarray
+    desired: np.ndarray
+    names: tuple[str, ...]
+    config: Any
+
+    @property
+    def num_agents(self) -> int: ...
+
+    @property
+    def dimension(self) -> int: ...
+
+    def tracking_error(self) -> np.ndarray: ...
+
 
 __all__ = [
+    "SimulationResult",
     "plot_trajectories",
     "plot_space_time",
     "plot_tracking_error",
