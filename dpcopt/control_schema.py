@@ -336,7 +336,7 @@ CONTROL = Section(
             "k uses l); `{schedule: [{from, to, edges}, ...]}` (seconds; a window holds until the "
             "next begins); `{range: m, weight: 1.0, leader_listens: false}` (a link while the true "
             "distance <= range; the leader ignores followers unless `leader_listens`); `{file: topology.yaml}` (relative to the scenario, format of "
-            "`dpcopt.topology`).", default="complete", shown="`complete`"),
+            "`dpcopt stability --topology`).", default="complete", shown="`complete`"),
         Key("tracking_times", ListOf(NONNEGATIVE, "a list of numbers", text="list of numbers >= 0"), "times (s) at which the tracking error is reported.",
             shown=f"`{list(TRACKING_TIMES)}` (those within the run)".replace(".0", ""),
             derive=lambda v, c: [t for t in TRACKING_TIMES if t <= v["duration"]]),

@@ -11,11 +11,11 @@ import pytest
 from dpcopt.control import RangeTopology, config_from_scenario, simulate
 from dpcopt.control.parse import grid_boxes
 from dpcopt.errors import InputError, PlanError
+from dpcopt.formation.topology import SwitchingTopology, Topology
 from dpcopt.loading import load_scenario
 from dpcopt.plan import Plan
 from dpcopt.plan_io import read_plan
 from dpcopt.scenario import Agent, GridMap, Scenario
-from dpcopt.topology import SwitchingTopology, Topology
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "scenarios"
 

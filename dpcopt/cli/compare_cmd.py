@@ -6,10 +6,11 @@ import argparse
 import json
 import sys
 
-from dpcopt.cli.common import EXIT_NO_PLAN, EXIT_PLAN, use_file_backend
+from dpcopt.cli.common import EXIT_NO_PLAN, EXIT_PLAN
+from dpcopt.cli.figures import save_plot
 from dpcopt.errors import InputError, OptionError
 from dpcopt.loading import load_scenario
-from dpcopt.outputs import PLOT_SUFFIXES, check_outputs, write_output
+from dpcopt.outputs import PLOT_SUFFIXES, check_outputs
 
 __all__ = ["add_parser", "run", "DEFAULT_METHODS"]
 
@@ -75,13 +76,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(comparison_table(comparison))
 
-    def save(path):
-        use_file_backend()
-        from dpcopt.plot import save_figure
-        from dpcopt.plotting.compare import plot_gaps
+    from dpcopt.plotting.compare import plot_gaps
 
-        save_figure(plot_gaps(comparison), path)
-
-    write_output(outputs["--plot"], save, option="--plot")
+    save_plot(outputs["--plot"], lambda: plot_gaps(comparison), option="--plot")
     success = any(r.status in ("optimal", "feasible") for r in comparison.rows)
     return EXIT_PLAN if success else EXIT_NO_PLAN

@@ -45,8 +45,9 @@ from dpcopt.control_schema import (
     read_control,
 )
 from dpcopt.errors import InputError
+from dpcopt.formation.topology import SwitchingTopology, Topology
+from dpcopt.formation.topology_files import load_topology
 from dpcopt.scenario import GridMap, Scenario
-from dpcopt.topology import SwitchingTopology, Topology, load_topology
 
 __all__ = ["config_from_scenario", "CONTROL_KEYS", "MAX_STEPS", "PLAN_TAIL", "grid_boxes"]
 
@@ -138,7 +139,8 @@ def _topology(
             (w["from"], w["to"], _adjacency(names, w["edges"])) for w in top["schedule"]
         )
         return SwitchingTopology(names, windows)
-    path = Path(top["file"])  # a file of its own format, read and checked by dpcopt.topology
+    # a file of its own format, read and checked by dpcopt.formation.topology_files
+    path = Path(top["file"])
     base = Path(file).parent if file else None
     try:
         spec = load_topology(path if path.is_absolute() or base is None else base / path)

@@ -52,7 +52,7 @@ def plot_trajectory(
     -------
     matplotlib.axes.Axes
     """
-    from dpcopt.plot import agent_colors
+    from dpcopt.plotting.colors import agent_colors
 
     if hasattr(trajectory, "trajectory") and not hasattr(trajectory, "keys"):
         trajectory = trajectory.trajectory
