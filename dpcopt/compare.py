@@ -46,7 +46,31 @@ __all__ = [
 
 @dataclass(frozen=True)
 class ComparisonRow:
-    """One method's outcome: the contract's fields, its gap to the best bound, its energy."""
+    """One method's outcome: the contract's fields, its gap to the best bound, its energy.
+
+    Attributes
+    ----------
+    method, status : str
+        The method's name and the status of its :class:`~dpcopt.result.Result`.
+    cost, lower_bound, gap : float or None
+        As in the plan JSON.
+    gap_to_best : float or None
+        ``(cost - best_bound) / cost`` against the best bound any method proved at the
+        common horizon; ``None`` without a valid plan or a bound.
+    solve_time : float
+        Seconds spent in the method.
+    horizon : int or None
+        The horizon the method planned at.
+    message : str or None
+        The result's message.
+    energy : float or None
+        The plan's energy ``sum ||p(t+1) - p(t)||^2``, when an energy column was asked for.
+
+    Examples
+    --------
+    >>> ComparisonRow("dpc", "feasible", 10.0, 9.0, 0.1, 0.05, 0.01, 8).to_dict()["gap_to_best"]
+    0.05
+    """
 
     method: str
     status: str
@@ -60,12 +84,43 @@ class ComparisonRow:
     energy: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
+        """The row as JSON-ready data (non-finite numbers become ``None``).
+
+        Returns
+        -------
+        dict
+        """
         return {k: _num(v) for k, v in self.__dict__.items()}
 
 
 @dataclass(frozen=True)
 class Comparison:
-    """All rows, the best proved bound and which method proved it, and the energy bound."""
+    """All rows, the best proved bound and which method proved it, and the energy bound.
+
+    Attributes
+    ----------
+    scenario : str
+        The scenario's name.
+    horizon : int
+        The common horizon (the scenario's, or the default one): bounds at other
+        horizons are left out of ``best_bound``.
+    rows : tuple of ComparisonRow
+        One per method, in the order they ran.
+    best_bound : float or None
+        The largest proved lower bound at ``horizon``; ``None`` when there is none or
+        when a method proved the scenario infeasible (then no plan exists to bound).
+    best_bound_method : str or None
+        The method that proved ``best_bound``.
+    energy_bound : float or None
+        The QP relaxation's bound on every plan's energy, when asked for.
+    notes : tuple of str
+        What the table cannot show (horizons that differ, infeasibility proofs).
+
+    Examples
+    --------
+    >>> Comparison("s", 4, (), None, None).to_dict()["rows"]
+    []
+    """
 
     scenario: str
     horizon: int
@@ -76,6 +131,12 @@ class Comparison:
     notes: tuple[str, ...] = field(default_factory=tuple)
 
     def to_dict(self) -> dict[str, Any]:
+        """The comparison as JSON-ready data (``dpcopt compare --json``).
+
+        Returns
+        -------
+        dict
+        """
         return {
             "scenario": self.scenario,
             "horizon": self.horizon,
@@ -95,6 +156,20 @@ def _num(x: Any) -> Any:
 
 def parse_methods(text: str) -> list[str]:
     """``"dpc,milp"`` -> ``["dpc", "milp"]``; unknown or repeated names raise :class:`OptionError`.
+
+    Parameters
+    ----------
+    text : str
+        Method names separated by commas.
+
+    Returns
+    -------
+    list of str
+
+    Raises
+    ------
+    OptionError
+        For an empty list, an unknown method or a method listed twice.
 
     Examples
     --------
@@ -133,8 +208,30 @@ def compare_methods(
 ) -> Comparison:
     """Run ``methods`` (their default options, plus ``options[method]``) and compare them.
 
-    ``notify(name)`` is called before each method runs (the CLI prints it).
-    An energy column is added when ``energy`` is true or ``"qp"`` is a method.
+    Parameters
+    ----------
+    scenario : Scenario
+    methods : sequence of str
+        Method names of :data:`dpcopt.METHODS`, run in this order.
+    time_limit : float, optional
+        Seconds for each method (a method's own ``time_limit`` option wins).
+    energy : bool
+        Add the energy column and the QP energy bound (also when ``"qp"`` is a method).
+    options : dict, optional
+        ``{method: {option: value}}``, handed to :func:`dpcopt.solve`.
+    notify : callable, optional
+        ``notify(name)`` is called before each method runs (the CLI prints it).
+
+    Returns
+    -------
+    Comparison
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),))
+    >>> compare_methods(s, ["independent"]).rows[0].status
+    'optimal'
     """
     options = options or {}
     horizon = default_horizon(scenario)
@@ -158,6 +255,8 @@ def compare_methods(
     best_bound = None if best is None else float(best.lower_bound)
     infeasible = [r.method for r in same if r.status == "infeasible"]
     if infeasible:
+        # A proof that no plan exists leaves nothing to bound: no "best proved bound".
+        best, best_bound = None, None
         notes.append(f"proved infeasible at horizon {horizon} by {', '.join(infeasible)}")
     plan_energy = energy_bound = None
     if energy or "qp" in methods:
@@ -200,7 +299,22 @@ def compare_methods(
 
 
 def comparison_table(c: Comparison) -> str:
-    """The rows as aligned text, then the best bound and the notes."""
+    """The rows as aligned text, then the best bound and the notes.
+
+    Parameters
+    ----------
+    c : Comparison
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> print(comparison_table(Comparison("s", 4, (), None, None)))
+    method  status  cost  lower bound  gap  gap to best  time (s)
+    best proved bound at horizon 4: -
+    """
     energy = any(r.energy is not None for r in c.rows) or c.energy_bound is not None
     head = ["method", "status", "cost", "lower bound", "gap", "gap to best", "time (s)"]
     if energy:
@@ -222,7 +336,10 @@ def comparison_table(c: Comparison) -> str:
     widths = [max(len(row[i]) for row in lines) for i in range(len(head))]
     text = ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in lines]
     where = f" ({c.best_bound_method})" if c.best_bound_method else ""
-    text.append(f"best proved bound at horizon {c.horizon}: {_f(c.best_bound)}{where}")
+    if any(n.startswith("proved infeasible") for n in c.notes):
+        text.append(f"no plan exists at horizon {c.horizon}: nothing to bound")
+    else:
+        text.append(f"best proved bound at horizon {c.horizon}: {_f(c.best_bound)}{where}")
     if c.energy_bound is not None:
         text.append(f"energy bound (qp): {_f(c.energy_bound)}")
     text.extend(f"note: {n}" for n in c.notes)

@@ -17,6 +17,17 @@ _MISSING = object()
 class InputError(ValueError):
     """Bad input: names the file, the key and the value.
 
+    Parameters
+    ----------
+    message : str
+        What is wrong, in words.
+    file : str, optional
+        The file the value came from.
+    key : str, optional
+        The key (a dotted path such as ``constraints.separation``) or the option.
+    value : object, optional
+        The offending value; shown as ``(got ...)`` when given.
+
     Examples
     --------
     >>> str(InputError("must be positive", file="s.yaml", key="horizon", value=-1))
@@ -46,7 +57,23 @@ class InputError(ValueError):
         return " ".join(text.split())  # always one line
 
     def with_file(self, file: str) -> InputError:
-        """The same error, attributed to ``file`` when it names none yet."""
+        """The same error, attributed to ``file`` when it names none yet.
+
+        Parameters
+        ----------
+        file : str
+            The file to name.
+
+        Returns
+        -------
+        InputError
+            This error (its message now starts with the file).
+
+        Examples
+        --------
+        >>> str(InputError("expected a number", key="horizon").with_file("s.yaml"))
+        's.yaml: horizon: expected a number'
+        """
         if self.file is None:
             self.file = file
             self.args = (self._format(),)
@@ -57,12 +84,30 @@ class InputError(ValueError):
 
 
 class ScenarioError(InputError):
-    """A scenario file (or the map or scen it names) is malformed."""
+    """A scenario file (or the map or scen it names) is malformed.
+
+    Examples
+    --------
+    >>> isinstance(ScenarioError("missing key", key="map"), InputError)
+    True
+    """
 
 
 class PlanError(InputError):
-    """A plan file is malformed."""
+    """A plan file is malformed.
+
+    Examples
+    --------
+    >>> str(PlanError("expected [x, y]", file="plan.json", key="paths.a[3]", value=1.5))
+    'plan.json: paths.a[3]: expected [x, y] (got 1.5)'
+    """
 
 
 class OptionError(InputError, TypeError):
-    """An unknown method or option, or an option of the wrong type."""
+    """An unknown method or option, or an option of the wrong type.
+
+    Examples
+    --------
+    >>> isinstance(OptionError("unknown option", key="sed", value=1), TypeError)
+    True
+    """

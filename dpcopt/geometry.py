@@ -21,6 +21,18 @@ def closest_approach_sq(
 ) -> np.ndarray:
     """Squared closest approach, on separate x and y planes (cheaper than a trailing axis).
 
+    Parameters
+    ----------
+    dx0, dy0 : ndarray
+        Relative position (x and y) of the two agents at the start of the step.
+    dx1, dy1 : ndarray
+        The same at the end of the step (broadcast together).
+
+    Returns
+    -------
+    ndarray
+        ``min over s in [0, 1] of ||d0 + s (d1 - d0)||^2``, elementwise.
+
     Examples
     --------
     >>> import numpy as np
@@ -40,8 +52,15 @@ def closest_approach_sq(
 def closest_approach(d0: np.ndarray, d1: np.ndarray) -> np.ndarray:
     """Minimum of ``||d0 + s (d1 - d0)||`` over ``s in [0, 1]``, elementwise.
 
-    ``d0`` and ``d1`` are ``(..., 2)`` relative positions of two agents at
-    the two ends of a step.
+    Parameters
+    ----------
+    d0, d1 : (..., 2) ndarray
+        Relative positions of two agents at the two ends of a step.
+
+    Returns
+    -------
+    ndarray
+        The closest approach, shape ``d0.shape[:-1]``.
 
     Examples
     --------

@@ -40,11 +40,29 @@ def check_output(
 ) -> Path | None:
     """Check that ``path`` may be written; return it as a :class:`Path`.
 
-    Raises :class:`~dpcopt.errors.InputError` (exit 2) when the path is one of
-    the command's ``inputs`` (even with ``force``), when it exists and
-    ``force`` is false, when its folder does not exist, or when its suffix is
-    not one of ``suffixes`` (a plot named ``mine`` would be saved as
-    ``mine.png``, past this check: so a suffix is required).
+    Parameters
+    ----------
+    path : str or Path or None
+        Where the command would write; ``None`` (no such output) passes.
+    option : str
+        The command-line option that named it (for the error message).
+    inputs : iterable of paths
+        The command's input files, never overwritten, even with ``force``.
+    force : bool
+        Allow replacing an existing file.
+    suffixes : iterable of str, optional
+        Allowed suffixes, e.g. ``(".png", ".pdf")`` (a plot named ``mine`` would be
+        saved as ``mine.png``, past this check: so a suffix is required).
+
+    Returns
+    -------
+    Path or None
+
+    Raises
+    ------
+    InputError
+        When the path is an input, exists without ``force``, is a folder, lies in a
+        folder that does not exist, or has a suffix not in ``suffixes`` (exit 2).
 
     Examples
     --------
@@ -95,7 +113,32 @@ def check_outputs(
     force: bool = False,
     suffixes: Mapping[str, Iterable[str]] | None = None,
 ) -> dict[str, Path | None]:
-    """:func:`check_output` for each option, and no two options naming one file."""
+    """:func:`check_output` for each option, and no two options naming one file.
+
+    Parameters
+    ----------
+    paths : mapping
+        ``{option: path or None}``.
+    inputs, force
+        As in :func:`check_output`.
+    suffixes : mapping, optional
+        ``{option: allowed suffixes}``.
+
+    Returns
+    -------
+    dict
+        ``{option: Path or None}``.
+
+    Raises
+    ------
+    InputError
+        As :func:`check_output`, or when two options name the same file.
+
+    Examples
+    --------
+    >>> check_outputs({"--out": None, "--plot": None})
+    {'--out': None, '--plot': None}
+    """
     inputs = list(inputs)
     checked = {
         option: check_output(
@@ -116,7 +159,28 @@ def check_outputs(
 
 @contextmanager
 def writing(path: Path, *, option: str) -> Iterator[Path]:
-    """Write ``path`` inside this block; an OS error becomes an :class:`InputError`."""
+    """Write ``path`` inside this block; an OS error becomes an :class:`InputError`.
+
+    Parameters
+    ----------
+    path : Path
+    option : str
+        The option that named the file (for the error message).
+
+    Yields
+    ------
+    Path
+        ``path`` itself.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> with writing(Path("/no/such/folder/x.json"), option="--out") as p:
+    ...     p.write_text("{}")
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.InputError: --out: cannot write the file (No such file or directory) (got '/no/such/folder/x.json')
+    """
     try:
         yield path
     except OSError as exc:
@@ -125,7 +189,20 @@ def writing(path: Path, *, option: str) -> Iterator[Path]:
 
 
 def write_output(path: Path | None, write: Callable[[Path], object], *, option: str) -> None:
-    """Call ``write(path)`` unless ``path`` is None, reporting OS errors as bad input."""
+    """Call ``write(path)`` unless ``path`` is None, reporting OS errors as bad input.
+
+    Parameters
+    ----------
+    path : Path or None
+    write : callable
+        ``write(path)`` writes the file.
+    option : str
+        The option that named the file.
+
+    Examples
+    --------
+    >>> write_output(None, print, option="--out")  # nothing asked for, nothing written
+    """
     if path is None:
         return
     with writing(path, option=option):
