@@ -142,6 +142,8 @@ class Result:
             d["bound_source"] = self.bound_source
         if self.message:
             d["message"] = self.message
+        if "messages" in self.extra:  # distributed DPC's traffic (docs/dpc.md)
+            d["messages"] = jsonable(self.extra["messages"])
         if extra:
             d["extra"] = jsonable(dict(self.extra))
         return d

@@ -51,6 +51,11 @@ def solve_dpc(
     horizon: int | None = None,
     max_extensions: int = 3,
     patience: int = 50,
+    execution: str = "centralized",
+    loss: float = 0.0,
+    delay: Any = 0,
+    max_rounds: int = 500,
+    backend: str = "simulated",
 ) -> Outcome:
     """Distributed path consensus (paper section 4.3, eqs. 21-25).
 
@@ -98,6 +103,17 @@ def solve_dpc(
     patience : int
         When the horizon is the planner's, move on to a longer one after this
         many iterations without a new lowest total violation.
+    execution : {"centralized", "distributed"}
+        ``distributed`` runs DPC as a message-passing protocol between agents
+        over a lossy, delayed network (:mod:`dpcopt.dpc.protocol`, at one
+        horizon, no extension; ``update`` does not apply: agents replan on
+        what they have heard).
+    loss, delay, max_rounds, backend
+        Distributed only: the probability that a hop drops a message; the
+        extra rounds a hop takes (an integer, ``"uniform:A-B"`` or a mapping
+        ``{rounds: weight}``, drawn from ``seed``); the most rounds; and
+        ``"simulated"`` (in-process, deterministic) or ``"processes"`` (one
+        OS process per agent).
 
     Returns
     -------
@@ -135,6 +151,9 @@ def solve_dpc(
         patience=patience,
     )
     check_count(max_extensions, "max_extensions", minimum=0)
+    from dpcopt.dpc.protocol.run import check_execution
+
+    net = check_execution(execution, loss=loss, delay=delay, max_rounds=max_rounds, backend=backend)
     fixed = scenario.horizon is not None
     if horizon is not None:
         check_count(horizon, "horizon", minimum=0)
@@ -150,6 +169,12 @@ def solve_dpc(
     reason = infeasibility_reason(scenario, tegs) or _endpoint_conflict(scenario, tau)
     if reason is not None:
         return Outcome("infeasible", horizon=tau, message=reason)
+    if net is not None:
+        from dpcopt.dpc.protocol.run import solve_distributed
+
+        return solve_distributed(
+            scenario, settings, tau, tegs, net, time_limit=time_limit, progress=progress
+        )
 
     from tqdm import tqdm
 

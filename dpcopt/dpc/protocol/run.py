@@ -1,0 +1,304 @@
+"""``execution="distributed"``: build the agents and the network, run a backend, report honestly."""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any
+
+import numpy as np
+
+from dpcopt.dpc.loop import COST_TOLERANCE, path_costs
+from dpcopt.dpc.options import Settings, check_count
+from dpcopt.dpc.penalties import pair_violations, penalty_model
+from dpcopt.dpc.protocol.agent import Agent, Report
+from dpcopt.dpc.protocol.network import DelayModel, Network, check_loss, topology
+from dpcopt.errors import OptionError
+from dpcopt.graph import TimeExpandedGraph
+from dpcopt.independent import independent_paths
+from dpcopt.result import Outcome
+from dpcopt.scenario import Scenario
+
+__all__ = [
+    "BACKENDS",
+    "EXECUTIONS",
+    "NETWORK_DEFAULTS",
+    "NetworkOptions",
+    "check_execution",
+    "solve_distributed",
+    "resend_period",
+]
+
+BACKENDS = ("simulated", "processes")
+EXECUTIONS = ("centralized", "distributed")
+NETWORK_DEFAULTS = {"loss": 0.0, "delay": 0, "max_rounds": 500, "backend": "simulated"}
+"""The defaults of :func:`dpcopt.dpc.solve_dpc`'s network options (keep them in step)."""
+
+
+class NetworkOptions:
+    """The validated network options: ``loss``, ``delay``, ``max_rounds``, ``backend``."""
+
+    def __init__(self, loss: Any, delay: Any, max_rounds: Any, backend: Any) -> None:
+        self.loss = check_loss(loss)
+        self.delay = DelayModel.parse(delay)
+        check_count(max_rounds, "max_rounds", minimum=1)
+        self.max_rounds = int(max_rounds)
+        if backend not in BACKENDS:
+            raise OptionError(
+                f"expected one of {', '.join(BACKENDS)}", key="backend", value=backend
+            )
+        self.backend = backend
+
+
+def check_execution(execution: Any, **network: Any) -> NetworkOptions | None:
+    """The checked network options for ``distributed``, None for ``centralized``.
+
+    Raises
+    ------
+    OptionError
+        For an unknown ``execution``, a bad network option, or a network
+        option set away from its default under ``centralized`` (it would be ignored).
+
+    Examples
+    --------
+    >>> check_execution("centralized", **NETWORK_DEFAULTS) is None
+    True
+    >>> check_execution("centralized", **{**NETWORK_DEFAULTS, "loss": 0.2})
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.OptionError: loss: only with execution=distributed (got 0.2)
+    """
+    if not isinstance(execution, str) or execution not in EXECUTIONS:
+        raise OptionError(
+            f"expected one of {', '.join(EXECUTIONS)}", key="execution", value=execution
+        )
+    if execution == "distributed":
+        return NetworkOptions(**network)
+    for key, value in network.items():
+        if isinstance(value, bool) or value != NETWORK_DEFAULTS[key]:
+            raise OptionError("only with execution=distributed", key=key, value=value)
+    return None
+
+
+def resend_period(diameter: int, largest_delay: int) -> int:
+    """Quiet rounds before an agent re-broadcasts: twice the slowest trip across the graph, plus 2.
+
+    An agent's timer, as a deployment sets its timeout from the links'
+    nominal latency: a message crosses at most ``diameter`` hops of at most
+    ``1 + largest_delay`` rounds each.
+
+    Examples
+    --------
+    >>> resend_period(1, 0), resend_period(3, 2)
+    (4, 20)
+    """
+    return 2 * max(1, diameter) * (1 + largest_delay) + 2
+
+
+class _Observer:
+    """Watches the agents' telemetry: the history, every path version, the latest consistent plan."""
+
+    def __init__(self, scenario: Scenario, horizon: int, network: Network, clock, bar) -> None:
+        self.model = penalty_model(scenario, horizon)
+        graph = self.model.graph
+        self.goals = graph.nodes(scenario.goals)
+        self.rule = scenario.cost
+        self.network, self.clock, self.bar = network, clock, bar
+        k_all = scenario.num_agents
+        self.paths: list[dict[int, np.ndarray]] = [{} for _ in range(k_all)]
+        self.history: list[dict[str, Any]] = []
+        self.consistent: tuple[int, int, tuple[int, ...]] | None = None  # round, agent, vector
+        self.agreed: tuple[int, ...] | None = None
+        self.timed_out = False
+
+    def __call__(self, now: int, reports: list[Report]) -> bool:
+        cells = []
+        max_weight, acted, announced, decided = 0.0, 0, 0, 0
+        for k, (version, path, announce, done, weight, act) in enumerate(reports):
+            path = np.asarray(path, dtype=np.int64)
+            self.paths[k].setdefault(version, path)
+            cells.append(path)
+            max_weight = max(max_weight, weight)
+            acted += bool(act)
+            if announce is not None:
+                announced += 1
+                self.consistent = (now, k, tuple(announce))
+            decided += bool(done)
+        cells = np.stack(cells)
+        violation = pair_violations(self.model, cells)
+        nodes = self.model.graph.nodes(cells)
+        cost = float(path_costs(self.model, nodes, self.goals, self.rule).sum())
+        t = self.network.tally
+        self.history.append(
+            {
+                "iteration": now,
+                "round": now,
+                "phase": "protocol",
+                "horizon": self.model.horizon,
+                "cost": cost,
+                "violation": float(violation.sum()) / 2.0,
+                "violated_pairs": int(np.count_nonzero(np.triu(violation.any(axis=2), 1))),
+                "max_weight": max_weight,
+                "replanned": acted,
+                "announced": announced,
+                "decided": decided,
+                "sent": t.sent,
+                "delivered": t.delivered,
+                "lost": t.lost,
+                "bytes": t.bytes,
+                "time": self.clock(),
+            }
+        )
+        if self.bar is not None:
+            self.bar.update(1)
+            self.bar.set_postfix(cost=f"{cost:.6g}", decided=f"{decided}/{len(reports)}")
+        if decided == len(reports):
+            vectors = {r[2] for r in reports}
+            if len(vectors) != 1:  # the safety argument in agent.py says this cannot happen
+                raise RuntimeError(f"agents decided on different plans: {sorted(vectors)}")
+            self.agreed = vectors.pop()
+            return True
+        if self.clock.expired():
+            self.timed_out = True
+            return True
+        return False
+
+    def plan(self, vector: tuple[int, ...]) -> np.ndarray:
+        return np.stack([self.paths[k][v] for k, v in enumerate(vector)])
+
+
+class _Clock:
+    def __init__(self, time_limit: float | None) -> None:
+        from dpcopt.deadline import Deadline
+
+        self._deadline = Deadline(time_limit)
+
+    def __call__(self) -> float:
+        return self._deadline.elapsed()
+
+    def expired(self) -> bool:
+        return self._deadline.expired()
+
+
+def solve_distributed(
+    scenario: Scenario,
+    settings: Settings,
+    horizon: int,
+    tegs: tuple[TimeExpandedGraph, ...],
+    net: NetworkOptions,
+    *,
+    time_limit: float | None = None,
+    progress: bool = False,
+) -> Outcome:
+    """Run DPC as a message-passing protocol at ``horizon`` (see ``docs/dpc.md``).
+
+    Returns
+    -------
+    Outcome
+        ``feasible``/``optimal`` only when every agent decided on the same
+        announced plan; otherwise ``unknown`` ("no agreement within N rounds")
+        with the latest consistent plan an agent announced, if any.
+    """
+    from tqdm import tqdm
+
+    clock = _Clock(time_limit)
+    _, lower = independent_paths(scenario, tegs)
+    topo = topology(scenario)
+    resend = resend_period(topo.diameter, net.delay.largest)
+    network = Network(topo, net.loss, net.delay, settings.seed)
+    bar = tqdm(
+        desc="dpc (distributed)", unit="round", file=sys.stderr, disable=not progress, leave=False
+    )
+    observer = _Observer(scenario, horizon, network, clock, bar)
+    start = time.perf_counter()
+    try:
+        if net.backend == "simulated":
+            from dpcopt.dpc.protocol.simulated import run_simulated
+
+            agents = [
+                Agent(scenario, k, horizon, settings, topo, resend=resend)
+                for k in range(scenario.num_agents)
+            ]
+            rounds = run_simulated(agents, network, max_rounds=net.max_rounds, observe=observer)
+        else:
+            from dpcopt.dpc.protocol.processes import run_processes
+
+            rounds = run_processes(
+                (scenario, horizon, settings, topo, resend),
+                scenario.num_agents,
+                network,
+                max_rounds=net.max_rounds,
+                observe=observer,
+            )
+    finally:
+        bar.close()
+    wall = time.perf_counter() - start
+    messages = {**network.tally.to_dict(), "rounds": rounds}
+    extra: dict[str, Any] = {
+        "execution": "distributed",
+        "history": observer.history,
+        "messages": messages,
+        "agreed": observer.agreed is not None,
+        "network": {
+            "backend": net.backend,
+            "graph": topo.rule,
+            "links": topo.num_links,
+            "diameter": topo.diameter,
+            "loss": net.loss,
+            "delay": net.delay.describe(),
+            "resend": resend,
+            "max_rounds": net.max_rounds,
+        },
+        "horizons": [horizon],
+        "seed": settings.seed,
+        "protocol_time": wall,
+    }
+    bound = float(lower.sum())
+    traffic = f"{messages['sent']} hop transmissions, {messages['lost']} lost"
+    if observer.agreed is not None:
+        paths = observer.plan(observer.agreed)
+        costs = _costs(observer, paths)
+        extra["agent_costs"] = costs.tolist()
+        cost = float(costs.sum())
+        status = "optimal" if cost <= bound + COST_TOLERANCE * max(1.0, bound) else "feasible"
+        return Outcome(
+            status,
+            paths=paths,
+            lower_bound=bound,
+            horizon=horizon,
+            message=f"the agents agreed on a valid plan in {rounds} rounds ({traffic})",
+            extra=extra,
+            bound_source="independent",
+        )
+    stop = f"the time limit ({rounds} rounds)" if observer.timed_out else f"{rounds} rounds"
+    message = f"no agreement within {stop} ({traffic})"
+    paths = None
+    if observer.consistent is not None:
+        when, who, vector = observer.consistent
+        paths = observer.plan(vector)
+        extra["agent_costs"] = _costs(observer, paths).tolist()
+        extra["consistent"] = {
+            "round": when,
+            "agent": scenario.agent_names[who],
+            "vector": list(vector),
+        }
+        message += (
+            f"; returned the latest consistent plan, announced by {scenario.agent_names[who]!r}"
+            f" in round {when}"
+        )
+    else:
+        message += "; no agent heard a consistent, violation-free plan from everyone"
+    return Outcome(
+        "unknown",
+        paths=paths,
+        lower_bound=bound,
+        horizon=horizon,
+        message=message,
+        extra=extra,
+        bound_source="independent",
+    )
+
+
+def _costs(observer: _Observer, paths: np.ndarray) -> np.ndarray:
+    nodes = observer.model.graph.nodes(paths)
+    return path_costs(observer.model, nodes, observer.goals, observer.rule)
