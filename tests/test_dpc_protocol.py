@@ -297,3 +297,20 @@ def test_rng_streams_are_per_agent():
     a = Agent(s, 0, 14, opts, topo, resend=4)
     b = Agent(s, 1, 14, opts, topo, resend=4)
     assert not np.array_equal(a.rng.random(4), b.rng.random(4))
+
+
+def test_plot_protocol_history():
+    import matplotlib.pyplot as plt
+
+    from dpcopt.plotting.protocol import plot_protocol_history
+
+    r = _distributed(PASSING)
+    fig, ax = plt.subplots()
+    try:
+        assert plot_protocol_history(r, ax=ax) is ax
+        line = ax.get_lines()[0]
+        assert list(line.get_xdata()) == [h["round"] for h in r.extra["history"]]
+        with pytest.raises(ValueError, match="no 'round'"):
+            plot_protocol_history(dpcopt.solve(PASSING, method="dpc"), ax=ax)
+    finally:
+        plt.close(fig)

@@ -1,0 +1,1 @@
+"""Plots of dpcopt's results (the faces layer): one module per topic."""
