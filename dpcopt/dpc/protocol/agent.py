@@ -122,6 +122,8 @@ class Agent:
         self.acted = False
         self._checked: tuple[int, ...] | None = None  # view for which no improvement exists
         self._valid_for: tuple[tuple[int, ...], bool] | None = None
+        self._row_for: tuple[tuple[int, ...], np.ndarray] | None = None
+        self._reported = 0
         self.lower = float("inf")
         self.cost = float("inf")
 
@@ -141,18 +143,18 @@ class Agent:
         out: list[tuple[int, bytes]] = []
         heard = False
         for raw in inbox:
-            msg = State.decode(raw)
-            o = msg.origin
-            if o == self.k or msg.seq <= self.seen[o]:
+            o, seq, version = State.peek(raw)
+            if o == self.k or seq <= self.seen[o]:
                 continue
             heard = True
-            self.seen[o] = msg.seq
+            self.seen[o] = seq
             out.extend((c, raw) for c in self.topology.children[o][self.k])
-            if msg.version > self.versions[o]:
-                self.versions[o] = msg.version
-                self.cells[o] = msg.cells
+            cells, announce = State.body(raw)
+            if version > self.versions[o]:
+                self.versions[o] = version
+                self.cells[o] = cells
                 self.known[o] = True
-            self.announced[o] = msg.announce
+            self.announced[o] = announce
         self.acted = self._act()
         announce = self.vector() if self._content() else None
         self.announced[self.k] = announce
@@ -167,10 +169,15 @@ class Agent:
         return out
 
     def report(self) -> Report:
-        """The observer's telemetry: ``(version, cells, announce, decided, max_weight, acted)``."""
+        """The observer's telemetry: ``(version, cells, announce, decided, max_weight, acted)``.
+
+        ``cells`` is None when the path has not changed since the last report.
+        """
+        version = int(self.versions[self.k])
+        changed, self._reported = version != self._reported, version
         return (
-            int(self.versions[self.k]),
-            self.cells[self.k].tolist(),
+            version,
+            self.cells[self.k].tolist() if changed else None,
             self.announce,
             self.decided,
             float(self.weights.max()) if self.weights.size else 0.0,
@@ -179,7 +186,7 @@ class Agent:
 
     def vector(self) -> tuple[int, ...] | None:
         """The versions of the paths in the view, or None while someone is unheard."""
-        return tuple(int(v) for v in self.versions) if self.known.all() else None
+        return tuple(self.versions.tolist()) if self.known.all() else None
 
     # -- internals -----------------------------------------------------------
     def _originate(self, now: int) -> list[tuple[int, bytes]]:
@@ -225,7 +232,10 @@ class Agent:
 
     def _act(self) -> bool:
         s = self.settings
-        row = self._row(self.cells)
+        key = tuple(self.versions.tolist())
+        if self._row_for is None or self._row_for[0] != key:
+            self._row_for = (key, self._row(self.cells))
+        row = self._row_for[1]
         if row.any():
             if not self._coin():
                 return False

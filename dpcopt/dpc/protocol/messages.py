@@ -50,6 +50,22 @@ class State:
         body = np.asarray(self.cells, dtype="<i2").tobytes()
         return head + body + np.asarray(vector, dtype="<u4").tobytes()
 
+    @staticmethod
+    def peek(raw: bytes) -> tuple[int, int, int]:
+        """``(origin, seq, version)`` from the header alone (to skip duplicates cheaply)."""
+        _, origin, seq, version, _, _ = HEADER.unpack_from(raw)
+        return origin, seq, version
+
+    @staticmethod
+    def body(raw: bytes) -> tuple[np.ndarray, tuple[int, ...] | None]:
+        """The path as an ``(n, 2)`` int array and the announcement, without building a State."""
+        kind, _, _, _, n, m = HEADER.unpack_from(raw)
+        if kind != KIND_STATE or len(raw) != HEADER.size + 4 * n + 4 * m:
+            raise ValueError("not a DPC state message")
+        cells = np.frombuffer(raw, dtype="<i2", count=2 * n, offset=HEADER.size).reshape(n, 2)
+        vector = np.frombuffer(raw, dtype="<u4", count=m, offset=HEADER.size + 4 * n)
+        return cells.astype(np.int64), (tuple(vector.tolist()) if m else None)
+
     @classmethod
     def decode(cls, raw: bytes) -> State:
         kind, origin, seq, version, n, m = HEADER.unpack_from(raw)

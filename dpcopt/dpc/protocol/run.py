@@ -106,28 +106,36 @@ class _Observer:
         self.network, self.clock, self.bar = network, clock, bar
         k_all = scenario.num_agents
         self.paths: list[dict[int, np.ndarray]] = [{} for _ in range(k_all)]
+        self.current = [0] * k_all
+        self.measures = (0.0, 0.0, 0)
         self.history: list[dict[str, Any]] = []
         self.consistent: tuple[int, int, tuple[int, ...]] | None = None  # round, agent, vector
         self.agreed: tuple[int, ...] | None = None
         self.timed_out = False
 
     def __call__(self, now: int, reports: list[Report]) -> bool:
-        cells = []
-        max_weight, acted, announced, decided = 0.0, 0, 0, 0
+        max_weight, acted, announced, decided, changed = 0.0, 0, 0, 0, False
         for k, (version, path, announce, done, weight, act) in enumerate(reports):
-            path = np.asarray(path, dtype=np.int64)
-            self.paths[k].setdefault(version, path)
-            cells.append(path)
+            if path is not None:
+                self.paths[k].setdefault(version, np.asarray(path, dtype=np.int64))
+                self.current[k] = version
+                changed = True
             max_weight = max(max_weight, weight)
             acted += bool(act)
             if announce is not None:
                 announced += 1
                 self.consistent = (now, k, tuple(announce))
             decided += bool(done)
-        cells = np.stack(cells)
-        violation = pair_violations(self.model, cells)
-        nodes = self.model.graph.nodes(cells)
-        cost = float(path_costs(self.model, nodes, self.goals, self.rule).sum())
+        if changed:  # the plan's measures change only when a path does
+            cells = self.plan(tuple(self.current))
+            violation = pair_violations(self.model, cells)
+            nodes = self.model.graph.nodes(cells)
+            self.measures = (
+                float(path_costs(self.model, nodes, self.goals, self.rule).sum()),
+                float(violation.sum()) / 2.0,
+                int(np.count_nonzero(np.triu(violation.any(axis=2), 1))),
+            )
+        cost, total, pairs = self.measures
         t = self.network.tally
         self.history.append(
             {
@@ -136,8 +144,8 @@ class _Observer:
                 "phase": "protocol",
                 "horizon": self.model.horizon,
                 "cost": cost,
-                "violation": float(violation.sum()) / 2.0,
-                "violated_pairs": int(np.count_nonzero(np.triu(violation.any(axis=2), 1))),
+                "violation": total,
+                "violated_pairs": pairs,
                 "max_weight": max_weight,
                 "replanned": acted,
                 "announced": announced,
@@ -153,7 +161,7 @@ class _Observer:
             self.bar.update(1)
             self.bar.set_postfix(cost=f"{cost:.6g}", decided=f"{decided}/{len(reports)}")
         if decided == len(reports):
-            vectors = {r[2] for r in reports}
+            vectors = {tuple(r[2]) for r in reports}
             if len(vectors) != 1:  # the safety argument in agent.py says this cannot happen
                 raise RuntimeError(f"agents decided on different plans: {sorted(vectors)}")
             self.agreed = vectors.pop()
