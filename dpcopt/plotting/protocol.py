@@ -74,7 +74,13 @@ def plot_protocol_history(result_or_history: Any, *, ax: Any = None, **kw: Any) 
         first = next(r for r, d in zip(rounds, decided) if d)
         ax.axvline(first, color="0.5", ls=":", lw=0.8)
         ax.text(
-            first, 0.98, " first decision", transform=ax.get_xaxis_transform(), va="top", fontsize=8
+            first,
+            0.98,
+            "first decision ",
+            transform=ax.get_xaxis_transform(),
+            va="top",
+            ha="right",
+            fontsize=8,
         )
     last = history[-1]
     ax.set_title(
