@@ -61,11 +61,13 @@ def _distributed(scenario, **options):
 #   version 2. b's view (A1, B2) is valid, but b costs 2 > its bound 0 and has not
 #   yet checked for an improvement: not content. b broadcasts v2 (27 bytes).
 # round 3: a hears B2. Its view (A1 v1, B2 v2) is valid and a costs its bound:
-#   content, announces (1, 2) (15 + 12 + 2*4 = 35 bytes).
+#   content, announces (1, 2) with support {a} (15 + 12 + 2*4 + 1 mask byte = 36 bytes).
 #   b hears nothing; its improvement check (hard constraints against A1) finds
-#   nothing cheaper than 2 (staying collides): content, announces (1, 2) (35 bytes).
-# round 4: each hears the other's announcement (1, 2) = its own: both decide.
-#   The run ends: 4 rounds, 5 transmissions, all delivered, 151 bytes.
+#   nothing cheaper than 2 (staying collides): content, announces (1, 2), support {b}.
+# round 4: each hears the other's announcement of (1, 2): the support is {a, b},
+#   everyone: both decide, and broadcast the decision (36 bytes each, still in
+#   flight when the run ends). 4 rounds, 7 transmissions, 5 delivered, 2 in
+#   flight, 3 * 27 + 4 * 36 = 225 bytes.
 TRACE = Scenario(
     grid=GridMap.from_rows(["...", "...", ".@."]),
     agents=(ScenarioAgent("a", (0, 1), (2, 1)), ScenarioAgent("b", (1, 1), (1, 1))),
@@ -82,10 +84,10 @@ def test_hand_computed_trace():
     assert r.paths["b"] == ((1, 1), (1, 0), (1, 1))
     assert r.cost == 4.0 and r.lower_bound == 2.0
     m = r.extra["messages"]
-    assert m == {"sent": 5, "delivered": 5, "lost": 0, "in_flight": 0, "bytes": 151, "rounds": 4}
+    assert m == {"sent": 7, "delivered": 5, "lost": 0, "in_flight": 2, "bytes": 225, "rounds": 4}
     h = r.extra["history"]
     assert [x["round"] for x in h] == [0, 1, 2, 3, 4]
-    assert [x["sent"] for x in h] == [2, 2, 3, 5, 5]
+    assert [x["sent"] for x in h] == [2, 2, 3, 5, 7]
     assert [x["violation"] for x in h] == [1.0, 1.0, 0.0, 0.0, 0.0]
     assert [x["cost"] for x in h] == [2.0, 2.0, 4.0, 4.0, 4.0]
     assert [x["replanned"] for x in h] == [0, 0, 1, 0, 0]

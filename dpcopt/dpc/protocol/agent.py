@@ -33,17 +33,21 @@ Each round, :meth:`Agent.step`
    bound, or no cheaper valid path exists against this view, or its
    improvement budget is spent). Content with view vector ``V`` (the versions
    of the paths it holds), it *announces* ``V``;
-4. broadcasts its state when its path or announcement changed, and again when
-   it has been quiet (no new message heard or sent) for ``resend`` rounds,
-   which repairs losses;
-5. *decides* when every agent's latest announcement it has heard is its own
-   ``V``.
+4. *decides* when it knows that every agent announced its own ``V``: each
+   announcement carries the set of agents its sender knows to have announced
+   the same vector (its *support*), and the agent unites the supports it hears
+   for each vector, so that this knowledge also travels second-hand;
+5. broadcasts its state when its path, its announcement or its decision
+   changed, and again when ``resend`` rounds have passed without it sending
+   or hearing a new path version, which repairs losses.
 
 Why deciding is safe: a content agent does not change while its view does
 not, and its view changes only when another agent changes its path. If every
 agent announced ``V``, the first change after those announcements would have
 to be caused by an earlier change by an agent that had already announced
 ``V``: there is none, so the paths of ``V`` are final, and they are the plan.
+Support bits are only ever set by the agent they name, so an agent that
+knows all ``K`` bits for ``V`` knows that every agent announced ``V``.
 """
 
 from __future__ import annotations
@@ -111,14 +115,15 @@ class Agent:
         self.known = np.zeros(k_all, dtype=bool)
         self.versions = np.zeros(k_all, dtype=np.int64)
         self.seen = np.zeros(k_all, dtype=np.int64)
-        self.announced: list[tuple[int, ...] | None] = [None] * k_all
+        self.full = (1 << k_all) - 1
+        self.support: dict[tuple[int, ...], int] = {}  # vector -> who announced it (bits)
         self.weights = np.zeros((k_all, horizon + 1))
         self.rng = np.random.default_rng([int(settings.seed), 2, k])
         self.budget = settings.max_improve_sweeps if settings.improve else 0
         self.seq = 0
         self.announce: tuple[int, ...] | None = None
         self.decided = False
-        self.quiet_since = 0
+        self.last_sent = self.last_news = 0
         self.acted = False
         self._checked: tuple[int, ...] | None = None  # view for which no improvement exists
         self._valid_for: tuple[tuple[int, ...], bool] | None = None
@@ -141,31 +146,33 @@ class Agent:
     def step(self, now: int, inbox: list[bytes]) -> list[tuple[int, bytes]]:
         """One round: read ``inbox``, act, announce; returns ``(neighbour, payload)`` to send."""
         out: list[tuple[int, bytes]] = []
-        heard = False
+        news = False
         for raw in inbox:
             o, seq, version = State.peek(raw)
             if o == self.k or seq <= self.seen[o]:
                 continue
-            heard = True
             self.seen[o] = seq
             out.extend((c, raw) for c in self.topology.children[o][self.k])
-            cells, announce = State.body(raw)
+            cells, announce, support = State.body(raw)
             if version > self.versions[o]:
                 self.versions[o] = version
                 self.cells[o] = cells
                 self.known[o] = True
-            self.announced[o] = announce
+                news = True
+            if announce is not None:
+                self.support[announce] = self.support.get(announce, 0) | support
+        if news:
+            self.last_news = now
+            self._forget_old()
         self.acted = self._act()
         announce = self.vector() if self._content() else None
-        self.announced[self.k] = announce
-        if self.acted or announce != self.announce:
-            self.announce = announce
+        if announce is not None:
+            self.support[announce] = self.support.get(announce, 0) | (1 << self.k)
+        decided = announce is not None and self.support[announce] == self.full
+        changed = self.acted or announce != self.announce or decided != self.decided
+        self.announce, self.decided = announce, decided
+        if changed or now - max(self.last_sent, self.last_news) >= self.resend:
             out.extend(self._originate(now))
-        elif heard:
-            self.quiet_since = now
-        elif now - self.quiet_since >= self.resend:
-            out.extend(self._originate(now))
-        self.decided = announce is not None and all(a == announce for a in self.announced)
         return out
 
     def report(self) -> Report:
@@ -192,15 +199,21 @@ class Agent:
     def _originate(self, now: int) -> list[tuple[int, bytes]]:
         self.seq += 1
         self.seen[self.k] = self.seq
-        self.quiet_since = now
+        self.last_sent = now
         raw = State(
             self.k,
             self.seq,
             int(self.versions[self.k]),
             tuple(map(tuple, self.cells[self.k].tolist())),
             self.announce,
+            self.support.get(self.announce, 0) if self.announce is not None else 0,
         ).encode()
         return [(c, raw) for c in self.topology.children[self.k][self.k]]
+
+    def _forget_old(self) -> None:
+        """Drop the supports of vectors older than the view: they can never be decided."""
+        for vector in [v for v in self.support if any(a < b for a, b in zip(v, self.versions))]:
+            del self.support[vector]
 
     def _set_path(self, nodes: np.ndarray) -> bool:
         cells = self.model.graph.cells[nodes]

@@ -1,22 +1,25 @@
 """The one message of distributed DPC, as bytes (what the links carry, and what is counted).
 
 A :class:`State` message is an agent's whole public state: its latest path
-with its version number, and its announcement (the version vector of a
-consistent, violation-free plan it has heard from everyone, or none). It is
-originated when that state changes, and again every few rounds while it does
-not (to repair losses); ``seq`` numbers an origin's broadcasts so that relays
-forward each one once.
+with its version number, and its announcement: the version vector of a
+consistent, violation-free plan it has heard from everyone (or none), with
+the set of agents it knows to have announced that same vector (``support``,
+itself included), so that this knowledge spreads transitively. It is
+originated when that state changes, and again after some quiet rounds (to
+repair losses); ``seq`` numbers an origin's broadcasts so that relays forward
+each one once.
 
 Wire format (little-endian): a 15-byte header ``<B H I I H H`` (kind, origin,
 seq, version, path length ``n``, vector length ``m``), then ``n`` cells as
-``int16`` pairs and ``m`` versions as ``uint32``.
+``int16`` pairs, ``m`` versions as ``uint32`` and the support as a bit mask
+of ``ceil(m / 8)`` bytes (agent ``i`` is bit ``i``).
 
 Examples
 --------
->>> m = State(origin=1, seq=3, version=2, cells=((0, 1), (1, 1)), announce=(1, 2))
+>>> m = State(origin=1, seq=3, version=2, cells=((0, 1), (1, 1)), announce=(1, 2), support=3)
 >>> raw = m.encode()
->>> len(raw), State.decode(raw) == m
-(31, True)
+>>> len(raw), State.decode(raw) == m, State.peek(raw)
+(32, True, (1, 3, 2))
 """
 
 from __future__ import annotations
@@ -32,15 +35,20 @@ HEADER = struct.Struct("<BHIIHH")
 KIND_STATE = 1
 
 
+def _mask_bytes(m: int) -> int:
+    return (m + 7) // 8
+
+
 @dataclass(frozen=True)
 class State:
-    """``origin``'s path ``cells`` (version ``version``) and its ``announce`` vector (or None)."""
+    """``origin``'s path ``cells`` (version ``version``), its ``announce`` vector and ``support``."""
 
     origin: int
     seq: int
     version: int
     cells: tuple[tuple[int, int], ...]
     announce: tuple[int, ...] | None
+    support: int = 0
 
     def encode(self) -> bytes:
         vector = () if self.announce is None else self.announce
@@ -48,7 +56,8 @@ class State:
             KIND_STATE, self.origin, self.seq, self.version, len(self.cells), len(vector)
         )
         body = np.asarray(self.cells, dtype="<i2").tobytes()
-        return head + body + np.asarray(vector, dtype="<u4").tobytes()
+        mask = int(self.support).to_bytes(_mask_bytes(len(vector)), "little") if vector else b""
+        return head + body + np.asarray(vector, dtype="<u4").tobytes() + mask
 
     @staticmethod
     def peek(raw: bytes) -> tuple[int, int, int]:
@@ -57,26 +66,19 @@ class State:
         return origin, seq, version
 
     @staticmethod
-    def body(raw: bytes) -> tuple[np.ndarray, tuple[int, ...] | None]:
-        """The path as an ``(n, 2)`` int array and the announcement, without building a State."""
+    def body(raw: bytes) -> tuple[np.ndarray, tuple[int, ...] | None, int]:
+        """The path as an ``(n, 2)`` int array, the announcement and the support mask."""
         kind, _, _, _, n, m = HEADER.unpack_from(raw)
-        if kind != KIND_STATE or len(raw) != HEADER.size + 4 * n + 4 * m:
+        if kind != KIND_STATE or len(raw) != HEADER.size + 4 * n + 4 * m + _mask_bytes(m):
             raise ValueError("not a DPC state message")
         cells = np.frombuffer(raw, dtype="<i2", count=2 * n, offset=HEADER.size).reshape(n, 2)
-        vector = np.frombuffer(raw, dtype="<u4", count=m, offset=HEADER.size + 4 * n)
-        return cells.astype(np.int64), (tuple(vector.tolist()) if m else None)
+        at = HEADER.size + 4 * n
+        vector = np.frombuffer(raw, dtype="<u4", count=m, offset=at)
+        support = int.from_bytes(raw[at + 4 * m :], "little")
+        return cells.astype(np.int64), (tuple(vector.tolist()) if m else None), support
 
     @classmethod
     def decode(cls, raw: bytes) -> State:
-        kind, origin, seq, version, n, m = HEADER.unpack_from(raw)
-        if kind != KIND_STATE or len(raw) != HEADER.size + 4 * n + 4 * m:
-            raise ValueError("not a DPC state message")
-        cells = np.frombuffer(raw, dtype="<i2", count=2 * n, offset=HEADER.size).reshape(n, 2)
-        vector = np.frombuffer(raw, dtype="<u4", count=m, offset=HEADER.size + 4 * n)
-        return cls(
-            origin,
-            seq,
-            version,
-            tuple((int(x), int(y)) for x, y in cells),
-            tuple(int(v) for v in vector) if m else None,
-        )
+        origin, seq, version = cls.peek(raw)
+        cells, announce, support = cls.body(raw)
+        return cls(origin, seq, version, tuple(map(tuple, cells.tolist())), announce, support)

@@ -278,7 +278,7 @@ def solve_distributed(
             extra=extra,
             bound_source="independent",
         )
-    stop = f"the time limit ({rounds} rounds)" if observer.timed_out else f"{rounds} rounds"
+    stop = f"the time limit, after {rounds} rounds" if observer.timed_out else f"{rounds} rounds"
     message = f"no agreement within {stop} ({traffic})"
     paths = None
     if observer.consistent is not None:
