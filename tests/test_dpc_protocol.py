@@ -226,6 +226,12 @@ def test_processes_backend_matches_simulated():
     assert proc.extra["network"]["backend"] == "processes"
 
 
+def test_processes_backend_takes_a_scenario_with_a_control_section():
+    s = load_scenario(EXAMPLES / "paper-circle.yaml")  # its control: mapping cannot be pickled
+    r = _distributed(s, backend="processes")
+    assert r.success and _valid(s, r)
+
+
 def test_loss_free_matches_centralised_quality_on_crossing():
     s = load_scenario(CROSSING)
     central = dpcopt.solve(s, method="dpc")

@@ -18,6 +18,7 @@ order as in the simulated backend, so both backends give identical runs.
 
 from __future__ import annotations
 
+import dataclasses
 import multiprocessing as mp
 import traceback
 from collections.abc import Callable
@@ -75,6 +76,8 @@ def run_processes(
     every agent process with its index.
     """
     scenario, horizon, settings, topology, resend = mission
+    # The control section (a read-only mapping, which pickle refuses) is not the planners' business.
+    scenario = dataclasses.replace(scenario, control=None)
     ctx = _context()
     pipes, procs = [], []
     try:
