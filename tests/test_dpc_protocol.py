@@ -322,3 +322,17 @@ def test_plot_protocol_history():
             plot_protocol_history(dpcopt.solve(PASSING, method="dpc"), ax=ax)
     finally:
         plt.close(fig)
+
+
+def test_disconnected_range_graph_falls_back_to_complete():
+    s = Scenario(
+        grid=GridMap.empty(9, 1),
+        agents=(
+            ScenarioAgent("a", (0, 0), (1, 0)),
+            ScenarioAgent("b", (4, 0), (5, 0)),
+            ScenarioAgent("c", (8, 0), (7, 0)),
+        ),
+        communication=(CommunicationWindow(0, None, ((0, 1),), 4.0),),  # c is out of range
+    )
+    topo = topology(s)
+    assert topo.rule.startswith("complete") and topo.num_links == 3

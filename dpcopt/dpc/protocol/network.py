@@ -235,7 +235,7 @@ def topology(scenario: Scenario) -> Topology:
     near = tuple(
         tuple(l for l in range(k_all) if l != k and d[k, l] <= reach + 1e-9) for k in range(k_all)
     )
-    if len(_bfs_levels(near, 0)) and sum(len(x) for x in _bfs_levels(near, 0)) < k_all:
+    if sum(len(level) for level in _bfs_levels(near, 0)) < k_all:  # disconnected
         return Topology(
             complete, _trees(complete), f"complete (the range-{reach:g} graph is disconnected)"
         )
