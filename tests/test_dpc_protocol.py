@@ -329,7 +329,7 @@ def test_disconnected_range_graph_falls_back_to_complete():
         grid=GridMap.empty(9, 1),
         agents=(
             ScenarioAgent("a", (0, 0), (1, 0)),
-            ScenarioAgent("b", (4, 0), (5, 0)),
+            ScenarioAgent("b", (3, 0), (4, 0)),
             ScenarioAgent("c", (8, 0), (7, 0)),
         ),
         communication=(CommunicationWindow(0, None, ((0, 1),), 4.0),),  # c is out of range
