@@ -226,7 +226,7 @@ def figure(rows: list[dict], path: Path) -> None:
                 if sel:
                     pts.append(
                         (v, _median([r["rounds"] for r in sel]), _median([r["sent"] for r in sel]),
-                         _median([r["ratio"] for r in sel]))
+                         statistics.mean([r["ratio"] for r in sel if r["ratio"] is not None] or [1.0]))
                     )  # fmt: skip
             if not pts:
                 continue
@@ -239,7 +239,7 @@ def figure(rows: list[dict], path: Path) -> None:
         axes[0, col].set_ylabel("rounds (median)")
         axes[1, col].set_ylabel("hop transmissions (median)")
         axes[1, col].set_yscale("log")
-        axes[2, col].set_ylabel("cost vs centralised (%)")
+        axes[2, col].set_ylabel("cost vs centralised (mean %)")
         axes[2, col].set_xlabel(f"{axis} ({fixed[0]} = {fixed[1]})")
         for ax in axes[:, col]:
             ax.grid(alpha=0.3)
@@ -259,7 +259,15 @@ def main() -> None:
     p.add_argument("--time-limit", type=float, default=60.0)
     p.add_argument("--out", default=str(HERE / "bench_distributed.json"))
     p.add_argument("--figure", default=str(REPO / "docs" / "dpc-distributed.png"))
+    p.add_argument(
+        "--replot", metavar="JSON", help="only redraw the figure and tables from a saved run"
+    )
     args = p.parse_args()
+    if args.replot:
+        data = json.loads(Path(args.replot).read_text())
+        figure(data["sweep"], Path(args.figure))
+        print(tables(data["sweep"], data["processes"]))
+        return
     sections = set(args.sections.split(","))
     rows = sweep(args) if "sweep" in sections else []
     procs = processes(args) if "processes" in sections else []
