@@ -196,6 +196,8 @@ class Result:
                 d["trajectory_lower_bound"] = _num(self.trajectory_lower_bound)
         if self.message:
             d["message"] = self.message
+        if "messages" in self.extra:  # distributed DPC's traffic (docs/dpc.md)
+            d["messages"] = jsonable(self.extra["messages"])
         if extra:
             d["extra"] = jsonable(dict(self.extra))
         return d

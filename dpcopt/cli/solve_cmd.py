@@ -139,11 +139,15 @@ def run(args: argparse.Namespace) -> int:
                 f"dpcopt solve: method {args.method!r} keeps no history; --plot-history skipped\n"
             )
         else:
-            from dpcopt.plotting import plot_history
+            from dpcopt.plotting import plot_history, plot_protocol_history
 
-            save_plot(
-                outputs["--plot-history"], lambda: plot_history(history), option="--plot-history"
+            # DPC run as a protocol keeps rounds, violation, cost and traffic per round
+            draw = (
+                plot_protocol_history
+                if result.extra.get("execution") == "distributed"
+                else plot_history
             )
+            save_plot(outputs["--plot-history"], lambda: draw(history), option="--plot-history")
     return exit_code(result)
 
 

@@ -16,6 +16,7 @@ once, when it writes a file. :func:`save_figure` writes any of them.
   (``StabilityReport.plot()``), :func:`plot_eigenvalues`, :func:`plot_gain_curve`;
 - comparisons (:mod:`~dpcopt.plotting.compare`): :func:`plot_gaps`;
 - continuous trajectories (:mod:`~dpcopt.plotting.trajectory`): :func:`plot_trajectory`;
+- DPC run as a protocol (:mod:`~dpcopt.plotting.protocol`): :func:`plot_protocol_history`;
 - GIFs (:mod:`~dpcopt.plotting.animation`): :func:`animate_plan`,
   :func:`animate_simulation`;
 - :func:`agent_colors`: one colour per agent, the same everywhere.
@@ -31,6 +32,7 @@ from dpcopt.plotting.compare import plot_gaps
 from dpcopt.plotting.formation import plot_eigenvalues, plot_gain_curve, plot_stability
 from dpcopt.plotting.history import plot_history
 from dpcopt.plotting.plan import plan_title, plot_map, plot_plan, plot_scenario
+from dpcopt.plotting.protocol import plot_protocol_history
 from dpcopt.plotting.simulation import (
     plot_obstacles,
     plot_simulation,
@@ -49,6 +51,7 @@ __all__ = [
     "plot_plan",
     "plan_title",
     "plot_history",
+    "plot_protocol_history",
     "plot_gaps",
     "plot_trajectory",
     "plot_simulation",
