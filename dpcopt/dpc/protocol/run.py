@@ -15,9 +15,9 @@ from dpcopt.dpc.protocol.agent import Agent, Report
 from dpcopt.dpc.protocol.network import DelayModel, Network, check_loss, topology
 from dpcopt.errors import OptionError
 from dpcopt.graph import TimeExpandedGraph
-from dpcopt.independent import independent_paths
 from dpcopt.result import Outcome
 from dpcopt.scenario import Scenario
+from dpcopt.single import independent_paths
 
 __all__ = [
     "BACKENDS",
