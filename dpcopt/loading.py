@@ -7,16 +7,14 @@ A well-formed scenario that cannot be solved is *not* an error here.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from dpcopt.errors import ScenarioError
 from dpcopt.movingai import read_map, read_scen
+from dpcopt.readers import parse_json, parse_yaml, read_input_text
 from dpcopt.scenario import MAX_CELLS, Agent, CommunicationWindow, GridMap, Scenario, as_cell
 
 __all__ = ["load_scenario", "scenario_from_mapping", "read_structured"]
@@ -27,36 +25,12 @@ LISTED_DEFAULTS = {"moves": 8, "cost": "distance", "separation": 0.0, "separatio
 
 
 def read_structured(path: str | Path, *, key: str = "file") -> Any:
-    """Parse a YAML or JSON file; syntax errors name the file and line."""
+    """Parse a YAML or JSON file (see :mod:`dpcopt.readers`); errors name the file and line."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ScenarioError("file not found", file=str(path), key=key, value=str(path)) from None
-    except IsADirectoryError:
-        raise ScenarioError("is a directory, expected a file", file=str(path), key=key) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(
-            f"cannot read ({exc.__class__.__name__})", file=str(path), key=key
-        ) from None
+    text = read_input_text(path, key=key)
     if path.suffix.lower() == ".json":
-        try:
-            return json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ScenarioError(
-                f"JSON syntax error at line {exc.lineno}, column {exc.colno}: {exc.msg}",
-                file=str(path),
-                key=key,
-            ) from None
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise ScenarioError(
-            f"YAML syntax error{where}: {problem}", file=str(path), key=key
-        ) from None
+        return parse_json(text, file=str(path), key=key)
+    return parse_yaml(text, file=str(path), key=key)
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -187,7 +161,7 @@ def _grid(value: Any, base: Path, files: list[str]) -> GridMap:
         raise ScenarioError("expected exactly one of file, rows, size", key="map", value=given)
     if "file" in m:
         path = _path(m["file"], "map.file", base)
-        if not path.is_file():
+        if not path.exists():
             raise ScenarioError("file not found", key="map.file", value=m["file"])
         files.append(str(path))
         return read_map(path)
@@ -217,7 +191,7 @@ def _agents(value: Any, base: Path, grid: GridMap, files: list[str]) -> tuple[li
         if count < 1:
             raise ScenarioError("expected at least one agent", key="agents.count", value=count)
         path = _path(m["scen"], "agents.scen", base)
-        if not path.is_file():
+        if not path.exists():
             raise ScenarioError("file not found", key="agents.scen", value=m["scen"])
         files.append(str(path))
         rows = read_scen(path)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from dpcopt.errors import ScenarioError
+from dpcopt.readers import read_input_text
 from dpcopt.scenario import BLOCKED_CHARS, FREE_CHARS, MAX_CELLS, GridMap
 
 __all__ = ["ScenRow", "parse_map", "read_map", "parse_scen", "read_scen"]
@@ -28,17 +29,6 @@ class ScenRow:
     start: tuple[int, int]
     goal: tuple[int, int]
     optimal_length: float
-
-
-def _read_text(path: Path, key: str) -> str:
-    try:
-        return path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ScenarioError("file not found", file=str(path), key=key, value=str(path)) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(
-            f"cannot read ({exc.__class__.__name__})", file=str(path), key=key
-        ) from None
 
 
 def parse_map(text: str, *, file: str | None = None, name: str = "") -> GridMap:
@@ -90,7 +80,7 @@ def parse_map(text: str, *, file: str | None = None, name: str = "") -> GridMap:
 def read_map(path: str | Path) -> GridMap:
     """Read a MovingAI ``.map`` file."""
     path = Path(path)
-    return parse_map(_read_text(path, "map.file"), file=str(path), name=path.stem)
+    return parse_map(read_input_text(path, key="map.file"), file=str(path), name=path.stem)
 
 
 def parse_scen(text: str, *, file: str | None = None) -> list[ScenRow]:
@@ -144,4 +134,4 @@ def parse_scen(text: str, *, file: str | None = None) -> list[ScenRow]:
 def read_scen(path: str | Path) -> list[ScenRow]:
     """Read a MovingAI ``.scen`` file."""
     path = Path(path)
-    return parse_scen(_read_text(path, "agents.scen"), file=str(path))
+    return parse_scen(read_input_text(path, key="agents.scen"), file=str(path))

@@ -7,12 +7,12 @@ path into a violation rather than an error.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from dpcopt.errors import PlanError
+from dpcopt.readers import parse_json, read_input_text
 from dpcopt.scenario import Scenario
 
 __all__ = ["read_plan", "plan_from_mapping"]
@@ -46,26 +46,8 @@ def read_plan(path: str | Path, scenario: Scenario | None = None) -> dict[str, A
     {'paths': {'a': [[0, 0], [1, 0]]}, 'horizon': 1}
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise PlanError("file not found", file=str(path), key="file", value=str(path)) from None
-    except IsADirectoryError:
-        raise PlanError(
-            "is a directory, expected a plan file", file=str(path), key="file"
-        ) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise PlanError(
-            f"cannot read ({exc.__class__.__name__})", file=str(path), key="file"
-        ) from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise PlanError(
-            f"JSON syntax error at line {exc.lineno}, column {exc.colno}: {exc.msg}",
-            file=str(path),
-            key="file",
-        ) from None
+    text = read_input_text(path, key="file", error=PlanError)
+    data = parse_json(text, file=str(path), key="file", error=PlanError)
     try:
         return plan_from_mapping(data, scenario)
     except PlanError as exc:

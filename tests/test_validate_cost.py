@@ -61,7 +61,7 @@ def test_plan_cost_rejects_unknown_rules_and_unusable_paths():
         plan_cost(one(), {"a": [[0, 0]]}, "fuel")
     with pytest.raises(ValueError, match="missing_agent"):
         plan_cost(one(), {})
-    with pytest.raises(ValueError, match="off_map"):
+    with pytest.raises(ValueError, match="malformed"):
         plan_cost(one(), {"a": [[0, 0], [0.5, 0]]})
 
 

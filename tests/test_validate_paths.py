@@ -58,14 +58,14 @@ def test_horizon_inferred_from_the_most_common_length():
     assert validate_plan(s, plan, horizon=1).horizon == 1
 
 
-def test_malformed_cells_are_off_map_violations_at_their_step(two):
+def test_malformed_cells_are_malformed_violations_at_their_step(two):
     plan = {"a": [[0, 0], [1.5, 0], "x"], "b": [[0, 2], [1, 2, 3], [True, 2]]}
     check = validate_plan(two, plan)
     assert check.violations == (
-        Violation("off_map", ("a",), 1, None, None),
-        Violation("off_map", ("a",), 2, None, None),
-        Violation("off_map", ("b",), 1, None, None),
-        Violation("off_map", ("b",), 2, None, None),
+        Violation("malformed", ("a",), 1, None, None),
+        Violation("malformed", ("a",), 2, None, None),
+        Violation("malformed", ("b",), 1, None, None),
+        Violation("malformed", ("b",), 2, None, None),
     )
     assert "not [x, y] of two integers" in str(check.violations[0])
     assert check.cost is None
@@ -74,7 +74,7 @@ def test_malformed_cells_are_off_map_violations_at_their_step(two):
 @pytest.mark.parametrize("path", ["abc", 7, None, {"x": 1}])
 def test_a_path_that_is_not_a_list(two, path):
     check = validate_plan(two, {"a": GOOD["a"], "b": path})
-    assert check.violations == (Violation("length", ("b",), None, None, None),)
+    assert check.violations == (Violation("malformed", ("b",), None, None, None),)
 
 
 def test_integral_floats_and_numpy_cells_are_cells(two):

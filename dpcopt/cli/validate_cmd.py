@@ -2,6 +2,8 @@
 
 Exit codes: 0 a valid plan, 1 an invalid one, 2 bad input (raised as
 :class:`~dpcopt.errors.InputError` and printed by :func:`dpcopt.cli.main`).
+A plan whose cells are not cells at all (NaN, text, 1.5, three numbers...) is
+bad input, not an invalid plan: it is malformed, so the verdict is exit 2.
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ import argparse
 import json
 import math
 
+from dpcopt.errors import PlanError
 from dpcopt.loading import load_scenario
 from dpcopt.plan_io import read_plan
 from dpcopt.validate import PlanCheck, validate_plan
@@ -36,6 +39,14 @@ def run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     plan = read_plan(args.plan, scenario)
     check = validate_plan(scenario, plan["paths"], horizon=plan["horizon"])
+    malformed = [v for v in check.violations if v.kind == "malformed"]
+    if malformed:
+        v = malformed[0]
+        where = f"[{v.step}]" if v.step is not None else ""
+        more = f" ({len(malformed)} malformed in all)" if len(malformed) > 1 else ""
+        raise PlanError(
+            f"malformed plan: {v.detail}{more}", file=args.plan, key=f"paths.{v.agents[0]}{where}"
+        )
     if args.json:
         print(json.dumps(check.to_dict()))
     else:

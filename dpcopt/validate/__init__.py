@@ -36,7 +36,7 @@ from dpcopt.validate.checks import (
     separation_violations,
     time_cost,
 )
-from dpcopt.validate.paths import parse_paths
+from dpcopt.validate.plan_cells import parse_paths
 from dpcopt.validate.violations import KINDS, PlanCheck, Violation, sorted_violations
 
 __all__ = ["KINDS", "Violation", "PlanCheck", "validate_plan", "plan_cost"]

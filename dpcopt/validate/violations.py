@@ -15,6 +15,7 @@ ALONG_MOTION = "along motion"
 """``detail`` of a separation violation found along the motion from ``step`` to ``step + 1``."""
 
 KINDS = (
+    "malformed",
     "length",
     "start",
     "goal",

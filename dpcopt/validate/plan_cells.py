@@ -1,5 +1,7 @@
 """Turn whatever a caller or a plan file calls "paths" into per-agent cell arrays.
 
+(Named ``plan_cells`` so as not to clash with :mod:`dpcopt.paths`, the DP kernel.)
+
 Defensive by design: the validator is handed plans from every planner and from
 users' files, so a malformed path becomes a :class:`Violation`, never a crash.
 """
@@ -25,9 +27,10 @@ def parse_paths(scenario: Scenario, paths: Any) -> tuple[list[np.ndarray | None]
     """Per scenario agent, its ``(n, 2)`` int64 cells (None if missing or unusable).
 
     ``paths`` is a mapping ``name -> cells`` or a sequence / array of paths in
-    agent order. Violations: ``missing_agent``, ``unknown_agent``, ``length``
-    (a path that is not a list of cells) and ``off_map`` (a cell that is not two
-    integers).
+    agent order. Violations: ``missing_agent``, ``unknown_agent`` and
+    ``malformed`` (a path that is not a list of cells, or a cell that is not
+    two integers: NaN, infinite, fractional, text, a boolean, a scalar, three
+    numbers). ``off_map`` is left to the rules: it means a cell outside the map.
 
     Examples
     --------
@@ -87,8 +90,8 @@ _MISSING = _Missing()
 
 def _as_cells(path: Any, name: str) -> tuple[np.ndarray | None, list[Violation]]:
     if isinstance(path, (str, bytes, Mapping)) or not _iterable(path):
-        detail = f"expected a list of [x, y] cells, got {type(path).__name__}"
-        return None, [Violation("length", (name,), detail=detail)]
+        detail = f"expected a list of [x, y] cells, got {_show(path)}"
+        return None, [Violation("malformed", (name,), detail=detail)]
     fast = None if _has_bools(path) else _fast_array(path)
     if fast is not None:
         return fast, []
@@ -99,7 +102,7 @@ def _as_cells(path: Any, name: str) -> tuple[np.ndarray | None, list[Violation]]
         c = _cell(cell)
         if c is None:
             detail = f"cell {_show(cell)} is not [x, y] of two integers"
-            bad.append(Violation("off_map", (name,), t, detail=detail))
+            bad.append(Violation("malformed", (name,), t, detail=detail))
         else:
             good.append(c)
     if bad:
