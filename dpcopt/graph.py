@@ -40,7 +40,9 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import shortest_path
 
+from dpcopt.deadline import Deadline
 from dpcopt.scenario import Cell, GridMap, Scenario
+from dpcopt.timegraph import TimeExpandedGraph
 
 __all__ = [
     "GridGraph",
@@ -52,6 +54,7 @@ __all__ = [
     "shortest_path_costs",
     "minimum_horizon",
     "MOVE_OFFSETS",
+    "breadth_first_hops",
 ]
 
 # Index 0 is always the wait; orthogonal moves next, then diagonals.
@@ -135,9 +138,21 @@ class GridGraph:
         w = self.step_length[m] if weighted else np.ones(len(m))
         return csr_matrix((w, (src, dst)), shape=(self.num_nodes, self.num_nodes))
 
-    def hops_from(self, sources: np.ndarray) -> np.ndarray:
-        """``(len(sources), N)`` fewest moves from each source (``inf`` if unreachable)."""
-        return self._distances(sources, weighted=False)
+    def hops_from(
+        self, sources: np.ndarray, *, limit: int | None = None, deadline: Deadline | None = None
+    ) -> np.ndarray:
+        """``(len(sources), N)`` fewest moves from each source (``inf`` if unreachable).
+
+        ``limit`` stops the search at that many moves (farther nodes read ``inf``);
+        ``deadline`` is checked between the search's levels.
+        """
+        sources = np.atleast_1d(np.asarray(sources, dtype=int))
+        if limit is None and deadline is None and self.num_nodes <= SCIPY_NODES:
+            return self._distances(sources, weighted=False)
+        out = np.empty((len(sources), self.num_nodes))
+        for i, s in enumerate(sources.tolist()):
+            out[i] = breadth_first_hops(self.neighbors, s, limit=limit, deadline=deadline)
+        return out
 
     def lengths_from(self, sources: np.ndarray) -> np.ndarray:
         """``(len(sources), N)`` shortest Euclidean path lengths."""
@@ -170,6 +185,54 @@ class GridGraph:
                 tuple(self.cells[a]), tuple(self.cells[b]), length=float(self.step_length[mm])
             )
         return g
+
+
+# Up to this many nodes scipy's one call for all sources beats the per-source
+# numpy search; beyond, its adjacency matrix costs more memory than the search.
+SCIPY_NODES = 65_536
+
+
+def breadth_first_hops(
+    neighbors: np.ndarray,
+    source: int,
+    *,
+    limit: int | None = None,
+    deadline: Deadline | None = None,
+) -> np.ndarray:
+    """Fewest moves from ``source`` to every node (``inf`` beyond ``limit`` or unreachable).
+
+    A level-synchronous search vectorised over each frontier: memory is a few
+    arrays of the number of nodes, never an adjacency matrix.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import GridMap
+    >>> g = grid_graph(GridMap.from_rows(["...", ".@.", "..."]), moves=4)
+    >>> breadth_first_hops(g.neighbors, g.node((0, 0))).tolist()
+    [0.0, 1.0, 2.0, 1.0, 3.0, 2.0, 3.0, 4.0]
+    >>> breadth_first_hops(g.neighbors, g.node((0, 0)), limit=1).tolist()[:3]
+    [0.0, 1.0, inf]
+    """
+    n = neighbors.shape[0]
+    hops = np.full(n, np.inf)
+    seen = np.zeros(n, dtype=bool)
+    hops[source] = 0.0
+    seen[source] = True
+    frontier = np.array([source], dtype=np.int64)
+    level = 0
+    while len(frontier) and (limit is None or level < limit):
+        if deadline is not None:
+            deadline.check("graph building")
+        level += 1
+        nb = neighbors[frontier, 1:].ravel()
+        nb = nb[nb >= 0]
+        nb = nb[~seen[nb]]
+        if len(nb) == 0:
+            break
+        frontier = np.unique(nb)
+        seen[frontier] = True
+        hops[frontier] = level
+    return hops
 
 
 _GRAPH_CACHE: dict[tuple[int, int], tuple[weakref.ref, GridGraph]] = {}
@@ -224,94 +287,50 @@ def _opposite(offsets: np.ndarray, m: int) -> int:
     return int(np.nonzero((offsets == -offsets[m]).all(axis=1))[0][0])
 
 
-@dataclass(frozen=True, eq=False)
-class TimeExpandedGraph:
-    """One agent's pruned time-expanded graph ``G_tk``.
-
-    Node ``(v, t)`` exists where ``reach[t, v]``; an edge joins ``(u, t)`` and
-    ``(neighbors[u, m], t + 1)`` when both exist.
-    """
-
-    graph: GridGraph
-    horizon: int
-    start: int
-    goal: int
-    reach: np.ndarray
-
-    def __repr__(self) -> str:
-        cells = self.graph.cells
-        return (
-            f"TimeExpandedGraph(horizon={self.horizon}, start={tuple(cells[self.start].tolist())}, "
-            f"goal={tuple(cells[self.goal].tolist())}, nodes={self.num_nodes})"
-        )
-
-    @property
-    def is_empty(self) -> bool:
-        """True when no path reaches the goal within the horizon."""
-        return not bool(self.reach[0, self.start])
-
-    def layer(self, t: int) -> np.ndarray:
-        """Nodes kept at step ``t``."""
-        return np.flatnonzero(self.reach[t])
-
-    def edges(self, t: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Edges from step ``t`` to ``t + 1``: arrays ``(src, dst, move)``."""
-        src = self.layer(t)
-        nb = self.graph.neighbors[src]
-        ok = nb >= 0
-        ok[ok] = self.reach[t + 1, nb[ok]]
-        i, m = np.nonzero(ok)
-        return src[i], nb[i, m], m
-
-    @property
-    def num_nodes(self) -> int:
-        return int(self.reach.sum())
-
-    @property
-    def num_edges(self) -> int:
-        return sum(len(self.edges(t)[0]) for t in range(self.horizon))
-
-    def to_networkx(self):
-        """A :class:`networkx.DiGraph` with nodes ``((x, y), t)`` and edge ``length``."""
-        import networkx as nx
-
-        g = nx.DiGraph()
-        cells = [tuple(c) for c in self.graph.cells.tolist()]
-        for t in range(self.horizon + 1):
-            for v in self.layer(t).tolist():
-                g.add_node((cells[v], t))
-        for t in range(self.horizon):
-            src, dst, m = self.edges(t)
-            for a, b, mm in zip(src.tolist(), dst.tolist(), m.tolist()):
-                g.add_edge(
-                    (cells[a], t), (cells[b], t + 1), length=float(self.graph.step_length[mm])
-                )
-        return g
-
-
-def _prune(hops_start: np.ndarray, hops_goal: np.ndarray, horizon: int) -> np.ndarray:
-    t = np.arange(horizon + 1)[:, None]
-    return _readonly((hops_start[None, :] <= t) & (hops_goal[None, :] <= horizon - t))
+def _windowed(
+    graph: GridGraph, start: int, goal: int, hops_start: np.ndarray, hops_goal: np.ndarray, tau: int
+) -> TimeExpandedGraph:
+    """``(v, t)`` is kept where ``hops(start, v) <= t`` and ``hops(v, goal) <= tau - t``."""
+    window = np.flatnonzero(hops_start + hops_goal <= tau)
+    return TimeExpandedGraph(
+        graph,
+        int(tau),
+        int(start),
+        int(goal),
+        window=_readonly(window),
+        earliest=_readonly(hops_start[window].astype(np.int32)),
+        latest=_readonly((tau - hops_goal[window]).astype(np.int32)),
+    )
 
 
 def time_expanded_graph(
-    graph: GridGraph, start: Cell, goal: Cell, horizon: int
+    graph: GridGraph, start: Cell, goal: Cell, horizon: int, *, deadline: Deadline | None = None
 ) -> TimeExpandedGraph:
-    """The pruned time-expanded graph of one agent."""
+    """The pruned time-expanded graph of one agent (``deadline`` checked while building)."""
     s, g = graph.node(start), graph.node(goal)
-    hops = graph.hops_from(np.array([s, g]))
-    return TimeExpandedGraph(graph, int(horizon), s, g, _prune(hops[0], hops[1], int(horizon)))
+    hops = graph.hops_from(np.array([s, g]), deadline=deadline)
+    return _windowed(graph, s, g, hops[0], hops[1], int(horizon))
+
+
+_HOPS_CACHE: list[tuple[tuple, weakref.ref, tuple]] = []
 
 
 def _agent_hops(
-    scenario: Scenario,
+    scenario: Scenario, deadline: Deadline | None = None
 ) -> tuple[GridGraph, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The graph, start and goal nodes, and hops from every start and goal (last one cached)."""
     graph = grid_graph(scenario.grid, scenario.moves)
     starts = graph.nodes(scenario.starts)
     goals = graph.nodes(scenario.goals)
+    key = (id(graph), starts.tobytes(), goals.tobytes())
+    if _HOPS_CACHE and _HOPS_CACHE[0][0] == key and _HOPS_CACHE[0][1]() is graph:
+        return _HOPS_CACHE[0][2]
     k = len(starts)
-    hops = graph.hops_from(np.concatenate([starts, goals]))
-    return graph, starts, goals, hops[:k], hops[k:]
+    hops = _readonly(graph.hops_from(np.concatenate([starts, goals]), deadline=deadline))
+    out = (graph, starts, goals, hops[:k], hops[k:])
+    # One entry: the front door, the method and its bounds ask about the same scenario in turn.
+    _HOPS_CACHE[:] = [(key, weakref.ref(graph), out)]
+    return out
 
 
 def minimum_horizon(scenario: Scenario) -> float:
@@ -320,7 +339,7 @@ def minimum_horizon(scenario: Scenario) -> float:
     return float(hs[np.arange(len(goals)), goals].max())
 
 
-def default_horizon(scenario: Scenario) -> int:
+def default_horizon(scenario: Scenario, *, deadline: Deadline | None = None) -> int:
     """The scenario's horizon, or ``H0 + max(2, ceil(H0 / 4))`` (see the module docstring).
 
     Examples
@@ -332,7 +351,7 @@ def default_horizon(scenario: Scenario) -> int:
     """
     if scenario.horizon is not None:
         return scenario.horizon
-    _, _, goals, hs, _ = _agent_hops(scenario)
+    _, _, goals, hs, _ = _agent_hops(scenario, deadline)
     need = hs[np.arange(len(goals)), goals]
     finite = need[np.isfinite(need)]
     h0 = int(finite.max()) if len(finite) else 0
@@ -340,15 +359,23 @@ def default_horizon(scenario: Scenario) -> int:
 
 
 def time_expanded_graphs(
-    scenario: Scenario, horizon: int | None = None
+    scenario: Scenario, horizon: int | None = None, *, deadline: Deadline | None = None
 ) -> tuple[TimeExpandedGraph, ...]:
-    """Every agent's pruned time-expanded graph at ``horizon`` (default: :func:`default_horizon`)."""
+    """Every agent's pruned time-expanded graph at ``horizon`` (default: :func:`default_horizon`).
+
+    Raises
+    ------
+    TimeLimitReached
+        ``deadline`` ran out while the graphs were being built.
+    """
     tau = default_horizon(scenario) if horizon is None else int(horizon)
-    graph, starts, goals, hs, hg = _agent_hops(scenario)
-    return tuple(
-        TimeExpandedGraph(graph, tau, int(starts[k]), int(goals[k]), _prune(hs[k], hg[k], tau))
-        for k in range(len(starts))
-    )
+    graph, starts, goals, hs, hg = _agent_hops(scenario, deadline)
+    out = []
+    for k in range(len(starts)):
+        if deadline is not None:
+            deadline.check("graph building")
+        out.append(_windowed(graph, starts[k], goals[k], hs[k], hg[k], tau))
+    return tuple(out)
 
 
 def shortest_path_costs(scenario: Scenario) -> np.ndarray:

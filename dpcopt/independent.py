@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from dpcopt.deadline import Deadline, TimeLimitReached
 from dpcopt.graph import TimeExpandedGraph, default_horizon, grid_graph, time_expanded_graphs
 from dpcopt.paths import cheapest_path
 from dpcopt.result import Outcome
@@ -34,11 +35,24 @@ def infeasibility_reason(scenario: Scenario, tegs: tuple[TimeExpandedGraph, ...]
 
 
 def independent_paths(
-    scenario: Scenario, tegs: tuple[TimeExpandedGraph, ...]
+    scenario: Scenario,
+    tegs: tuple[TimeExpandedGraph, ...],
+    *,
+    deadline: Deadline | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Each agent's cheapest cells ``(K, tau + 1, 2)`` and costs ``(K,)`` on its own graph."""
+    """Each agent's cheapest cells ``(K, tau + 1, 2)`` and costs ``(K,)`` on its own graph.
+
+    Raises
+    ------
+    TimeLimitReached
+        ``deadline`` ran out between two agents.
+    """
     graph = tegs[0].graph
-    searches = [cheapest_path(teg, scenario.cost) for teg in tegs]
+    searches = []
+    for teg in tegs:
+        if deadline is not None:
+            deadline.check("the independent paths")
+        searches.append(cheapest_path(teg, scenario.cost, deadline=deadline))
     paths = np.stack([graph.cells[s.nodes] for s in searches])
     return paths, np.array([s.cost for s in searches])
 
@@ -48,15 +62,20 @@ def solve_independent(
 ) -> Outcome:
     """Solve each agent alone on its pruned time-expanded graph.
 
-    ``time_limit`` and ``progress`` are accepted for uniformity; the method is
-    a single pass of shortest paths.
+    ``progress`` is accepted for uniformity; the method is a single pass of
+    shortest paths. ``time_limit`` is checked while the graphs are built and
+    between agents: when it runs out the outcome is ``unknown``.
     """
-    horizon = default_horizon(scenario)
-    tegs = time_expanded_graphs(scenario, horizon)
-    reason = infeasibility_reason(scenario, tegs)
-    if reason is not None:
-        return Outcome("infeasible", horizon=horizon, message=reason)
-    paths, costs = independent_paths(scenario, tegs)
+    deadline = Deadline(time_limit)
+    try:
+        horizon = default_horizon(scenario, deadline=deadline)
+        tegs = time_expanded_graphs(scenario, horizon, deadline=deadline)
+        reason = infeasibility_reason(scenario, tegs)
+        if reason is not None:
+            return Outcome("infeasible", horizon=horizon, message=reason)
+        paths, costs = independent_paths(scenario, tegs, deadline=deadline)
+    except TimeLimitReached as exc:
+        return Outcome("unknown", horizon=scenario.horizon, message=str(exc))
     return Outcome(
         "optimal",
         paths=paths,

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dpcopt.deadline import Deadline
 from dpcopt.graph import TimeExpandedGraph
 
 __all__ = ["PathSearch", "cheapest_path"]
@@ -46,6 +47,7 @@ def cheapest_path(
     *,
     node_penalty: np.ndarray | None = None,
     edge_penalty: np.ndarray | None = None,
+    deadline: Deadline | None = None,
 ) -> PathSearch:
     """The exact minimum-price path from start to goal in ``teg``.
 
@@ -57,6 +59,8 @@ def cheapest_path(
         Added when the path is at node ``v`` at step ``t``.
     edge_penalty : (tau, N, M) array, optional
         Added for the move ``m`` arriving at ``v`` at step ``t + 1``.
+    deadline : Deadline, optional
+        Checked at every step; raises :class:`~dpcopt.deadline.TimeLimitReached`.
 
     Returns
     -------
@@ -92,12 +96,14 @@ def cheapest_path(
     done = val[goal] if (timed and teg.start == goal) else np.inf
     stayed_done = np.zeros(tau, dtype=bool)
     for t in range(tau):
+        if deadline is not None:
+            deadline.check("the path search")
         cand = val[pred] + step
         if edge_penalty is not None:
             cand += edge_penalty[t]
         m = np.argmin(cand, axis=1)
         best = cand[rows, m]
-        best[~teg.reach[t + 1]] = np.inf
+        best[~teg.mask(t + 1)] = np.inf
         if node_penalty is not None:
             best += node_penalty[t + 1]
         choice[t] = m

@@ -164,6 +164,8 @@ def parse_yaml(text: str, *, file: str | None = None, key: str = "file") -> Any:
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         kind = "error" if isinstance(exc, yaml.constructor.ConstructorError) else "syntax error"
         raise ScenarioError(f"YAML {kind}{where}: {problem}", file=file, key=key) from None
+    except RecursionError:
+        raise ScenarioError("YAML nested too deeply", file=file, key=key) from None
 
 
 # -- JSON ----------------------------------------------------------------------
@@ -216,7 +218,11 @@ def _duplicate_lines(text: str, key: str) -> tuple[int, int] | None:
 
 
 def parse_json(
-    text: str, *, file: str | None = None, key: str = "file", error: type[InputError] = ScenarioError
+    text: str,
+    *,
+    file: str | None = None,
+    key: str = "file",
+    error: type[InputError] = ScenarioError,
 ) -> Any:
     """Parse JSON, rejecting a key repeated in one object (naming both lines).
 

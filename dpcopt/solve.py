@@ -16,10 +16,13 @@ import inspect
 import math
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from os import PathLike
 from typing import Any
 
+from dpcopt.deadline import Deadline, TimeLimitReached
 from dpcopt.errors import InputError, OptionError
+from dpcopt.feasibility import preflight
 from dpcopt.result import SUCCESS, Outcome, Result, relative_gap
 from dpcopt.scenario import Scenario
 
@@ -84,7 +87,9 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
     method : {"dpc", "independent", "milp", "lp", "qp"}
     **options
         The method's options (see :func:`method_options`); every method takes
-        ``time_limit`` (seconds) and ``progress`` (a bar on stderr).
+        ``time_limit`` (seconds) and ``progress`` (a bar on stderr). The front door
+        also takes ``memory_limit`` (GB, default 4): a solve whose estimated
+        memory exceeds it is refused (see :mod:`dpcopt.memory`).
 
     Returns
     -------
@@ -109,6 +114,7 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
             value=type(scenario).__name__,
         )
     func = _method(method)
+    memory_limit = options.pop("memory_limit", None)  # the front door's, not the method's
     valid = method_options(method)
     unknown = sorted(set(options) - set(valid))
     if unknown:
@@ -136,7 +142,26 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
         except InputError as exc:
             raise OptionError(exc.reason, key="horizon", value=options["horizon"]) from None
     start = time.perf_counter()
-    outcome = func(scenario, **options)
+    # Cheap proofs of infeasibility and the memory estimate come before the method builds anything.
+    deadline = Deadline(time_limit)
+    try:
+        # Bounded work (one search per start and goal, cached for the method): not timed out,
+        # so that a method can still return the plan it finds first, however short the limit.
+        reason = preflight(scenario, method, memory_limit=memory_limit)
+        if reason is not None:
+            outcome = Outcome("infeasible", horizon=scenario.horizon, message=reason)
+        else:
+            if time_limit is not None:  # the limit covers the checks too
+                options["time_limit"] = max(deadline.remaining(), 1e-3)
+            outcome = func(scenario, **options)
+            if time_limit is not None and outcome.message:  # say the limit the user gave
+                given, left = (
+                    f"time limit of {time_limit:g} s",
+                    f"time limit of {options['time_limit']:g} s",
+                )
+                outcome = replace(outcome, message=outcome.message.replace(left, given))
+    except TimeLimitReached as exc:  # a stage that could not return a partial result
+        outcome = Outcome("unknown", horizon=scenario.horizon, message=str(exc))
     elapsed = time.perf_counter() - start
     return finish(scenario, method, outcome, elapsed)
 

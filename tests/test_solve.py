@@ -87,10 +87,16 @@ def test_result_serialises_to_the_contract():
 
 
 def test_communication_breaks_the_independent_plan_of_a_chain():
+    # The pair must stay in range until step 3 only (in range at the ends: not provably
+    # infeasible up front); under the time rule "a" moves at once, so it is 3+ away at step 3.
     s = Scenario(
         grid=GridMap.empty(6, 3),
         agents=(Agent("a", (0, 0), (5, 0)), Agent("b", (0, 2), (0, 2))),
-        communication=(CommunicationWindow(0, None, ((0, 1),), 3.0),),
+        cost="time",
+        communication=(
+            CommunicationWindow(0, 3, ((0, 1),), 3.0),
+            CommunicationWindow(4, 6, (), 3.0),
+        ),
         horizon=6,
     )
     r = dpcopt.solve(s, method="independent")

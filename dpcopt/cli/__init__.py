@@ -63,6 +63,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as exc:
         sys.stderr.write(f"dpcopt {args.command}: {exc}\n")
         return 2
+    except MemoryError:  # the estimate of dpcopt.memory let through more than fits
+        sys.stderr.write(
+            f"dpcopt {args.command}: out of memory; lower --memory-limit (GB) so that such a"
+            " solve is refused up front, or use a smaller map, horizon or team\n"
+        )
+        return 2
     except BrokenPipeError:  # `dpcopt solve ... | head`
         return 0
     except KeyboardInterrupt:

@@ -42,6 +42,12 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--time-limit", type=float, metavar="S", help="seconds the method may take")
     p.add_argument("--horizon", type=int, metavar="T", help="override the scenario's horizon")
     p.add_argument(
+        "--memory-limit",
+        type=float,
+        metavar="GB",
+        help="refuse a solve whose estimated memory exceeds this (default 4 GB)",
+    )
+    p.add_argument(
         "--option",
         "-o",
         action="append",
@@ -102,6 +108,8 @@ def run(args: argparse.Namespace) -> int:
     options = parse_options(args.option)
     if args.time_limit is not None:
         options["time_limit"] = args.time_limit
+    if args.memory_limit is not None:
+        options["memory_limit"] = args.memory_limit
     options.setdefault("progress", not args.quiet and sys.stderr.isatty())
     result = solve(scenario, method=args.method, **options)
 

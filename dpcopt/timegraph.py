@@ -1,0 +1,141 @@
+"""One agent's pruned time-expanded graph, stored by its time window (see :mod:`dpcopt.graph`)."""
+
+from __future__ import annotations
+
+from dataclasses import InitVar, dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from dpcopt.graph import GridGraph
+
+__all__ = ["TimeExpandedGraph"]
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class TimeExpandedGraph:
+    """One agent's pruned time-expanded graph ``G_tk``.
+
+    Node ``(v, t)`` exists where ``mask(t)[v]``; an edge joins ``(u, t)`` and
+    ``(neighbors[u, m], t + 1)`` when both exist.
+
+    Stored as a *window*: the nodes ``v`` on some start-goal path within the
+    horizon, each with the steps ``earliest[i] <= t <= latest[i]`` at which it
+    can be used. Its memory grows with the cells within the time window, not
+    with the map. A dense ``(tau + 1, N)`` table can be given instead (the 5th
+    argument, e.g. a graph trimmed further); :attr:`reach` builds the dense
+    table on demand for the callers that index it.
+    """
+
+    graph: GridGraph
+    horizon: int
+    start: int
+    goal: int
+    dense: InitVar[np.ndarray | None] = None
+    window: np.ndarray | None = None
+    earliest: np.ndarray | None = None
+    latest: np.ndarray | None = None
+
+    def __post_init__(self, dense: np.ndarray | None) -> None:
+        object.__setattr__(self, "_dense", None)
+        if dense is not None:
+            dense = np.asarray(dense, dtype=bool)
+            if dense.shape != (self.horizon + 1, self.graph.num_nodes):
+                raise ValueError(
+                    f"reach: expected shape {(self.horizon + 1, self.graph.num_nodes)},"
+                    f" got {dense.shape}"
+                )
+            used = dense.any(axis=0)
+            window = np.flatnonzero(used)
+            cols = dense[:, window]
+            earliest = np.argmax(cols, axis=0)
+            latest = self.horizon - np.argmax(cols[::-1], axis=0)
+            object.__setattr__(self, "_dense", _readonly(dense))
+            object.__setattr__(self, "window", _readonly(window))
+            object.__setattr__(self, "earliest", _readonly(earliest.astype(np.int32)))
+            object.__setattr__(self, "latest", _readonly(latest.astype(np.int32)))
+        elif self.window is None or self.earliest is None or self.latest is None:
+            raise ValueError("expected a dense reach table or window, earliest and latest")
+
+    def __repr__(self) -> str:
+        cells = self.graph.cells
+        return (
+            f"TimeExpandedGraph(horizon={self.horizon}, start={tuple(cells[self.start].tolist())}, "
+            f"goal={tuple(cells[self.goal].tolist())}, nodes={self.num_nodes})"
+        )
+
+    @property
+    def is_empty(self) -> bool:
+        """True when no path reaches the goal within the horizon."""
+        if self._dense is not None:
+            return not bool(self._dense[0, self.start])
+        return len(self.window) == 0
+
+    def _active(self, t: int) -> np.ndarray:
+        return (self.earliest <= t) & (t <= self.latest)
+
+    def layer(self, t: int) -> np.ndarray:
+        """Nodes kept at step ``t``."""
+        if self._dense is not None:
+            return np.flatnonzero(self._dense[t])
+        return self.window[self._active(t)]
+
+    def mask(self, t: int) -> np.ndarray:
+        """``(N,)`` bool: the nodes kept at step ``t``."""
+        if self._dense is not None:
+            return self._dense[t]
+        out = np.zeros(self.graph.num_nodes, dtype=bool)
+        out[self.layer(t)] = True
+        return out
+
+    @property
+    def reach(self) -> np.ndarray:
+        """The dense ``(tau + 1, N)`` table ``reach[t, v]`` (built once, on first use)."""
+        if self._dense is None:
+            t = np.arange(self.horizon + 1)[:, None]
+            dense = np.zeros((self.horizon + 1, self.graph.num_nodes), dtype=bool)
+            dense[:, self.window] = (self.earliest[None, :] <= t) & (t <= self.latest[None, :])
+            object.__setattr__(self, "_dense", _readonly(dense))
+        return self._dense
+
+    def edges(self, t: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Edges from step ``t`` to ``t + 1``: arrays ``(src, dst, move)``."""
+        src = self.layer(t)
+        nb = self.graph.neighbors[src]
+        ok = nb >= 0
+        ok[ok] = self.mask(t + 1)[nb[ok]]
+        i, m = np.nonzero(ok)
+        return src[i], nb[i, m], m
+
+    @property
+    def num_nodes(self) -> int:
+        if self._dense is not None:
+            return int(self._dense.sum())
+        return int(np.maximum(0, self.latest.astype(np.int64) - self.earliest + 1).sum())
+
+    @property
+    def num_edges(self) -> int:
+        return sum(len(self.edges(t)[0]) for t in range(self.horizon))
+
+    def to_networkx(self):
+        """A :class:`networkx.DiGraph` with nodes ``((x, y), t)`` and edge ``length``."""
+        import networkx as nx
+
+        g = nx.DiGraph()
+        cells = [tuple(c) for c in self.graph.cells.tolist()]
+        for t in range(self.horizon + 1):
+            for v in self.layer(t).tolist():
+                g.add_node((cells[v], t))
+        for t in range(self.horizon):
+            src, dst, m = self.edges(t)
+            for a, b, mm in zip(src.tolist(), dst.tolist(), m.tolist()):
+                g.add_edge(
+                    (cells[a], t), (cells[b], t + 1), length=float(self.graph.step_length[mm])
+                )
+        return g
