@@ -178,11 +178,12 @@ def preflight(
     *,
     memory_limit: float | None = None,
     deadline: Deadline | None = None,
+    infeasibility: bool = True,
 ) -> str | None:
     """What the front door checks before any method runs.
 
     Returns :func:`quick_infeasibility`'s reason (the result is then
-    ``infeasible``), or ``None``. Before the method allocates anything, the
+    ``infeasible``), or ``None`` (always ``None`` when ``infeasibility`` is False). Before the method allocates anything, the
     memory estimate of :func:`dpcopt.memory.check_memory` is checked twice:
     first at a horizon bound read off the endpoints (no search at all, so a
     hopeless 2000x2000 solve is refused at once), then at the real horizon.
@@ -196,7 +197,7 @@ def preflight(
     """
     if memory_limit is not None:
         check_limit(memory_limit)
-    reason = quick_infeasibility(scenario)
+    reason = quick_infeasibility(scenario) if infeasibility else None
     if reason is not None:
         return reason
     if scenario.horizon is not None:

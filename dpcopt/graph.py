@@ -147,7 +147,7 @@ class GridGraph:
         ``deadline`` is checked between the search's levels.
         """
         sources = np.atleast_1d(np.asarray(sources, dtype=int))
-        if limit is None and deadline is None and self.num_nodes <= SCIPY_NODES:
+        if limit is None and self.num_nodes <= SCIPY_NODES:  # fast enough to need no deadline
             return self._distances(sources, weighted=False)
         out = np.empty((len(sources), self.num_nodes))
         for i, s in enumerate(sources.tolist()):

@@ -89,7 +89,9 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
         The method's options (see :func:`method_options`); every method takes
         ``time_limit`` (seconds) and ``progress`` (a bar on stderr). The front door
         also takes ``memory_limit`` (GB, default 4): a solve whose estimated
-        memory exceeds it is refused (see :mod:`dpcopt.memory`).
+        memory exceeds it is refused (see :mod:`dpcopt.memory`); and
+        ``precheck`` (default True): False skips the cheap infeasibility
+        proofs of :mod:`dpcopt.feasibility`, to test a method's own proofs.
 
     Returns
     -------
@@ -114,7 +116,11 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
             value=type(scenario).__name__,
         )
     func = _method(method)
-    memory_limit = options.pop("memory_limit", None)  # the front door's, not the method's
+    # The front door's own options, not the method's.
+    memory_limit = options.pop("memory_limit", None)
+    precheck = options.pop("precheck", True)
+    if not isinstance(precheck, bool):
+        raise OptionError("expected true or false", key="precheck", value=precheck)
     valid = method_options(method)
     unknown = sorted(set(options) - set(valid))
     if unknown:
@@ -147,7 +153,7 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
     try:
         # Bounded work (one search per start and goal, cached for the method): not timed out,
         # so that a method can still return the plan it finds first, however short the limit.
-        reason = preflight(scenario, method, memory_limit=memory_limit)
+        reason = preflight(scenario, method, memory_limit=memory_limit, infeasibility=precheck)
         if reason is not None:
             outcome = Outcome("infeasible", horizon=scenario.horizon, message=reason)
         else:

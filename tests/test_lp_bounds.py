@@ -39,9 +39,9 @@ def test_an_infeasible_relaxation_proves_infeasibility():
         horizon=3,
         communication=(CommunicationWindow(0, None, ((0, 1),), 2.0),),
     )
-    r = dpcopt.solve(s, method="lp")
+    r = dpcopt.solve(s, method="lp", precheck=False)  # the LP's own proof, not the front door's
     assert r.status == "infeasible" and "LP relaxation is infeasible" in r.message
-    assert dpcopt.solve(s, method="milp").status == "infeasible"
+    assert dpcopt.solve(s, method="milp", precheck=False).status == "infeasible"
 
 
 def test_the_time_rule_bound_is_rounded_up_and_fractional_is_unknown():

@@ -127,10 +127,10 @@ def test_relaxation_infeasible_between_fixed_ends_is_infeasible():
             CommunicationWindow(5, 5, (), 3.0),
         ),
     )
-    r = solve(s, method="qp", mode="bound")
+    r = solve(s, method="qp", mode="bound", precheck=False)  # the relaxation's own proof
     assert r.status == "infeasible" and "certificate" in r.message
     # Without the reach boxes and step limits the relaxation lets them jump together.
-    loose = solve(s, method="qp", mode="bound", tighten=False)
+    loose = solve(s, method="qp", mode="bound", tighten=False, precheck=False)
     assert loose.status == "unknown" and loose.extra["energy_bound"] > 0
 
 

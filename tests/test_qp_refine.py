@@ -190,7 +190,7 @@ def test_invalid_starting_plan_is_not_refined():
 
 def test_infeasible_start_method_is_reported_as_infeasible():
     s = Scenario(grid=GridMap.from_rows([".@."]), agents=(Agent("a", (0, 0), (2, 0)),), horizon=3)
-    r = solve(s, method="qp", start="independent")
+    r = solve(s, method="qp", start="independent", precheck=False)  # not the front door's proof
     assert r.status == "infeasible" and "independent" in r.message
 
 
