@@ -1,4 +1,4 @@
-"""Benchmark: formation control of a large team (issue 6 target: 100 agents, 350 s, 0.01 s, <= 10 s).
+"""Benchmark: formation control of a large team (target: 100 agents, 350 s, 0.01 s, <= 10 s).
 
 A leader and a square grid of followers on a 60 m circle; each follower uses
 its grid neighbours' information (a spanning tree rooted at the leader),

@@ -1,6 +1,6 @@
 """Loading a MovingAI scenario and building every pruned time-expanded graph.
 
-Issue 2's target: random-32-32-10 with 50 agents, default horizon, under 1 s.
+The target: random-32-32-10 with 50 agents, default horizon, under 1 s.
 
     python benchmarks/bench_foundation.py [--repeat 7]
 """

@@ -1,4 +1,4 @@
-"""The exact MILP on issue 4's benchmark families: time to optimality, and DPC's gap.
+"""The exact MILP on the benchmark families: time to optimality, and DPC's gap.
 
     python benchmarks/bench_milp.py                       # every part (a few minutes)
     python benchmarks/bench_milp.py --part crossing --repeat 5

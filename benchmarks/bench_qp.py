@@ -1,6 +1,6 @@
 """The continuous formulation: refinement (length reduction, time) and the energy bound.
 
-Issue 5's benchmark: refined trajectories versus the grid plans they start
+The benchmark: refined trajectories versus the grid plans they start
 from, on the example scenarios and on 8 agents of random-32-32-10 (the
 MovingAI scens ``random-1..N``, MAPF conventions). Grid plans come from
 ``--start`` (default ``dpc``). Times are medians over ``--repeat`` runs of

@@ -1,4 +1,4 @@
-# DPC's distance-constrained benchmark (issue 3): 8 vehicles cross the MovingAI
+# DPC's distance-constrained benchmark: 8 vehicles cross the MovingAI
 # map random-32-32-10 (32x32, 10% obstacles) from the top-left corner to the
 # bottom-right one in a 4x2 formation of spacing 2. Communication pi = 4 on a
 # spanning tree of the team (a comb: v0-v1-v2-v3, v0-v4, v4-v5-v6-v7), and

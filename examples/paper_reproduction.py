@@ -12,7 +12,7 @@ and writes into the output folder (default ``paper-output/``):
 - ``fig2.png`` (paths in 3-D (x, y, t) and 2-D), ``fig3.png`` / ``fig4.png``
   (tracking error in x / y against time), ``fig5.png`` (as Fig. 2 with obstacles);
 - ``parameters.json|md``: every parameter of both runs;
-- ``comparison.md``: our numbers against the paper's, and the checks of issue 6.
+- ``comparison.md``: our numbers against the paper's, and the checks of the reproduction.
 
 The folder is never overwritten blindly: an existing folder is reused only
 when everything in it was written by this script (listed in its manifest
@@ -227,7 +227,7 @@ def comparison(metrics: dict[str, dict[str, Any]], t1: list[list[Any]]) -> str:
         "definitions of approach time and distance; ours are written in table2.md and every",
         "parameter is in parameters.md, so the numbers compare in kind, not digit by digit.",
         "",
-        "## Checks (issue 6)",
+        "## Checks",
         "",
     ]
     for case, m in metrics.items():
