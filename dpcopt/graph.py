@@ -8,8 +8,15 @@ Every planner and formulation builds on this one module:
   diagonal that cuts a corner).
 - :class:`TimeExpandedGraph`: ``G_k x {0..tau}`` pruned to the nodes an agent
   can use: ``(v, t)`` is kept only where ``hops(start, v) <= t`` and
-  ``hops(v, goal) <= tau - t`` (hops = fewest moves, from scipy's sparse
-  graph routines).
+  ``hops(v, goal) <= tau - t`` (hops = fewest moves: scipy's sparse graph
+  routines on small maps, :func:`breadth_first_hops` on large ones). It is
+  stored by its window (the cells with ``hops(start, v) + hops(v, goal) <=
+  tau`` and their first and last steps), so its memory grows with the cells an
+  agent can reach in time, not with the map; the dense ``(tau + 1, N)`` table
+  is built only for the callers that ask for ``reach``.
+
+Builders take an optional :class:`~dpcopt.deadline.Deadline`, checked between
+agents and between the levels of each search.
 
 Default horizon (:func:`default_horizon`): ``H0 + max(2, ceil(H0 / 4))``,
 where ``H0`` is the largest number of moves any agent needs alone. Waiting is
