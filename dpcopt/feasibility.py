@@ -14,19 +14,19 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import ndimage
 
 from dpcopt.deadline import Deadline
-from dpcopt.graph import (
-    breadth_first_hops,
-    default_horizon,
-    grid_graph,
-    time_expanded_graphs,
-)
+from dpcopt.graph import agent_moves, default_horizon, time_expanded_graphs
 from dpcopt.memory import check_limit, check_memory
 from dpcopt.scenario import Scenario
 
-__all__ = ["quick_infeasibility", "step_length_bound", "preflight"]
+__all__ = [
+    "quick_infeasibility",
+    "endpoint_infeasibility",
+    "reach_infeasibility",
+    "step_length_bound",
+    "preflight",
+]
 
 TOLERANCE = 1e-9  # the contract's tolerance on distances
 
@@ -65,12 +65,37 @@ def quick_infeasibility(scenario: Scenario, horizon: int | None = None) -> str |
     "horizon 5 is too short: agent 'a' needs at least 8 steps"
     """
     tau = scenario.horizon if horizon is None else int(horizon)
+    return endpoint_infeasibility(scenario, tau) or reach_infeasibility(scenario, tau)
+
+
+def endpoint_infeasibility(scenario: Scenario, horizon: int | None = None) -> str | None:
+    """The tests of :func:`quick_infeasibility` that read only the endpoints (no search)."""
     return (
         _separation(scenario)
-        or _communication(scenario, tau)
-        or _components(scenario)
-        or _too_short(scenario, tau)
+        or _communication(scenario, horizon)
+        or _too_short_on_open_map(scenario, horizon)
     )
+
+
+def reach_infeasibility(
+    scenario: Scenario, horizon: int | None = None, *, deadline: Deadline | None = None
+) -> str | None:
+    """A goal unreachable from its start, or farther than ``horizon`` moves.
+
+    One search per start, the one every method needs for its graphs (cached
+    in :mod:`dpcopt.graph`, so the method does not search again).
+    """
+    need = agent_moves(scenario, deadline=deadline)
+    names = scenario.agent_names
+    for k in np.flatnonzero(~np.isfinite(need)):
+        return f"the goal of agent {names[k]!r} is unreachable from its start"
+    if horizon is not None:
+        for k in np.flatnonzero(need > horizon):
+            return (
+                f"horizon {horizon} is too short: agent {names[k]!r} needs at least"
+                f" {int(need[k])} steps"
+            )
+    return None
 
 
 def _distances(cells: np.ndarray) -> np.ndarray:
@@ -142,17 +167,7 @@ def _communication(s: Scenario, tau: int | None) -> str | None:
     return None
 
 
-def _components(s: Scenario) -> str | None:
-    # A diagonal move needs both orthogonal cells free, so it joins no new
-    # cells: 4-connected components are the components under both move sets.
-    labels, _ = ndimage.label(s.grid.free)
-    for a in s.agents:
-        if labels[a.start[1], a.start[0]] != labels[a.goal[1], a.goal[0]]:
-            return f"the goal of agent {a.name!r} is unreachable from its start"
-    return None
-
-
-def _too_short(s: Scenario, tau: int | None) -> str | None:
+def _too_short_on_open_map(s: Scenario, tau: int | None) -> str | None:
     if tau is None:
         return None
     d = np.abs(s.goals - s.starts)
@@ -162,13 +177,6 @@ def _too_short(s: Scenario, tau: int | None) -> str | None:
         return (
             f"horizon {tau} is too short: agent {names[k]!r} needs at least {int(lower[k])} steps"
         )
-    graph = grid_graph(s.grid, s.moves)
-    for k, a in enumerate(s.agents):
-        source, goal = graph.node(a.start), graph.node(a.goal)
-        if np.isfinite(breadth_first_hops(graph.neighbors, source, limit=tau)[goal]):
-            continue
-        need = breadth_first_hops(graph.neighbors, source)[goal]
-        return f"horizon {tau} is too short: agent {names[k]!r} needs at least {int(need)} steps"
     return None
 
 
@@ -197,7 +205,7 @@ def preflight(
     """
     if memory_limit is not None:
         check_limit(memory_limit)
-    reason = quick_infeasibility(scenario) if infeasibility else None
+    reason = endpoint_infeasibility(scenario) if infeasibility else None
     if reason is not None:
         return reason
     if scenario.horizon is not None:
@@ -207,6 +215,9 @@ def preflight(
         h0 = int((d.max(axis=1) if scenario.moves == 8 else d.sum(axis=1)).max())
         tau = h0 + max(2, math.ceil(h0 / 4))  # default_horizon's rule, at a lower bound of H0
     check_memory(scenario, method, tau, limit_gb=memory_limit)
+    reason = reach_infeasibility(scenario, deadline=deadline) if infeasibility else None
+    if reason is not None:
+        return reason
     if scenario.horizon is None:
         tau = default_horizon(scenario, deadline=deadline)
     nodes = None

@@ -62,6 +62,7 @@ __all__ = [
     "minimum_horizon",
     "MOVE_OFFSETS",
     "breadth_first_hops",
+    "agent_moves",
 ]
 
 # Index 0 is always the wait; orthogonal moves next, then diagonals.
@@ -338,6 +339,21 @@ def _agent_hops(
     # One entry: the front door, the method and its bounds ask about the same scenario in turn.
     _HOPS_CACHE[:] = [(key, weakref.ref(graph), out)]
     return out
+
+
+def agent_moves(scenario: Scenario, *, deadline: Deadline | None = None) -> np.ndarray:
+    """``(K,)`` the fewest moves each agent needs alone (``inf`` if its goal is unreachable).
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.from_rows(["...", "@@@", "..."]), agents=(Agent("a", (0, 0), (2, 0)),
+    ...     Agent("b", (0, 2), (0, 0))))
+    >>> agent_moves(s).tolist()
+    [2.0, inf]
+    """
+    _, _, goals, hs, _ = _agent_hops(scenario, deadline)
+    return hs[np.arange(len(goals)), goals]
 
 
 def minimum_horizon(scenario: Scenario) -> float:
