@@ -201,7 +201,8 @@ def preflight(
     InputError
         The solve would need more than ``memory_limit`` GB (default 4).
     TimeLimitReached
-        ``deadline`` ran out while the horizon was being computed.
+        ``deadline`` ran out while searching a large map (small maps are
+        searched in one call that does not check it).
     """
     if memory_limit is not None:
         check_limit(memory_limit)
@@ -222,6 +223,6 @@ def preflight(
         tau = default_horizon(scenario, deadline=deadline)
     nodes = None
     if method in ("milp", "lp"):
-        nodes = sum(g.num_nodes for g in time_expanded_graphs(scenario, tau, deadline=deadline))
+        nodes = sum(g.num_nodes for g in time_expanded_graphs(scenario, tau))
     check_memory(scenario, method, tau, limit_gb=memory_limit, graph_nodes=nodes)
     return None

@@ -151,9 +151,11 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
     # Cheap proofs of infeasibility and the memory estimate come before the method builds anything.
     deadline = Deadline(time_limit)
     try:
-        # Bounded work (one search per start and goal, cached for the method): not timed out,
-        # so that a method can still return the plan it finds first, however short the limit.
-        reason = preflight(scenario, method, memory_limit=memory_limit, infeasibility=precheck)
+        # One search per start and goal, cached for the method; the deadline stops it on
+        # large maps only, so that a method may still return a first plan on a small one.
+        reason = preflight(
+            scenario, method, memory_limit=memory_limit, deadline=deadline, infeasibility=precheck
+        )
         if reason is not None:
             outcome = Outcome("infeasible", horizon=scenario.horizon, message=reason)
         else:
