@@ -17,6 +17,7 @@ from dpcopt.outputs import (
     check_outputs,
     write_output,
 )
+from dpcopt.readers import StrictLoader
 from dpcopt.solve import METHODS, solve
 
 __all__ = ["add_parser", "run", "parse_options"]
@@ -67,7 +68,7 @@ def parse_options(items: list[str]) -> dict[str, Any]:
 
     Examples
     --------
-    >>> parse_options(["seed=3", "mip_gap=0.01", "improve=false", "update=synchronous"])
+    >>> parse_options(["seed=3", "mip_gap=1e-2", "improve=false", "update=synchronous"])
     {'seed': 3, 'mip_gap': 0.01, 'improve': False, 'update': 'synchronous'}
     """
     out: dict[str, Any] = {}
@@ -76,7 +77,8 @@ def parse_options(items: list[str]) -> dict[str, Any]:
         if not sep or not key.strip():
             raise OptionError("expected KEY=VALUE", key="--option", value=item)
         try:
-            out[key.strip()] = yaml.safe_load(value) if value.strip() else None
+            # the project's loader: YAML 1.2 floats, so -o mip_gap=1e-3 is a number
+            out[key.strip()] = yaml.load(value, Loader=StrictLoader) if value.strip() else None  # noqa: S506
         except yaml.YAMLError:
             out[key.strip()] = value
     return out
