@@ -40,15 +40,20 @@ from __future__ import annotations
 
 import math
 import weakref
-from dataclasses import dataclass
-from functools import cached_property
 
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import shortest_path
 
 from dpcopt.deadline import Deadline
-from dpcopt.scenario import Cell, GridMap, Scenario
+from dpcopt.gridgraph import (
+    _GRAPH_CACHE,  # noqa: F401 - benchmarks/bench_foundation.py clears it
+    MOVE_OFFSETS,
+    SCIPY_NODES,
+    GridGraph,
+    _readonly,
+    breadth_first_hops,
+    grid_graph,
+)
+from dpcopt.scenario import Cell, Scenario
 from dpcopt.timegraph import TimeExpandedGraph
 
 __all__ = [
@@ -63,236 +68,8 @@ __all__ = [
     "MOVE_OFFSETS",
     "breadth_first_hops",
     "agent_moves",
+    "SCIPY_NODES",
 ]
-
-# Index 0 is always the wait; orthogonal moves next, then diagonals.
-MOVE_OFFSETS = {
-    4: ((0, 0), (1, 0), (0, 1), (-1, 0), (0, -1)),
-    8: ((0, 0), (1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1)),
-}
-
-
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a.setflags(write=False)
-    return a
-
-
-@dataclass(frozen=True, eq=False)
-class GridGraph:
-    """The free cells of a grid as a graph, stored as arrays.
-
-    Attributes
-    ----------
-    cells : (N, 2) int array
-        ``(x, y)`` of node ``n``.
-    index : (H, W) int array
-        Node of cell ``(x, y)`` at ``index[y, x]``, ``-1`` for blocked cells.
-    offsets : (M, 2) int array
-        Move ``m`` goes from ``(x, y)`` to ``(x, y) + offsets[m]``; ``m = 0`` waits.
-    step_length : (M,) float array
-        Euclidean length of each move (0 for the wait).
-    neighbors : (N, M) int array
-        Node reached by move ``m`` from node ``n``, or ``-1`` if illegal.
-    predecessors : (N, M) int array
-        Node from which move ``m`` arrives at node ``n``, or ``-1``.
-    """
-
-    width: int
-    height: int
-    moves: int
-    cells: np.ndarray
-    index: np.ndarray
-    offsets: np.ndarray
-    step_length: np.ndarray
-    neighbors: np.ndarray
-    predecessors: np.ndarray
-
-    def __repr__(self) -> str:
-        return f"GridGraph({self.width}x{self.height}, {self.num_nodes} free cells, moves={self.moves})"
-
-    @property
-    def num_nodes(self) -> int:
-        return int(self.cells.shape[0])
-
-    @property
-    def num_moves(self) -> int:
-        return int(self.offsets.shape[0])
-
-    def node(self, cell: Cell) -> int:
-        """Node of a free cell; ``ValueError`` for a blocked or outside cell."""
-        x, y = int(cell[0]), int(cell[1])
-        if not (0 <= x < self.width and 0 <= y < self.height) or self.index[y, x] < 0:
-            raise ValueError(f"cell {[x, y]} is not a free cell of the map")
-        return int(self.index[y, x])
-
-    def nodes(self, cells: np.ndarray) -> np.ndarray:
-        """Nodes of an ``(..., 2)`` array of cells (``-1`` for blocked cells)."""
-        cells = np.asarray(cells, dtype=int)
-        return self.index[cells[..., 1], cells[..., 0]]
-
-    def move_cost(self, cost_rule: str) -> np.ndarray:
-        """Cost of each move under a rule: Euclidean length, or 1 per step."""
-        return self.step_length if cost_rule == "distance" else np.ones(self.num_moves)
-
-    @cached_property
-    def _edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        src, m = np.nonzero(self.neighbors[:, 1:] >= 0)
-        m = m + 1
-        return src, self.neighbors[src, m], m
-
-    def adjacency(self, *, weighted: bool) -> csr_matrix:
-        """Sparse adjacency without waits: move length, or 1 when unweighted."""
-        src, dst, m = self._edges
-        w = self.step_length[m] if weighted else np.ones(len(m))
-        return csr_matrix((w, (src, dst)), shape=(self.num_nodes, self.num_nodes))
-
-    def hops_from(
-        self, sources: np.ndarray, *, limit: int | None = None, deadline: Deadline | None = None
-    ) -> np.ndarray:
-        """``(len(sources), N)`` fewest moves from each source (``inf`` if unreachable).
-
-        ``limit`` stops the search at that many moves (farther nodes read ``inf``);
-        ``deadline`` is checked between the search's levels.
-        """
-        sources = np.atleast_1d(np.asarray(sources, dtype=int))
-        if limit is None and self.num_nodes <= SCIPY_NODES:  # fast enough to need no deadline
-            return self._distances(sources, weighted=False)
-        out = np.empty((len(sources), self.num_nodes))
-        for i, s in enumerate(sources.tolist()):
-            out[i] = breadth_first_hops(self.neighbors, s, limit=limit, deadline=deadline)
-        return out
-
-    def lengths_from(self, sources: np.ndarray) -> np.ndarray:
-        """``(len(sources), N)`` shortest Euclidean path lengths."""
-        return self._distances(sources, weighted=True)
-
-    def _distances(self, sources: np.ndarray, *, weighted: bool) -> np.ndarray:
-        sources = np.atleast_1d(np.asarray(sources, dtype=int))
-        if self.num_nodes == 0 or len(sources) == 0:
-            return np.full((len(sources), self.num_nodes), np.inf)
-        # Moves are symmetric, so distances *to* a node equal distances from it.
-        method = "D" if weighted else "auto"
-        return shortest_path(
-            self.adjacency(weighted=weighted),
-            method=method,
-            directed=True,
-            unweighted=not weighted,
-            indices=sources,
-        )
-
-    def to_networkx(self):
-        """The grid as an undirected :class:`networkx.Graph` (nodes are cells)."""
-        import networkx as nx
-
-        g = nx.Graph()
-        for n, (x, y) in enumerate(self.cells.tolist()):
-            g.add_node((x, y), node=n)
-        src, dst, m = self._edges
-        for a, b, mm in zip(src.tolist(), dst.tolist(), m.tolist()):
-            g.add_edge(
-                tuple(self.cells[a]), tuple(self.cells[b]), length=float(self.step_length[mm])
-            )
-        return g
-
-
-# Up to this many nodes scipy's one call for all sources beats the per-source
-# numpy search; beyond, its adjacency matrix costs more memory than the search.
-SCIPY_NODES = 65_536
-
-
-def breadth_first_hops(
-    neighbors: np.ndarray,
-    source: int,
-    *,
-    limit: int | None = None,
-    deadline: Deadline | None = None,
-) -> np.ndarray:
-    """Fewest moves from ``source`` to every node (``inf`` beyond ``limit`` or unreachable).
-
-    A level-synchronous search vectorised over each frontier: memory is a few
-    arrays of the number of nodes, never an adjacency matrix.
-
-    Examples
-    --------
-    >>> from dpcopt.scenario import GridMap
-    >>> g = grid_graph(GridMap.from_rows(["...", ".@.", "..."]), moves=4)
-    >>> breadth_first_hops(g.neighbors, g.node((0, 0))).tolist()
-    [0.0, 1.0, 2.0, 1.0, 3.0, 2.0, 3.0, 4.0]
-    >>> breadth_first_hops(g.neighbors, g.node((0, 0)), limit=1).tolist()[:3]
-    [0.0, 1.0, inf]
-    """
-    n = neighbors.shape[0]
-    hops = np.full(n, np.inf)
-    seen = np.zeros(n, dtype=bool)
-    hops[source] = 0.0
-    seen[source] = True
-    frontier = np.array([source], dtype=np.int64)
-    level = 0
-    while len(frontier) and (limit is None or level < limit):
-        if deadline is not None:
-            deadline.check("graph building")
-        level += 1
-        nb = neighbors[frontier, 1:].ravel()
-        nb = nb[nb >= 0]
-        nb = nb[~seen[nb]]
-        if len(nb) == 0:
-            break
-        frontier = np.unique(nb)
-        seen[frontier] = True
-        hops[frontier] = level
-    return hops
-
-
-_GRAPH_CACHE: dict[tuple[int, int], tuple[weakref.ref, GridGraph]] = {}
-
-
-def grid_graph(grid: GridMap, moves: int) -> GridGraph:
-    """The :class:`GridGraph` of a map (cached per map object and ``moves``)."""
-    key = (id(grid), moves)
-    hit = _GRAPH_CACHE.get(key)
-    if hit is not None and hit[0]() is grid:
-        return hit[1]
-    graph = _build_grid_graph(grid, moves)
-    _GRAPH_CACHE[key] = (weakref.ref(grid), graph)
-    return graph
-
-
-def _build_grid_graph(grid: GridMap, moves: int) -> GridGraph:
-    if moves not in MOVE_OFFSETS:
-        raise ValueError(f"moves must be 4 or 8, got {moves!r}")
-    free = grid.free
-    h, w = free.shape
-    ys, xs = np.nonzero(free)  # row-major order: node ids follow the rows
-    n = len(xs)
-    index = np.full((h, w), -1, dtype=np.int64)
-    index[ys, xs] = np.arange(n)
-    offsets = np.array(MOVE_OFFSETS[moves], dtype=np.int64)
-    padded = np.full((h + 2, w + 2), -1, dtype=np.int64)  # a blocked border: no bounds checks
-    padded[1:-1, 1:-1] = index
-    neighbors = np.empty((n, len(offsets)), dtype=np.int64)
-    for m, (dx, dy) in enumerate(offsets):
-        target = padded[ys + 1 + dy, xs + 1 + dx]
-        if dx != 0 and dy != 0:  # no corner cutting: both orthogonal cells must be free
-            ok = (padded[ys + 1, xs + 1 + dx] >= 0) & (padded[ys + 1 + dy, xs + 1] >= 0)
-            target = np.where(ok, target, -1)
-        neighbors[:, m] = target
-    opposite = np.array([_opposite(offsets, m) for m in range(len(offsets))])
-    predecessors = neighbors[:, opposite]  # moves are symmetric: arrive by m = leave by -m
-    return GridGraph(
-        width=w,
-        height=h,
-        moves=moves,
-        cells=_readonly(np.stack([xs, ys], axis=1)),
-        index=_readonly(index),
-        offsets=_readonly(offsets),
-        step_length=_readonly(np.hypot(offsets[:, 0], offsets[:, 1]).astype(float)),
-        neighbors=_readonly(neighbors),
-        predecessors=_readonly(np.ascontiguousarray(predecessors)),
-    )
-
-
-def _opposite(offsets: np.ndarray, m: int) -> int:
-    return int(np.nonzero((offsets == -offsets[m]).all(axis=1))[0][0])
 
 
 def _windowed(

@@ -12,6 +12,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from dpcopt.control_schema import check_control_section
 from dpcopt.errors import ScenarioError
 from dpcopt.movingai import read_map, read_scen
 from dpcopt.readers import parse_json, parse_yaml, read_input_text
@@ -87,6 +88,10 @@ def _build(data: Any, file: str | None, base: Path) -> Scenario:
     control = top.get("control")
     if control is not None and not isinstance(control, Mapping):
         raise ScenarioError("expected a mapping", key="control", value=control)
+    if control is not None:  # every command checks the section, not only `simulate`
+        check_control_section(
+            control, file=file, agents=list(names), separation=separation, base=base
+        )
     return Scenario(
         grid=grid,
         agents=tuple(agents),

@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import InitVar, dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from dpcopt.graph import GridGraph
+from dpcopt.gridgraph import GridGraph
 
 __all__ = ["TimeExpandedGraph"]
 

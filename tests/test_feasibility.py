@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import method_or_skip
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
@@ -116,7 +115,6 @@ def small_scenarios(draw):
 
 
 def _reason_is_a_proof(s: Scenario) -> None:
-    method_or_skip("milp")
     reason = quick_infeasibility(s)
     assume(reason is not None)
     exact = dpcopt.solve(s, method="milp", precheck=False)

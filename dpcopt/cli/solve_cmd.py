@@ -8,6 +8,7 @@ from typing import Any
 
 import yaml
 
+from dpcopt.cli.common import exit_code, use_file_backend
 from dpcopt.errors import InputError, OptionError
 from dpcopt.loading import load_scenario
 from dpcopt.outputs import (
@@ -132,6 +133,7 @@ def run(args: argparse.Namespace) -> int:
                 f"dpcopt solve: {result.status}, no plan to animate; --animate skipped\n"
             )
         else:
+            use_file_backend()
             from dpcopt.animate_plan import animate_plan
 
             write_output(
@@ -146,6 +148,7 @@ def run(args: argparse.Namespace) -> int:
                 f"dpcopt solve: method {args.method!r} keeps no history; --plot-history skipped\n"
             )
         else:
+            use_file_backend()
             from dpcopt.dpc import plot_history
 
             write_output(
@@ -153,7 +156,7 @@ def run(args: argparse.Namespace) -> int:
                 lambda p: plot_history(history, p),
                 option="--plot-history",
             )
-    return result.exit_code
+    return exit_code(result)
 
 
 def _title(result) -> str:
@@ -162,6 +165,7 @@ def _title(result) -> str:
 
 
 def _plot(scenario, result, path, step_labels: bool) -> None:
+    use_file_backend()
     from dpcopt.plot import plot_plan, plot_scenario, save_figure
 
     if result.paths is None:
@@ -172,7 +176,7 @@ def _plot(scenario, result, path, step_labels: bool) -> None:
             scenario,
             result.paths,
             step_labels=step_labels,
-            trajectory=result.extra.get("trajectory"),
+            trajectory=result.trajectory,
         )
         ax.set_title(f"{ax.get_title()}\n{_title(result)}")
     save_figure(ax, path)

@@ -14,7 +14,7 @@ import math
 
 from dpcopt.errors import PlanError
 from dpcopt.loading import load_scenario
-from dpcopt.plan_io import read_plan
+from dpcopt.plan_io import read_plan_json
 from dpcopt.validate import PlanCheck, validate_plan
 
 __all__ = ["add_parser", "run", "summary"]
@@ -37,7 +37,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 
 def run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
-    plan = read_plan(args.plan, scenario)
+    plan = read_plan_json(args.plan, scenario)
     check = validate_plan(scenario, plan["paths"], horizon=plan["horizon"])
     malformed = [v for v in check.violations if v.kind == "malformed"]
     if malformed:
