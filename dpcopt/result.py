@@ -210,15 +210,9 @@ class Result:
         A convenience for notebooks: forwards to ``dpcopt.plotting.plot_plan``
         (the faces layer, imported only here and only when called).
         """
-        try:
-            from dpcopt.plotting import plot_plan
-        except ImportError:  # before the plotting package is merged: the old module
-            from dpcopt.plot import plot_plan  # type: ignore[no-redef]
+        from dpcopt.plotting import plot_plan
 
-            kw.setdefault("trajectory", self.trajectory)
-            if ax is not None:
-                kw["ax"] = ax
-            return plot_plan(scenario, self.paths, **kw)
+        kw.setdefault("trajectory", self.trajectory)
         return plot_plan(scenario, self, ax=ax, **kw)
 
     def _headline(self) -> list[tuple[str, str]]:

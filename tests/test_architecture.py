@@ -17,11 +17,6 @@ from conftest import REPO
 
 ROOTS = ("dpcopt", "formulations")
 
-# Owned by other helpers of the same redesign and removed there (issue 10, items 2 and 3);
-# the integrator empties these after merging. Nothing else may be added.
-KNOWN_CYCLES_ELSEWHERE = {frozenset({"dpcopt.topology", "dpcopt.analysis.topology_files"})}
-KNOWN_BACKEND_CALLS_ELSEWHERE = {"dpcopt/dpc/history.py"}
-
 
 def _modules() -> dict[str, Path]:
     out = {}
@@ -95,10 +90,15 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return out
 
 
-# The one sanctioned upward import: Result.plot() imports plotting lazily, as a notebook
-# convenience (also listed under ignore_imports in pyproject). Plotting duck-types the
-# Result and never imports dpcopt.result back, so it closes no cycle.
-SANCTIONED = {("dpcopt.result", "dpcopt.plotting"), ("dpcopt.result", "dpcopt.plot")}
+# The sanctioned upward imports: a result's .plot() imports plotting lazily, as a notebook
+# convenience (also listed under ignore_imports in pyproject). Plotting duck-types these
+# results and never imports their modules back, so they close no cycle.
+SANCTIONED = {
+    ("dpcopt.result", "dpcopt.plotting"),
+    ("dpcopt.control.result", "dpcopt.plotting.simulation"),
+    ("dpcopt.formation.stability", "dpcopt.plotting.formation"),
+    ("dpcopt.formation.switching", "dpcopt.plotting.formation"),
+}
 
 
 def _graph(*, sanctioned: bool = False) -> dict[str, set[str]]:
@@ -119,19 +119,18 @@ def test_the_scan_sees_lazy_imports():
 
 
 def test_no_import_cycle_lazy_imports_included():
-    cycles = [c for c in _cycles(_graph()) if frozenset(c) not in KNOWN_CYCLES_ELSEWHERE]
-    assert cycles == []
+    assert _cycles(_graph()) == []
 
 
 def test_plotting_duck_types_the_result():
     graph = _graph(sanctioned=True)
-    assert graph["dpcopt.result"] & {"dpcopt.plotting", "dpcopt.plot"}  # the exception exists
-    plotting = [n for n in graph if n.startswith(("dpcopt.plotting", "dpcopt.plot"))]
+    assert "dpcopt.plotting" in graph["dpcopt.result"]  # the exception exists
+    plotting = [n for n in graph if n.startswith("dpcopt.plotting")]
     assert plotting and not [n for n in plotting if "dpcopt.result" in graph[n]]
 
 
 def test_formulations_import_only_the_model_layer_of_dpcopt():
-    above = ("dpcopt.solve", "dpcopt.compare", "dpcopt.cli", "dpcopt.plotting", "dpcopt.plot")
+    above = ("dpcopt.solve", "dpcopt.compare", "dpcopt.cli", "dpcopt.plotting")
     methods = ("dpcopt.independent", "dpcopt.dpc", "dpcopt.control")
     bad = {
         (n, t)
@@ -177,5 +176,5 @@ def test_nobody_but_the_cli_picks_a_matplotlib_backend():
                 continue
             if _calls_matplotlib_use(ast.parse(path.read_text(encoding="utf-8"))):
                 found.add(rel)
-    assert found - KNOWN_BACKEND_CALLS_ELSEWHERE == set()
+    assert found == set()
     assert _calls_matplotlib_use(ast.parse("import matplotlib\nmatplotlib.use('Agg')"))

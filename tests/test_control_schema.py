@@ -18,7 +18,7 @@ from dpcopt.control_schema import (
     read_control,
 )
 from dpcopt.errors import InputError
-from dpcopt.topology import Topology
+from dpcopt.formation.topology import Topology
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "control.md"
 BEGIN = "<!-- generated from dpcopt.control_schema: begin -->\n"

@@ -1,10 +1,10 @@
-"""What every command shares: exit codes (SCENARIO.md) and the file backend for figures."""
+"""What every command shares: the exit codes of SCENARIO.md (figures: :mod:`dpcopt.cli.figures`)."""
 
 from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["EXIT_PLAN", "EXIT_NO_PLAN", "EXIT_BAD_INPUT", "exit_code", "use_file_backend"]
+__all__ = ["EXIT_PLAN", "EXIT_NO_PLAN", "EXIT_BAD_INPUT", "exit_code"]
 
 EXIT_PLAN = 0
 """A valid plan was returned."""
@@ -24,10 +24,3 @@ def exit_code(result: Any) -> int:
     (0, 1)
     """
     return EXIT_PLAN if result.status in ("optimal", "feasible") else EXIT_NO_PLAN
-
-
-def use_file_backend() -> None:
-    """Draw to files, not windows: the one place a backend is chosen (the library never does)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
