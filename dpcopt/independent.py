@@ -7,6 +7,7 @@ independent plan happens to satisfy the constraints it is ``optimal``.
 
 from __future__ import annotations
 
+from dpcopt.deadline import Deadline, TimeLimitReached
 from dpcopt.graph import default_horizon, time_expanded_graphs
 from dpcopt.result import Outcome
 from dpcopt.scenario import Scenario
@@ -22,15 +23,20 @@ def solve_independent(
 ) -> Outcome:
     """Solve each agent alone on its pruned time-expanded graph.
 
-    ``time_limit`` and ``progress`` are accepted for uniformity; the method is
-    a single pass of shortest paths.
+    ``progress`` is accepted for uniformity; the method is a single pass of
+    shortest paths. ``time_limit`` is checked while the graphs are built and at
+    every step of the searches: when it runs out the outcome is ``unknown``.
     """
-    horizon = default_horizon(scenario)
-    tegs = time_expanded_graphs(scenario, horizon)
-    reason = infeasibility_reason(scenario, tegs)
-    if reason is not None:
-        return Outcome("infeasible", horizon=horizon, message=reason)
-    paths, costs = independent_paths(scenario, tegs)
+    deadline = Deadline(time_limit)
+    try:
+        horizon = default_horizon(scenario, deadline=deadline)
+        tegs = time_expanded_graphs(scenario, horizon, deadline=deadline)
+        reason = infeasibility_reason(scenario, tegs)
+        if reason is not None:
+            return Outcome("infeasible", horizon=horizon, message=reason)
+        paths, costs = independent_paths(scenario, tegs, deadline=deadline)
+    except TimeLimitReached as exc:
+        return Outcome("unknown", horizon=scenario.horizon, message=str(exc))
     return Outcome(
         "optimal",
         paths=paths,

@@ -12,13 +12,13 @@ Two readers, two meanings:
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from dpcopt.errors import PlanError
 from dpcopt.plan import Plan
+from dpcopt.readers import parse_json, read_input_text
 from dpcopt.scenario import Scenario
 
 __all__ = ["read_plan", "read_plan_json"]
@@ -86,26 +86,8 @@ def read_plan_json(path: str | Path, scenario: Scenario | None = None) -> dict[s
     {'paths': {'a': [[0, 0], [1, 0]]}, 'horizon': 1}
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise PlanError("file not found", file=str(path), key="file", value=str(path)) from None
-    except IsADirectoryError:
-        raise PlanError(
-            "is a directory, expected a plan file", file=str(path), key="file"
-        ) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise PlanError(
-            f"cannot read ({exc.__class__.__name__})", file=str(path), key="file"
-        ) from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise PlanError(
-            f"JSON syntax error at line {exc.lineno}, column {exc.colno}: {exc.msg}",
-            file=str(path),
-            key="file",
-        ) from None
+    text = read_input_text(path, key="file", error=PlanError)
+    data = parse_json(text, file=str(path), key="file", error=PlanError)
     try:
         return _plan_data(data, scenario)
     except PlanError as exc:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from dpcopt.deadline import Deadline
 from dpcopt.graph import TimeExpandedGraph, grid_graph
 from dpcopt.paths import cheapest_path
 from dpcopt.scenario import Scenario
@@ -33,10 +34,19 @@ def infeasibility_reason(scenario: Scenario, tegs: tuple[TimeExpandedGraph, ...]
 
 
 def independent_paths(
-    scenario: Scenario, tegs: tuple[TimeExpandedGraph, ...]
+    scenario: Scenario,
+    tegs: tuple[TimeExpandedGraph, ...],
+    *,
+    deadline: Deadline | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Each agent's cheapest cells ``(K, tau + 1, 2)`` and costs ``(K,)`` on its own graph."""
+    """Each agent's cheapest cells ``(K, tau + 1, 2)`` and costs ``(K,)`` on its own graph.
+
+    Raises
+    ------
+    TimeLimitReached
+        ``deadline`` ran out (checked at every step of every search).
+    """
     graph = tegs[0].graph
-    searches = [cheapest_path(teg, scenario.cost) for teg in tegs]
+    searches = [cheapest_path(teg, scenario.cost, deadline=deadline) for teg in tegs]
     paths = np.stack([graph.cells[s.nodes] for s in searches])
     return paths, np.array([s.cost for s in searches])

@@ -21,11 +21,13 @@ import importlib
 import inspect
 import math
 from collections.abc import Callable
+from dataclasses import replace
 from os import PathLike
 from typing import Any
 
-from dpcopt.deadline import Deadline
+from dpcopt.deadline import Deadline, TimeLimitReached
 from dpcopt.errors import InputError, OptionError
+from dpcopt.feasibility import preflight
 from dpcopt.result import SUCCESS, Outcome, Result, relative_gap
 from dpcopt.scenario import Scenario
 
@@ -103,11 +105,17 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
         and ``progress`` (a bar on stderr). An option listed in :data:`CHAINS`
         (``milp``'s ``warm_start``, ``qp``'s ``start``) may name a method: it
         runs first, through this function, and its Result is passed on.
+        The front door also takes ``memory_limit`` (GB, default 4): a solve
+        whose estimated memory exceeds it is refused (see :mod:`dpcopt.memory`);
+        and ``precheck`` (default True): False skips the cheap infeasibility
+        proofs of :mod:`dpcopt.feasibility`, to test a method's own proofs.
 
     Raises
     ------
     OptionError
         An unknown method or option, or a bad ``time_limit``, ``progress`` or ``horizon``.
+    InputError
+        The solve's estimated memory exceeds ``memory_limit``.
 
     Returns
     -------
@@ -132,6 +140,11 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
             value=type(scenario).__name__,
         )
     func = _method(method)
+    # The front door's own options, not the method's.
+    memory_limit = options.pop("memory_limit", None)
+    precheck = options.pop("precheck", True)
+    if not isinstance(precheck, bool):
+        raise OptionError("expected true or false", key="precheck", value=precheck)
     valid = method_options(method)
     unknown = sorted(set(options) - set(valid))
     if unknown:
@@ -159,12 +172,31 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
         except InputError as exc:
             raise OptionError(exc.reason, key="horizon", value=options["horizon"]) from None
     deadline = Deadline(time_limit)
-    chained = _run_chained(scenario, method, options, valid, deadline)
-    if chained is not options and time_limit is not None:
-        # what the chained run left; never 0, so the method still returns its best so far
-        chained["time_limit"] = max(deadline.remaining(), 1e-3)
-    options = chained
-    outcome = func(scenario, **options)
+    front = {"memory_limit": memory_limit, "precheck": precheck}
+    try:
+        # Cheap proofs of infeasibility and the memory estimate come before the method builds
+        # anything. One search per start and goal, cached for the method; the deadline stops
+        # it on large maps only, so that a method may still return a first plan on a small one.
+        reason = preflight(
+            scenario, method, memory_limit=memory_limit, deadline=deadline, infeasibility=precheck
+        )
+        if reason is not None:
+            outcome = Outcome("infeasible", horizon=scenario.horizon, message=reason)
+        else:
+            options = _run_chained(scenario, method, options, valid, deadline, front)
+            if time_limit is not None:
+                # what the checks and a chained run left; never 0, so the method still
+                # returns its best so far
+                options = {**options, "time_limit": max(deadline.remaining(), 1e-3)}
+            outcome = func(scenario, **options)
+            if time_limit is not None and outcome.message:  # say the limit the user gave
+                given, left = (
+                    f"time limit of {time_limit:g} s",
+                    f"time limit of {options['time_limit']:g} s",
+                )
+                outcome = replace(outcome, message=outcome.message.replace(left, given))
+    except TimeLimitReached as exc:  # a stage that could not return a partial result
+        outcome = Outcome("unknown", horizon=scenario.horizon, message=str(exc))
     return finish(scenario, method, outcome, deadline.elapsed())
 
 
@@ -174,6 +206,7 @@ def _run_chained(
     options: dict[str, Any],
     valid: dict[str, Any],
     deadline: Deadline,
+    front: dict[str, Any],
 ) -> dict[str, Any]:
     """``options`` with a chained method's name (see :data:`CHAINS`) replaced by its Result."""
     if method not in CHAINS:
@@ -194,7 +227,7 @@ def _run_chained(
         from dpcopt.graph import default_horizon
 
         chained = scenario.with_horizon(default_horizon(scenario))
-    sub: dict[str, Any] = {}
+    sub: dict[str, Any] = {k: v for k, v in front.items() if v is not None}
     if deadline.limit is not None:
         sub["time_limit"] = max(deadline.limit * share, 1e-3)
     if "progress" in options:

@@ -19,6 +19,7 @@ from dpcopt.outputs import (
     check_outputs,
     write_output,
 )
+from dpcopt.readers import StrictLoader
 from dpcopt.solve import METHODS, solve
 
 __all__ = ["add_parser", "run", "parse_options"]
@@ -44,6 +45,12 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--time-limit", type=float, metavar="S", help="seconds the method may take")
     p.add_argument("--horizon", type=int, metavar="T", help="override the scenario's horizon")
     p.add_argument(
+        "--memory-limit",
+        type=float,
+        metavar="GB",
+        help="refuse a solve whose estimated memory exceeds this (default 4 GB)",
+    )
+    p.add_argument(
         "--option",
         "-o",
         action="append",
@@ -63,7 +70,7 @@ def parse_options(items: list[str]) -> dict[str, Any]:
 
     Examples
     --------
-    >>> parse_options(["seed=3", "mip_gap=0.01", "improve=false", "update=synchronous"])
+    >>> parse_options(["seed=3", "mip_gap=1e-2", "improve=false", "update=synchronous"])
     {'seed': 3, 'mip_gap': 0.01, 'improve': False, 'update': 'synchronous'}
     """
     out: dict[str, Any] = {}
@@ -72,7 +79,8 @@ def parse_options(items: list[str]) -> dict[str, Any]:
         if not sep or not key.strip():
             raise OptionError("expected KEY=VALUE", key="--option", value=item)
         try:
-            out[key.strip()] = yaml.safe_load(value) if value.strip() else None
+            # the project's loader: YAML 1.2 floats, so -o mip_gap=1e-3 is a number
+            out[key.strip()] = yaml.load(value, Loader=StrictLoader) if value.strip() else None  # noqa: S506
         except yaml.YAMLError:
             out[key.strip()] = value
     return out
@@ -104,6 +112,8 @@ def run(args: argparse.Namespace) -> int:
     options = parse_options(args.option)
     if args.time_limit is not None:
         options["time_limit"] = args.time_limit
+    if args.memory_limit is not None:
+        options["memory_limit"] = args.memory_limit
     options.setdefault("progress", not args.quiet and sys.stderr.isatty())
     result = solve(scenario, method=args.method, **options)
 
