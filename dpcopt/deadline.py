@@ -15,7 +15,17 @@ __all__ = ["Deadline", "TimeLimitReached"]
 
 
 class TimeLimitReached(Exception):
-    """A stage ran out of the method's time limit (not bad input: the result is ``unknown``)."""
+    """A stage ran out of the method's time limit (not bad input: the result is ``unknown``).
+
+    Raised by :meth:`Deadline.check`; the message names the limit and the stage.
+
+    Examples
+    --------
+    >>> Deadline(0.0).check("graph building")
+    Traceback (most recent call last):
+    ...
+    dpcopt.deadline.TimeLimitReached: time limit of 0 s reached during graph building
+    """
 
 
 class Deadline:
@@ -45,26 +55,75 @@ class Deadline:
         self._end = None if time_limit is None else self.start + float(time_limit)
 
     def elapsed(self) -> float:
-        """Seconds since the deadline was set."""
+        """Seconds since the deadline was set.
+
+        Returns
+        -------
+        float
+            Wall-clock seconds (``time.perf_counter``) since construction.
+
+        Examples
+        --------
+        >>> Deadline(None).elapsed() >= 0
+        True
+        """
         return time.perf_counter() - self.start
 
     def remaining(self) -> float | None:
-        """Seconds left (never below 0), or ``None`` without a limit."""
+        """Seconds left (never below 0), or ``None`` without a limit.
+
+        Returns
+        -------
+        float or None
+            ``max(0, limit - elapsed)``; ``None`` when ``time_limit`` was ``None``.
+
+        Examples
+        --------
+        >>> Deadline(0.0).remaining(), Deadline(None).remaining()
+        (0.0, None)
+        """
         if self._end is None:
             return None
         return max(0.0, self._end - time.perf_counter())
 
     def expired(self) -> bool:
-        """True once the limit has run out (never without a limit)."""
+        """True once the limit has run out (never without a limit).
+
+        Returns
+        -------
+        bool
+            Whether at least ``time_limit`` seconds have elapsed; always ``False``
+            without a limit.
+
+        Examples
+        --------
+        >>> Deadline(0.0).expired(), Deadline(None).expired()
+        (True, False)
+        """
         return self._end is not None and time.perf_counter() >= self._end
 
     def check(self, stage: str = "") -> None:
         """Raise :class:`TimeLimitReached` when the limit has run out.
 
+        Parameters
+        ----------
+        stage : str, optional
+            What is running (e.g. ``"model building"``), put in the message as
+            ``"... during <stage>"``; the default ``""`` names no stage.
+
         Raises
         ------
         TimeLimitReached
             Naming ``stage`` so that the method's message says where the time went.
+
+        Examples
+        --------
+        >>> Deadline(None).check("anything")  # no limit: never raises
+        >>> Deadline(0.5).check()  # time left: returns None
+        >>> Deadline(0.0).check()
+        Traceback (most recent call last):
+        ...
+        dpcopt.deadline.TimeLimitReached: time limit of 0 s reached
         """
         if self.expired():
             where = f" during {stage}" if stage else ""

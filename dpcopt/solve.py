@@ -54,7 +54,34 @@ BOUND_TOLERANCE = 1e-9  # relative: a bound this close to the cost proves optima
 
 
 def register_method(name: str, func: Callable[..., Outcome] | str) -> None:
-    """Add a method to the table (a callable, or ``"module:function"``)."""
+    """Add a method to the table (a callable, or ``"module:function"``).
+
+    The method is then available as ``solve(scenario, method=name)``; its
+    keyword-only parameters become its options (see :func:`method_options`).
+    Registering an existing name replaces it.
+
+    Parameters
+    ----------
+    name : str
+        The method's name, the key in :data:`METHODS`.
+    func : callable or str
+        ``func(scenario, *, time_limit=None, progress=False, ...) -> Outcome``, or
+        its ``"module:function"`` path, imported on first use.
+
+    Examples
+    --------
+    >>> from dpcopt.result import Outcome
+    >>> def give_up(scenario, *, time_limit=None, progress=False):
+    ...     return Outcome("unknown", message="did not try")
+    >>> register_method("give_up", give_up)
+    >>> method_options("give_up")
+    {'time_limit': None, 'progress': False}
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(2, 1), agents=(Agent("a", (0, 0), (1, 0)),), horizon=1)
+    >>> solve(s, method="give_up").message
+    'did not try'
+    >>> del METHODS["give_up"], _LOADED["give_up"]  # leave the table as it was
+    """
     if callable(func):
         _LOADED[name] = func
         METHODS[name] = f"{func.__module__}:{func.__qualname__}"
@@ -77,10 +104,33 @@ def _method(name: str) -> Callable[..., Outcome]:
 def method_options(method: str) -> dict[str, Any]:
     """The options a method takes, with their defaults.
 
+    Parameters
+    ----------
+    method : str
+        A key of :data:`METHODS`; its module is imported if it was not yet.
+
+    Returns
+    -------
+    dict
+        ``{option: default}`` for each keyword-only parameter of the method's
+        function, in signature order. A chained option (:data:`CHAINS`) shows its
+        default method name, e.g. ``method_options("qp")["start"] == "dpc"``.
+
+    Raises
+    ------
+    OptionError
+        When ``method`` is not a registered method.
+
     Examples
     --------
     >>> sorted(method_options("independent"))
     ['progress', 'time_limit']
+    >>> method_options("dpc")["max_iterations"]
+    200
+    >>> method_options("simplex")
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.OptionError: method: unknown method (expected one of independent, dpc, milp, lp, qp) (got 'simplex')
     """
     sig = inspect.signature(_method(method))
     return {
@@ -93,25 +143,96 @@ def method_options(method: str) -> dict[str, Any]:
 def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
     """Plan paths for every agent of ``scenario``.
 
+    One entry point for every method. The front door checks the options
+    against the method's signature, runs the method (after a chained start,
+    if any) under one :class:`~dpcopt.deadline.Deadline`, checks the plan with
+    the independent validator (:func:`dpcopt.validate.validate_plan`), prices
+    it by the scenario's cost rule and makes the status honest: a plan the
+    validator rejects is never ``optimal`` or ``feasible``, and a valid plan
+    whose cost meets a proved bound is ``optimal``.
+
     Parameters
     ----------
-    scenario : Scenario
-    method : {"dpc", "independent", "milp", "lp", "qp"}
-    **options
-        The method's options (see :func:`method_options`); every method takes
-        ``time_limit`` (seconds, for the whole call, a chained start included)
-        and ``progress`` (a bar on stderr). An option listed in :data:`CHAINS`
-        (``milp``'s ``warm_start``, ``qp``'s ``start``) may name a method: it
-        runs first, through this function, and its Result is passed on.
+    scenario : Scenario or str or os.PathLike
+        The problem; a path is read with :func:`dpcopt.loading.load_scenario`.
+    method : {"dpc", "independent", "milp", "lp", "qp"}, default "dpc"
+        Any key of :data:`METHODS` (more with :func:`register_method`):
 
-    Raises
-    ------
-    OptionError
-        An unknown method or option, or a bad ``time_limit``, ``progress`` or ``horizon``.
+        - ``"dpc"``: distributed path consensus (paper section 4.3), a
+          heuristic with a lower bound from the agents' own cheapest paths;
+          extends an open horizon when it finds no valid plan
+          (:func:`dpcopt.dpc.solve_dpc`).
+        - ``"independent"``: each agent's cheapest path alone, ignoring
+          separation and communication; ``optimal`` when those happen to hold,
+          ``unknown`` with the plan and its violations otherwise.
+        - ``"milp"``: the exact mixed-integer model, solved by HiGHS
+          (:func:`formulations.milp.solve_milp`); proves optimality or
+          infeasibility at the horizon, or stops at ``time_limit`` with its
+          best plan and bound.
+        - ``"lp"``: the LP relaxation of that model
+          (:func:`formulations.lp.solve_lp`): a lower bound, and a plan only
+          when the relaxation is integral.
+        - ``"qp"``: refines a grid plan into a smooth continuous trajectory
+          (:func:`formulations.qp.solve_qp`); the grid plan and its status are
+          the start's, the trajectory goes in ``Result.trajectory``.
+    **options
+        The method's keyword-only options; :func:`method_options` lists them
+        with their defaults, and anything else is rejected. Common ones:
+
+        time_limit : float, optional
+            Seconds (finite, > 0) for the whole call, a chained start
+            included; at the limit a method returns its best so far. Default:
+            no limit.
+        progress : bool, default False
+            A progress bar or solver log on stderr.
+        horizon : int, optional (``dpc``, ``milp``, ``lp``, ``qp``)
+            Re-poses the problem at this horizon ``tau`` (each path has
+            ``tau + 1`` cells); the plan is checked at it.
+        warm_start : None, plan, Result or method name, default "dpc" (``milp``)
+            A start plan for HiGHS. A method name (any method not in
+            :data:`CHAINS`) runs that method first, through this function, on
+            a quarter of ``time_limit`` and at ``milp``'s horizon; its
+            :class:`~dpcopt.result.Result` is passed on and ``milp`` gets
+            the rest of the time. ``None`` starts cold.
+        start : plan, Result or method name, default "dpc" (``qp``)
+            The grid plan to refine; a method name runs first on half of
+            ``time_limit``, at whatever horizon it chooses.
 
     Returns
     -------
     Result
+        ``status`` is one of :data:`dpcopt.result.STATUSES`:
+
+        - ``"optimal"``: a valid plan whose cost meets a proved lower bound;
+        - ``"feasible"``: a valid plan, optimality not proved (``lower_bound``
+          and ``gap`` when a bound is known);
+        - ``"infeasible"``: proved that no valid plan exists at ``horizon``
+          (``message`` says why; no plan, no bound);
+        - ``"unknown"``: no valid plan and nothing proved (a time limit, a
+          heuristic that did not converge, a plan the validator rejected:
+          ``violations`` then lists why).
+
+        ``solve_time`` is the wall time of the whole call (a chained start
+        included, loading a scenario file not).
+
+    Raises
+    ------
+    OptionError
+        An unknown method or option; ``time_limit`` not a finite number > 0;
+        ``progress`` not a bool; a ``horizon`` the scenario rejects; a chained
+        option naming a method that cannot run first; ``scenario`` neither a
+        :class:`~dpcopt.scenario.Scenario` nor a path. A method may raise its
+        own :class:`OptionError` for a bad value of its other options.
+    InputError
+        When ``scenario`` is a path and the file is missing or malformed.
+
+    See Also
+    --------
+    method_options : The options of a method, with their defaults.
+    register_method : Add a method.
+    dpcopt.compare.compare : Run several methods on one scenario.
+    dpcopt.summary.summarize : The result as the lines ``dpcopt solve`` prints.
+    dpcopt.validate.validate_plan : The independent validator.
 
     Examples
     --------
@@ -120,6 +241,37 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
     >>> r = solve(s, method="independent")
     >>> r.status, r.cost, r.paths["a"][-1]
     ('optimal', 3.0, (3, 0))
+
+    Two agents swapping ends of a 4 x 2 room, by DPC (the default method):
+
+    >>> two = Scenario(
+    ...     grid=GridMap.empty(4, 2),
+    ...     agents=(Agent("a", (0, 0), (3, 0)), Agent("b", (3, 0), (0, 0))),
+    ...     moves=4,
+    ...     horizon=6,
+    ... )
+    >>> r = solve(two, time_limit=10)
+    >>> r.success, r.violations
+    (True, ())
+
+    A chained start: ``qp`` smooths the plan of the method named by ``start``:
+
+    >>> r = solve(s, method="qp", start="independent")
+    >>> r.extra["start"], r.trajectory.shape
+    ('independent', (1, 5, 2))
+
+    A horizon too short is a result, not an error:
+
+    >>> short = solve(s, method="dpc", horizon=2)
+    >>> short.status, short.message
+    ('infeasible', "horizon 2 is too short: agent 'a' needs at least 3 steps")
+
+    Options are checked before anything runs:
+
+    >>> solve(s, method="dpc", seeds=3)
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.OptionError: seeds: unknown option for method 'dpc' (valid: ...) (got 3)
     """
     if isinstance(scenario, (str, PathLike)):
         from dpcopt.loading import load_scenario

@@ -15,7 +15,30 @@ def _fmt(x: float | None, spec: str = ".4f") -> str:
 
 
 def agent_table(scenario: Scenario, result: Result) -> list[tuple[str, float, int]]:
-    """Per agent: name, distance travelled, step of its last arrival at the goal."""
+    """Per agent: name, distance travelled, step of its last arrival at the goal.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Gives the agents (in order) and their goals.
+    result : Result
+        A solve result; its ``paths`` map each agent name to its cells.
+
+    Returns
+    -------
+    list of (str, float, int)
+        One row per agent: name, the Euclidean length of its grid path (in cells,
+        whatever the cost rule), and the first step from which it stays at its goal
+        (0 if it starts there). Empty when the result has no plan.
+
+    Examples
+    --------
+    >>> from dpcopt import solve
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), horizon=4)
+    >>> agent_table(s, solve(s, method="independent"))
+    [('a', 2.0, 2)]
+    """
     rows = []
     if result.paths is None:
         return rows
@@ -30,6 +53,19 @@ def agent_table(scenario: Scenario, result: Result) -> list[tuple[str, float, in
 
 def summarize(scenario: Scenario, result: Result) -> str:
     """A few lines: status, cost, bound, gap, time, horizon, per-agent lengths.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario solved (its name, grid size, moves and cost rule head the text).
+    result : Result
+        What the method returned. A message, a continuous trajectory's length,
+        up to ten violations and the :func:`agent_table` are added when present.
+
+    Returns
+    -------
+    str
+        Newline-separated lines, without a trailing newline.
 
     Examples
     --------

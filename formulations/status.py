@@ -71,5 +71,22 @@ CVXPY_KINDS: dict[str, str] = {
 
 
 def kind_of(raw: str) -> str:
-    """The kind of a raw HiGHS or cvxpy status (``error`` for anything unknown)."""
+    """The kind of a raw HiGHS or cvxpy status (``error`` for anything unknown).
+
+    Parameters
+    ----------
+    raw : str
+        A HiGHS model status name (``"kOptimal"``) or a cvxpy status string
+        (``"user_limit"``); looked up in :data:`HIGHS_KINDS`, then :data:`CVXPY_KINDS`.
+
+    Returns
+    -------
+    str
+        One of ``"optimal"``, ``"limit"``, ``"infeasible"``, ``"error"``.
+
+    Examples
+    --------
+    >>> kind_of("kTimeLimit"), kind_of("infeasible"), kind_of("kSomethingNew")
+    ('limit', 'infeasible', 'error')
+    """
     return HIGHS_KINDS.get(raw) or CVXPY_KINDS.get(raw) or "error"
