@@ -55,6 +55,27 @@ class Plan(Mapping):
         The agents, in the scenario's order.
     horizon : int
         ``tau`` (a property: ``array.shape[1] - 1``).
+
+    Raises
+    ------
+    ValueError
+        When ``array`` is not of shape ``(K, tau + 1, 2)`` with ``tau >= 0``, or
+        ``names`` are not ``K`` distinct names. (:meth:`from_any` checks user
+        input and raises an :class:`~dpcopt.errors.InputError` instead.)
+
+    Examples
+    --------
+    >>> p = Plan([[[0, 0], [1, 0], [1, 1]]], ("a",))
+    >>> p, p.horizon, list(p), p["a"][-1].tolist()
+    (Plan(1 agents, horizon 2), 2, ['a'], [1, 1])
+    >>> p.array[0, 0, 0] = 5
+    Traceback (most recent call last):
+    ...
+    ValueError: assignment destination is read-only
+    >>> Plan([[0, 0]], ("a",))
+    Traceback (most recent call last):
+    ...
+    ValueError: expected a (K, tau + 1, 2) array of cells, got shape (1, 2)
     """
 
     array: np.ndarray
@@ -99,11 +120,37 @@ class Plan(Mapping):
         return f"Plan({len(self.names)} agents, horizon {self.horizon})"
 
     def to_mapping(self) -> dict[str, list[list[int]]]:
-        """``{name: [[x, y], ...]}`` in plain Python (the plan JSON's ``paths``)."""
+        """``{name: [[x, y], ...]}`` in plain Python (the plan JSON's ``paths``).
+
+        Returns
+        -------
+        dict of str to list of [int, int]
+            A new dict, agents in the order of ``names``.
+
+        Examples
+        --------
+        >>> Plan([[[0, 0], [1, 0]], [[2, 0], [2, 0]]], ("a", "b")).to_mapping()
+        {'a': [[0, 0], [1, 0]], 'b': [[2, 0], [2, 0]]}
+        """
         return {n: self.array[k].tolist() for k, n in enumerate(self.names)}
 
     def padded(self, horizon: int) -> Plan:
         """The same plan at a longer ``horizon``: every agent waits at its last cell.
+
+        Parameters
+        ----------
+        horizon : int
+            The new ``tau``, at least the plan's own (equal gives an equal plan).
+
+        Returns
+        -------
+        Plan
+            ``horizon + 1`` cells per agent.
+
+        Raises
+        ------
+        ValueError
+            When ``horizon`` is shorter than the plan's.
 
         Examples
         --------
@@ -139,11 +186,29 @@ class Plan(Mapping):
             Raised on bad input (:class:`~dpcopt.errors.PlanError` by default,
             :class:`~dpcopt.errors.OptionError` for a method option).
 
+        Returns
+        -------
+        Plan
+            Agents in ``scenario``'s order (a :class:`Plan` with those names is
+            returned as it is).
+
         Raises
         ------
         InputError
             An agent missing or unknown, ragged or non-integer cells, paths of
             different lengths, or no plan at all (a Result without paths).
+
+        Examples
+        --------
+        >>> from dpcopt.errors import OptionError
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> s = Scenario(grid=GridMap.empty(2, 1), agents=(Agent("a", (0, 0), (1, 0)),))
+        >>> Plan.from_any(s, [[[0, 0], [1.0, 0]]]).to_mapping()
+        {'a': [[0, 0], [1, 0]]}
+        >>> Plan.from_any(s, [[[0, 0.5]]], key="warm_start", error=OptionError)
+        Traceback (most recent call last):
+        ...
+        dpcopt.errors.OptionError: warm_start: expected integer cells [x, y] (got [[[0, 0.5]]])
         """
         names = scenario.agent_names
 

@@ -29,6 +29,19 @@ def read_plan(path: str | Path, scenario: Scenario) -> Plan:
 
     Whether the plan obeys the scenario's rules is ``dpcopt validate``'s question.
 
+    Parameters
+    ----------
+    path : str or Path
+        A plan JSON file (only its ``paths`` and ``horizon`` are read).
+    scenario : Scenario
+        Gives the agents the plan must cover; ``paths`` may be an object
+        ``name -> cells`` or a list of paths in the scenario's agent order.
+
+    Returns
+    -------
+    Plan
+        Agents in the scenario's order.
+
     Raises
     ------
     PlanError
@@ -66,7 +79,14 @@ def read_plan_json(path: str | Path, scenario: Scenario | None = None) -> dict[s
     path : str or Path
     scenario : Scenario, optional
         When given, ``paths`` may also be a list of paths in the scenario's
-        agent order; it is keyed by the agents' names.
+        agent order; it is keyed by the agents' names (paths beyond the
+        agents get placeholder names ``"#k"``).
+
+    Returns
+    -------
+    dict
+        ``"paths"``: the file's ``paths`` as a dict, cells unchecked;
+        ``"horizon"``: the file's ``horizon``, or ``None`` when absent or null.
 
     Raises
     ------

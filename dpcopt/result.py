@@ -51,6 +51,21 @@ class Outcome:
         Continuous methods: waypoints in cell units, straight-line motion between them.
     trajectory_lower_bound : float or None
         Continuous methods: a proved lower bound on the length of any valid trajectory.
+
+    Raises
+    ------
+    ValueError
+        When ``status`` is not one of :data:`STATUSES`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> Outcome("feasible", paths=np.zeros((2, 4, 2), dtype=int), horizon=3).status
+    'feasible'
+    >>> Outcome("solved")
+    Traceback (most recent call last):
+    ...
+    ValueError: status must be one of optimal, feasible, infeasible, unknown, got 'solved'
     """
 
     status: str
@@ -70,6 +85,19 @@ class Outcome:
 
 def relative_gap(cost: float | None, lower_bound: float | None) -> float | None:
     """``(cost - lower_bound) / cost``; 0 when both are 0; ``None`` if either is missing.
+
+    Parameters
+    ----------
+    cost : float or None
+        A plan's cost.
+    lower_bound : float or None
+        A proved lower bound on the optimal cost.
+
+    Returns
+    -------
+    float or None
+        The relative gap, clipped below at 0; ``0.0`` when ``cost`` is 0; ``None``
+        when either is ``None`` or ``cost`` is not finite.
 
     Examples
     --------
@@ -128,6 +156,22 @@ class Result:
         The trajectory's length summed over agents (computed by the continuous validator).
     trajectory_lower_bound : float or None
         A proved lower bound on the length of any valid continuous trajectory.
+
+    Raises
+    ------
+    ValueError
+        When ``status`` is not one of :data:`STATUSES`, or ``trajectory`` is not
+        of shape ``(K, tau + 1, 2)``.
+
+    Examples
+    --------
+    >>> r = Result("optimal", "independent", 2.0, 2.0, 0.0, 0.01, 2, {"a": [(0, 0), (1, 0), (2, 0)]})
+    >>> r.success, r.paths["a"]
+    (True, ((0, 0), (1, 0), (2, 0)))
+    >>> r.paths["a"] = ()  # read-only
+    Traceback (most recent call last):
+    ...
+    TypeError: 'mappingproxy' object does not support item assignment
     """
 
     status: str
@@ -166,13 +210,51 @@ class Result:
         return self.status in SUCCESS
 
     def path_array(self) -> np.ndarray | None:
-        """``(K, tau + 1, 2)`` cells in agent order, or ``None`` without a plan."""
+        """``(K, tau + 1, 2)`` cells in agent order, or ``None`` without a plan.
+
+        Returns
+        -------
+        ndarray of int, shape (K, tau + 1, 2), or None
+            A new array: cell ``(x, y)`` of agent ``k`` at step ``t``, in the
+            order of ``paths``.
+
+        Examples
+        --------
+        >>> r = Result("feasible", "dpc", 1.0, None, None, 0.0, 1, {"a": [(0, 0), (1, 0)]})
+        >>> r.path_array().tolist()
+        [[[0, 0], [1, 0]]]
+        >>> Result("unknown", "dpc", None, None, None, 0.0, None, None).path_array() is None
+        True
+        """
         if self.paths is None:
             return None
         return np.array(list(self.paths.values()), dtype=int)
 
     def to_dict(self, *, extra: bool = False) -> dict[str, Any]:
-        """The plan JSON of SCENARIO.md as Python data (optional keys only when set)."""
+        """The plan JSON of SCENARIO.md as Python data (optional keys only when set).
+
+        Parameters
+        ----------
+        extra : bool, default False
+            Also include ``"extra"``, the method-specific data made JSON-safe by
+            :func:`jsonable`.
+
+        Returns
+        -------
+        dict
+            Always ``status``, ``method``, ``cost``, ``lower_bound``, ``gap``
+            (non-finite numbers as ``None``), ``solve_time`` (rounded to 1 us),
+            ``horizon``, ``paths`` (``{name: [[x, y], ...]}`` or ``None``) and
+            ``violations``; ``bound_source`` when there is a bound; ``trajectory``,
+            ``trajectory_cost`` and (if known) ``trajectory_lower_bound`` for a
+            continuous result; ``message`` when there is one.
+
+        Examples
+        --------
+        >>> r = Result("infeasible", "milp", None, None, None, 0.5, 3, None, message="too short")
+        >>> r.to_dict()
+        {'status': 'infeasible', 'method': 'milp', 'cost': None, 'lower_bound': None, 'gap': None, 'solve_time': 0.5, 'horizon': 3, 'paths': None, 'violations': [], 'message': 'too short'}
+        """
         d: dict[str, Any] = {
             "status": self.status,
             "method": self.method,
@@ -201,7 +283,25 @@ class Result:
         return d
 
     def to_json(self, *, indent: int | None = None, extra: bool = False) -> str:
-        """:meth:`to_dict` as strict JSON text."""
+        """:meth:`to_dict` as strict JSON text.
+
+        Parameters
+        ----------
+        indent : int, optional
+            Passed to :func:`json.dumps`; ``None`` (default) gives one line.
+        extra : bool, default False
+            As in :meth:`to_dict`.
+
+        Returns
+        -------
+        str
+
+        Examples
+        --------
+        >>> r = Result("optimal", "dpc", 1.0, 1.0, 0.0, 0.0, 1, {"a": [(0, 0), (1, 0)]})
+        >>> r.to_json()[:55]
+        '{"status": "optimal", "method": "dpc", "cost": 1.0, "lo'
+        """
         return json.dumps(self.to_dict(extra=extra), indent=indent)
 
     def plot(self, scenario: Any, *, ax: Any = None, **kw: Any) -> Any:
@@ -209,6 +309,31 @@ class Result:
 
         A convenience for notebooks: forwards to ``dpcopt.plotting.plot_plan``
         (the faces layer, imported only here and only when called).
+
+        Parameters
+        ----------
+        scenario : Scenario
+            The scenario this result plans (its map, starts and goals are drawn).
+        ax : matplotlib Axes, optional
+            Where to draw; ``None`` makes a new figure with ``matplotlib.pyplot``.
+        **kw
+            Passed on to ``plot_plan``; ``trajectory`` defaults to this result's
+            continuous trajectory (``None`` for a grid-only result).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+
+        Examples
+        --------
+        Skipped in the doctest run (importing matplotlib takes seconds):
+
+        >>> from dpcopt import solve
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), horizon=2)
+        >>> ax = solve(s, method="independent").plot(s)  # doctest: +SKIP
+        >>> ax.get_title()  # doctest: +SKIP
+        '3x1 map, 1 agent'
         """
         from dpcopt.plotting import plot_plan
 
@@ -287,6 +412,17 @@ def jsonable(value: Any) -> Any:
 
     Mappings, lists and tuples are converted item by item, objects with a
     ``to_dict`` by it; anything else JSON cannot hold becomes its ``repr``.
+
+    Parameters
+    ----------
+    value : object
+        Any data, typically a result's ``extra``.
+
+    Returns
+    -------
+    object
+        Nested dicts (string keys), lists, ``str``, ``int``, ``float``, ``bool``
+        and ``None`` only.
 
     Examples
     --------
