@@ -63,7 +63,33 @@ TOLERANCE = 1e-9
 
 @dataclass(frozen=True)
 class TrajectoryViolation:
-    """One broken rule: which, when (``step``: the segment's first step), who."""
+    """One broken rule: which, when (``step``: the segment's first step), who.
+
+    Attributes
+    ----------
+    rule : str
+        ``"horizon"``, ``"start"``, ``"goal"``, ``"free_space"``, ``"separation"``,
+        ``"swap"`` or ``"communication"``.
+    step : int or None
+        The step of the waypoint, or the first step of the segment, where the rule
+        breaks; ``None`` for ``horizon``.
+    agents : tuple of str
+        The agent (one) or pair (two) involved; empty for ``horizon``.
+    value : float or None
+        The measured quantity: the number of steps found (``horizon``), the miss
+        distance (``start``, ``goal``), the distance apart (``separation``,
+        ``communication``), in cell units; ``None`` for ``free_space`` and ``swap``.
+    message : str
+        The violation in words.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), horizon=1)
+    >>> v = validate_trajectory(s, [[[0, 0], [1.5, 0]]]).violations[0]
+    >>> v.rule, v.step, v.agents, v.value
+    ('goal', 1, ('a',), 0.5)
+    """
 
     rule: str
     step: int | None
@@ -72,6 +98,18 @@ class TrajectoryViolation:
     message: str
 
     def to_dict(self) -> dict[str, Any]:
+        """The violation as JSON data (``agents`` as a list).
+
+        Returns
+        -------
+        dict
+            Keys ``rule``, ``step``, ``agents``, ``value``, ``message``.
+
+        Examples
+        --------
+        >>> TrajectoryViolation("horizon", None, (), 2.0, "expected 4 waypoints").to_dict()
+        {'rule': 'horizon', 'step': None, 'agents': [], 'value': 2.0, 'message': 'expected 4 waypoints'}
+        """
         return {
             "rule": self.rule,
             "step": self.step,
@@ -83,7 +121,26 @@ class TrajectoryViolation:
 
 @dataclass(frozen=True)
 class TrajectoryCheck:
-    """What :func:`validate_trajectory` found; ``length`` and ``energy`` are sums over agents."""
+    """What :func:`validate_trajectory` found; ``length`` and ``energy`` are sums over agents.
+
+    Attributes
+    ----------
+    violations : tuple of TrajectoryViolation
+        Every broken rule, empty for a valid trajectory (``valid`` is then True).
+    length : float
+        :func:`trajectory_length` of the trajectory, in cell units (measured even
+        when it is invalid).
+    energy : float
+        :func:`trajectory_energy` of the trajectory (squared cell units).
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),))
+    >>> check = validate_trajectory(s, [[[0, 0], [1, 0], [2, 0]]])
+    >>> check.valid, check.length, check.energy
+    (True, 2.0, 2.0)
+    """
 
     violations: tuple[TrajectoryViolation, ...]
     length: float
@@ -97,8 +154,34 @@ class TrajectoryCheck:
 def as_trajectory(scenario: Scenario, trajectory: Any) -> np.ndarray:
     """``trajectory`` as a float ``(K, T + 1, 2)`` array, in agent order.
 
-    Accepts an array-like in agent order or a mapping ``name -> waypoints``.
-    Raises :class:`ValueError` saying what shape was expected and what arrived.
+    Parameters
+    ----------
+    scenario : Scenario
+        Gives the agents (their number and order).
+    trajectory : (K, T + 1, 2) array-like or mapping name -> waypoints
+        Positions in cell units, in agent order; a mapping must name every
+        agent and no other.
+
+    Returns
+    -------
+    ndarray of float, shape (K, T + 1, 2)
+
+    Raises
+    ------
+    ValueError
+        Saying what shape was expected and what arrived: agents missing or
+        unknown, ragged or non-numeric data, a wrong shape, NaN or infinity.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(2, 1), agents=(Agent("a", (0, 0), (1, 0)),))
+    >>> as_trajectory(s, {"a": [[0, 0], [0.5, 0], [1, 0]]}).shape
+    (1, 3, 2)
+    >>> as_trajectory(s, [[0, 0], [1, 0]])
+    Traceback (most recent call last):
+    ...
+    ValueError: expected a (1, T + 1, 2) array of waypoints, got shape (2, 2)
     """
     if isinstance(trajectory, dict) or hasattr(trajectory, "keys"):
         missing = [n for n in scenario.agent_names if n not in trajectory]
@@ -134,7 +217,14 @@ def segment_touches_box(
     Parameters
     ----------
     p0, p1 : (2,) arrays
+        The segment's ends.
     lo, hi : (n, 2) arrays of box corners
+        Lower-left and upper-right corners of each box (a ``(2,)`` pair is one box).
+
+    Returns
+    -------
+    (n,) bool ndarray
+        True where the segment meets the closed box.
 
     Examples
     --------
@@ -164,13 +254,45 @@ def segment_touches_box(
 
 
 def trajectory_length(trajectory: np.ndarray) -> float:
-    """Sum over agents of the Euclidean length of the polyline."""
+    """Sum over agents of the Euclidean length of the polyline.
+
+    Parameters
+    ----------
+    trajectory : (K, T + 1, 2) array-like
+        Waypoints in cell units, in agent order.
+
+    Returns
+    -------
+    float
+        Total length in cell units.
+
+    Examples
+    --------
+    >>> trajectory_length([[[0, 0], [3, 4]], [[0, 0], [1, 0]]])
+    6.0
+    """
     steps = np.diff(np.asarray(trajectory, dtype=float), axis=1)
     return float(np.linalg.norm(steps, axis=-1).sum())
 
 
 def trajectory_energy(trajectory: np.ndarray) -> float:
-    """Sum over agents and steps of ``||p(t + 1) - p(t)||^2``."""
+    """Sum over agents and steps of ``||p(t + 1) - p(t)||^2``.
+
+    Parameters
+    ----------
+    trajectory : (K, T + 1, 2) array-like
+        Waypoints in cell units, in agent order.
+
+    Returns
+    -------
+    float
+        In squared cell units.
+
+    Examples
+    --------
+    >>> trajectory_energy([[[0, 0], [3, 4]], [[0, 0], [1, 0]]])
+    26.0
+    """
     steps = np.diff(np.asarray(trajectory, dtype=float), axis=1)
     return float(np.square(steps).sum())
 
@@ -190,6 +312,12 @@ def validate_trajectory(
     Returns
     -------
     TrajectoryCheck
+
+    Raises
+    ------
+    ValueError
+        When ``trajectory`` is not waypoints for the scenario's agents
+        (:func:`as_trajectory`); broken rules are violations, not errors.
 
     Examples
     --------
