@@ -33,7 +33,29 @@ __all__ = ["CellBox", "free_box", "segment_regions", "waypoint_regions"]
 
 @dataclass(frozen=True)
 class CellBox:
-    """The cells ``x0..x1`` by ``y0..y1`` (inclusive)."""
+    """The cells ``x0..x1`` by ``y0..y1`` (inclusive).
+
+    Attributes
+    ----------
+    x0, x1 : int
+        First and last column, ``x0 <= x1``.
+    y0, y1 : int
+        First and last row, ``y0 <= y1``.
+
+    Raises
+    ------
+    ValueError
+        When ``x0 > x1`` or ``y0 > y1``.
+
+    Examples
+    --------
+    >>> CellBox(0, 2, 1, 1)
+    CellBox(x0=0, x1=2, y0=1, y1=1)
+    >>> CellBox(2, 0, 1, 1)
+    Traceback (most recent call last):
+    ...
+    ValueError: expected x0 <= x1 and y0 <= y1, got CellBox(x0=2, x1=0, y0=1, y1=1)
+    """
 
     x0: int
     x1: int
@@ -45,7 +67,27 @@ class CellBox:
             raise ValueError(f"expected x0 <= x1 and y0 <= y1, got {self}")
 
     def bounds(self, clearance: float = 0.0) -> np.ndarray:
-        """``[[x_lo, y_lo], [x_hi, y_hi]]`` in the plane, shrunk by ``clearance``."""
+        """``[[x_lo, y_lo], [x_hi, y_hi]]`` in the plane, shrunk by ``clearance``.
+
+        Cell ``(x, y)`` is the unit square centred on ``(x, y)``.
+
+        Parameters
+        ----------
+        clearance : float, default 0.0
+            Distance (cell units) to keep from every side of the box.
+
+        Returns
+        -------
+        (2, 2) float ndarray
+            Lower-left and upper-right corners.
+
+        Examples
+        --------
+        >>> CellBox(0, 2, 1, 1).bounds().tolist()
+        [[-0.5, 0.5], [2.5, 1.5]]
+        >>> CellBox(0, 2, 1, 1).bounds(0.25).tolist()
+        [[-0.25, 0.75], [2.25, 1.25]]
+        """
         return np.array(
             [
                 [self.x0 - 0.5 + clearance, self.y0 - 0.5 + clearance],
@@ -79,8 +121,40 @@ def free_box(
 ) -> CellBox:
     """The free rectangle grown around ``cells`` (see the module docstring).
 
-    Raises :class:`ValueError` when the bounding box of ``cells`` itself is
-    not free (for instance a diagonal that cuts a corner).
+    Parameters
+    ----------
+    grid : GridMap
+        The map; a box never leaves it.
+    cells : sequence of (x, y)
+        The cells the box must contain (one cell, or the two ends of a step).
+    radius : int, default 2
+        How many cells the box may grow beyond the bounding box of ``cells``
+        on each side (an integer >= 0).
+    _counts : optional
+        Internal: a precomputed blocked-cell table of ``grid``, shared between
+        calls by :func:`segment_regions`; leave it ``None``.
+
+    Returns
+    -------
+    CellBox
+        A rectangle of free cells containing ``cells``.
+
+    Raises
+    ------
+    ValueError
+        When ``radius`` is not an integer >= 0, or the bounding box of ``cells``
+        itself is not free (for instance a diagonal that cuts a corner).
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import GridMap
+    >>> g = GridMap.from_rows(["...", ".@."])
+    >>> free_box(g, [(0, 0)], radius=0)
+    CellBox(x0=0, x1=0, y0=0, y1=0)
+    >>> free_box(g, [(0, 0), (1, 1)])
+    Traceback (most recent call last):
+    ...
+    ValueError: expected free cells, got [(0, 0), (1, 1)] (bounding box not free)
     """
     if isinstance(radius, bool) or not isinstance(radius, (int, np.integer)) or radius < 0:
         raise ValueError(f"expected an integer radius >= 0, got {radius!r}")
@@ -121,8 +195,36 @@ def segment_regions(
 ) -> np.ndarray:
     """``(T, 2, 2)`` box bounds (``[[x_lo, y_lo], [x_hi, y_hi]]``) for each step of ``path``.
 
-    ``path`` is one agent's ``(T + 1, 2)`` cells; step ``t`` goes from
-    ``path[t]`` to ``path[t + 1]``. Boxes of identical steps are shared.
+    Boxes of identical steps are computed once.
+
+    Parameters
+    ----------
+    grid : GridMap
+        The map.
+    path : (T + 1, 2) int array-like
+        One agent's cells; step ``t`` goes from ``path[t]`` to ``path[t + 1]``.
+    radius : int, default 2
+        As in :func:`free_box`.
+    clearance : float, default 0.05
+        Shrinks every box by this much (cell units), in ``[0, 0.5)``.
+
+    Returns
+    -------
+    (T, 2, 2) float ndarray
+        ``[[x_lo, y_lo], [x_hi, y_hi]]`` of the box of each step.
+
+    Raises
+    ------
+    ValueError
+        When ``clearance`` is outside ``[0, 0.5)``, or from :func:`free_box` (a
+        step whose two cells' bounding box is not free).
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import GridMap
+    >>> g = GridMap.from_rows(["...", ".@."])
+    >>> segment_regions(g, [(0, 1), (0, 0), (1, 0)], radius=1, clearance=0.0).tolist()
+    [[[-0.5, -0.5], [0.5, 1.5]], [[-0.5, -0.5], [2.5, 0.5]]]
     """
     if not 0 <= clearance < 0.5:
         raise ValueError(f"expected a clearance in [0, 0.5), got {clearance!r}")
@@ -142,6 +244,17 @@ def segment_regions(
 
 def waypoint_regions(regions: np.ndarray) -> np.ndarray:
     """``(T + 1, 2, 2)`` bounds for each waypoint: the boxes of the steps it ends and starts.
+
+    Parameters
+    ----------
+    regions : (T, 2, 2) array-like
+        Box bounds per step, as from :func:`segment_regions`, ``T >= 1``.
+
+    Returns
+    -------
+    (T + 1, 2, 2) float ndarray
+        Waypoint 0 gets the first box, waypoint ``T`` the last, and each inner
+        waypoint ``t`` the intersection of the boxes of steps ``t - 1`` and ``t``.
 
     Examples
     --------
