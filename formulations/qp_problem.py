@@ -67,10 +67,25 @@ OSQP_STATUS: dict[_S, tuple[str, str]] = {
 def osqp_status(status_val: int) -> tuple[str, str]:
     """``(contract word, OSQP name)`` for an OSQP ``info.status_val``.
 
+    Parameters
+    ----------
+    status_val : int
+        OSQP's numeric status (``result.info.status_val``).
+
+    Returns
+    -------
+    (str, str)
+        The meaning of one QP's answer in contract words (``"optimal"``,
+        ``"feasible"``, ``"infeasible"`` or ``"unknown"``; see
+        :data:`OSQP_STATUS`) and a short name for messages. A status OSQP does
+        not define gives ``("unknown", "OSQP status <n>")``.
+
     Examples
     --------
     >>> osqp_status(int(osqp.SolverStatus.OSQP_SOLVED))
     ('optimal', 'solved')
+    >>> osqp_status(12345)
+    ('unknown', 'OSQP status 12345')
     """
     try:
         return OSQP_STATUS[_S(status_val)]
@@ -90,12 +105,47 @@ def _differences(steps: int, order: int) -> sp.csr_matrix:
 
 
 def free_part(trajectory: np.ndarray) -> np.ndarray:
-    """The variables ``x``: waypoints ``1..tau-1`` of a ``(K, tau + 1, 2)`` trajectory."""
+    """The variables ``x``: waypoints ``1..tau-1`` of a ``(K, tau + 1, 2)`` trajectory.
+
+    Parameters
+    ----------
+    trajectory : (K, tau + 1, 2) array-like
+        Waypoints in cell units, in agent order.
+
+    Returns
+    -------
+    (K * (tau - 1) * 2,) float ndarray
+        The free waypoints flattened agent by agent, then step, then ``x, y``.
+
+    Examples
+    --------
+    >>> free_part([[[0, 0], [1, 0], [1, 1], [2, 1]]]).tolist()
+    [1.0, 0.0, 1.0, 1.0]
+    """
     return np.ascontiguousarray(np.asarray(trajectory, dtype=float)[:, 1:-1]).ravel()
 
 
 def full_trajectory(x: np.ndarray, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
-    """The ``(K, tau + 1, 2)`` trajectory with free waypoints ``x``."""
+    """The ``(K, tau + 1, 2)`` trajectory with free waypoints ``x``.
+
+    The inverse of :func:`free_part`, given the fixed ends.
+
+    Parameters
+    ----------
+    x : (K * (tau - 1) * 2,) array-like
+        The free waypoints in the layout of :func:`free_part`.
+    starts, goals : (K, 2) array-like
+        Waypoints 0 and ``tau`` of each agent.
+
+    Returns
+    -------
+    (K, tau + 1, 2) float ndarray
+
+    Examples
+    --------
+    >>> full_trajectory([1.0, 0.0], [[0, 0]], [[2, 0]]).tolist()
+    [[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]]
+    """
     k = len(starts)
     inner = np.asarray(x, dtype=float).reshape(k, -1, 2)
     return np.concatenate(
@@ -105,13 +155,49 @@ def full_trajectory(x: np.ndarray, starts: np.ndarray, goals: np.ndarray) -> np.
 
 @dataclass(frozen=True, eq=False)
 class Objective:
-    """``f(x) = x'Px / 2 + q'x + constant`` with ``P`` positive definite (sparse, full)."""
+    """``f(x) = x'Px / 2 + q'x + constant`` with ``P`` positive definite (sparse, full).
+
+    Attributes
+    ----------
+    P : (n, n) scipy.sparse.csc_matrix
+        The Hessian, both triangles stored (OSQP is given its upper triangle).
+    q : (n,) float ndarray
+        The linear term.
+    constant : float
+        The part of the objective that does not depend on ``x`` (from the fixed
+        waypoints), so that :meth:`value` is the objective itself.
+
+    Examples
+    --------
+    >>> import numpy as np, scipy.sparse as sp
+    >>> f = Objective(sp.csc_matrix(2 * np.eye(1)), np.array([-2.0]), 1.0)  # (x - 1)^2
+    >>> f.value(np.array([3.0]))
+    4.0
+    """
 
     P: sp.csc_matrix
     q: np.ndarray
     constant: float
 
     def value(self, x: np.ndarray) -> float:
+        """The objective at ``x``.
+
+        Parameters
+        ----------
+        x : (n,) float ndarray
+            The variables, in the layout of :func:`free_part`.
+
+        Returns
+        -------
+        float
+            ``x'Px / 2 + q'x + constant``.
+
+        Examples
+        --------
+        >>> import numpy as np, scipy.sparse as sp
+        >>> Objective(sp.csc_matrix(np.eye(2)), np.zeros(2), 0.5).value(np.array([1.0, 1.0]))
+        1.5
+        """
         return float(0.5 * x @ (self.P @ x) + self.q @ x + self.constant)
 
 
@@ -130,6 +216,36 @@ def quadratic_objective(
     Sums run over agents and every step (second differences over
     ``t = 1..tau-1``), with ``p(0)`` and ``p(tau)`` fixed at ``starts`` and
     ``goals``. Needs ``horizon >= 2`` (at least one free waypoint).
+
+    Parameters
+    ----------
+    starts, goals : (K, 2) array-like
+        The fixed first and last waypoint of each agent, in cell units.
+    horizon : int
+        ``tau`` (>= 2): each agent has ``tau - 1`` free waypoints.
+    length_weight : float
+        Weight of the squared step lengths.
+    smooth_weight : float
+        Weight of the squared second differences; 0 leaves them out.
+
+    Returns
+    -------
+    Objective
+        Over ``x`` of size ``K * (tau - 1) * 2`` (:func:`free_part`'s layout);
+        its value equals :func:`objective_value` of the full trajectory.
+
+    Raises
+    ------
+    ValueError
+        When ``horizon < 2``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> f = quadratic_objective([[0, 0]], [[3, 0]], horizon=3, length_weight=1.0, smooth_weight=0.5)
+    >>> x = np.array([1.0, 0.0, 2.0, 0.0])
+    >>> f.value(x) == objective_value(full_trajectory(x, [[0, 0]], [[3, 0]]), 1.0, 0.5)
+    True
     """
     if horizon < 2:
         raise ValueError(f"expected a horizon >= 2 (free waypoints), got {horizon}")
@@ -157,7 +273,25 @@ def quadratic_objective(
 
 
 def objective_value(trajectory: np.ndarray, length_weight: float, smooth_weight: float) -> float:
-    """The same objective evaluated directly on a ``(K, tau + 1, 2)`` trajectory."""
+    """The same objective evaluated directly on a ``(K, tau + 1, 2)`` trajectory.
+
+    Parameters
+    ----------
+    trajectory : (K, tau + 1, 2) array-like
+        Waypoints in cell units, ends included.
+    length_weight, smooth_weight : float
+        As in :func:`quadratic_objective`.
+
+    Returns
+    -------
+    float
+        ``length_weight * sum ||p(t+1) - p(t)||^2 + smooth_weight * sum ||p(t+1) - 2p(t) + p(t-1)||^2``.
+
+    Examples
+    --------
+    >>> objective_value([[[0, 0], [1, 0], [1, 1]]], 1.0, 0.5)  # 2 unit steps, one turn
+    3.0
+    """
     x = np.asarray(trajectory, dtype=float)
     first = np.diff(x, axis=1)
     second = np.diff(x, n=2, axis=1)
@@ -170,6 +304,21 @@ class Pattern:
     Rows are added with their column indices; :meth:`matrix` builds the CSC
     matrix once, and :meth:`values` turns values given in the order the
     entries were added into OSQP's ``Ax`` order for ``update(Ax=...)``.
+
+    Parameters
+    ----------
+    num_cols : int
+        The number of variables (columns of the matrix).
+
+    Examples
+    --------
+    >>> p = Pattern(3)
+    >>> p.add([[0, 2], [1, 2]]).tolist()  # two rows, two entries each
+    [0, 1]
+    >>> p.matrix().toarray().tolist()
+    [[1.0, 0.0, 1.0], [0.0, 1.0, 1.0]]
+    >>> p.values([10, 20, 30, 40]).tolist()  # CSC (column-major) order
+    [10.0, 30.0, 20.0, 40.0]
     """
 
     def __init__(self, num_cols: int) -> None:
@@ -180,7 +329,26 @@ class Pattern:
         self._order: np.ndarray | None = None
 
     def add(self, cols: np.ndarray) -> np.ndarray:
-        """Add ``len(cols)`` rows with ``cols.shape[1]`` entries each; returns the row indices."""
+        """Add ``len(cols)`` rows with ``cols.shape[1]`` entries each; returns the row indices.
+
+        Call before :meth:`matrix`.
+
+        Parameters
+        ----------
+        cols : (n, m) int array-like
+            The columns of each new row's entries (a 1-D array is one row).
+
+        Returns
+        -------
+        (n,) int ndarray
+            The indices of the new rows.
+
+        Examples
+        --------
+        >>> p = Pattern(2)
+        >>> p.add([0, 1]).tolist(), p.add([[0], [1]]).tolist(), p.num_rows
+        ([0], [1, 2], 3)
+        """
         cols = np.atleast_2d(np.asarray(cols, dtype=np.int64))
         rows = self.num_rows + np.arange(len(cols))
         self._rows.append(np.repeat(rows, cols.shape[1]))
@@ -189,6 +357,32 @@ class Pattern:
         return rows
 
     def matrix(self) -> sp.csc_matrix:
+        """The CSC matrix of the rows added so far, every entry 1.
+
+        Also fixes the permutation that :meth:`values` applies.
+
+        Returns
+        -------
+        (num_rows, num_cols) scipy.sparse.csc_matrix
+            Sorted indices, so OSQP's ``Ax`` follows its ``data``.
+
+        Raises
+        ------
+        ValueError
+            When two entries share a row and a column.
+
+        Examples
+        --------
+        >>> p = Pattern(2)
+        >>> _ = p.add([[1, 0]])
+        >>> p.matrix().nnz
+        2
+        >>> _ = p.add([[1, 1]])
+        >>> p.matrix()
+        Traceback (most recent call last):
+        ...
+        ValueError: duplicate (row, column) entries in a constraint pattern
+        """
         rows = np.concatenate(self._rows) if self._rows else np.zeros(0, np.int64)
         cols = np.concatenate(self._cols) if self._cols else np.zeros(0, np.int64)
         # Entry i carries i + 1 so that the CSC data reveals the permutation;
@@ -204,7 +398,32 @@ class Pattern:
         return sp.csc_matrix((np.ones(m.nnz), m.indices, m.indptr), shape=m.shape)
 
     def values(self, entries: np.ndarray) -> np.ndarray:
-        """``Ax`` from values in insertion order."""
+        """``Ax`` from values in insertion order.
+
+        Parameters
+        ----------
+        entries : (nnz,) array-like
+            One value per entry, in the order :meth:`add` received them (row by
+            row, each row's columns in the order given).
+
+        Returns
+        -------
+        (nnz,) float ndarray
+            The same values in the CSC order of :meth:`matrix`.
+
+        Raises
+        ------
+        RuntimeError
+            When :meth:`matrix` has not been called yet.
+
+        Examples
+        --------
+        >>> p = Pattern(2)
+        >>> _ = p.add([[1, 0]])
+        >>> _ = p.matrix()
+        >>> p.values([5.0, 7.0]).tolist()
+        [7.0, 5.0]
+        """
         if self._order is None:
             raise RuntimeError("call matrix() first")
         return np.asarray(entries, dtype=float)[self._order]
@@ -220,7 +439,40 @@ def osqp_solver(
     eps: float = 1e-7,
     max_iter: int = 20000,
 ) -> osqp.OSQP:
-    """An OSQP solver set up once (polishing on, quiet); update it between solves."""
+    """An OSQP solver set up once (polishing on, quiet); update it between solves.
+
+    Minimises ``objective`` subject to ``l <= A x <= u``.
+
+    Parameters
+    ----------
+    objective : Objective
+        Its ``P`` and ``q`` (the constant does not matter to the solver).
+    A : (m, n) scipy.sparse.csc_matrix
+        The constraint matrix (e.g. :meth:`Pattern.matrix`).
+    l, u : (m,) float ndarray
+        Lower and upper bounds; ``-inf``/``inf`` for a free side.
+    time_limit : float, optional
+        OSQP's own time limit in seconds (setup included); ``None``: none.
+    eps : float, default 1e-7
+        Absolute and relative tolerances (``eps_abs``, ``eps_rel``);
+        infeasibility tolerances are fixed at 1e-9.
+    max_iter : int, default 20000
+        OSQP's ADMM iteration limit.
+
+    Returns
+    -------
+    osqp.OSQP
+        Set up with warm starting, ready for :func:`solve_quietly`.
+
+    Examples
+    --------
+    >>> import numpy as np, scipy.sparse as sp
+    >>> f = Objective(sp.csc_matrix(2 * np.eye(1)), np.array([-2.0]), 1.0)  # (x - 1)^2
+    >>> A, l, u = sp.csc_matrix([[1.0]]), np.array([-np.inf]), np.array([0.5])  # x <= 0.5
+    >>> r = solve_quietly(osqp_solver(f, A, l, u))
+    >>> osqp_status(r.info.status_val), r.x.round(6).tolist()
+    (('optimal', 'solved'), [0.5])
+    """
     solver = osqp.OSQP()
     settings = dict(
         verbose=False,
@@ -240,7 +492,28 @@ def osqp_solver(
 
 
 def solve_quietly(solver: osqp.OSQP) -> SimpleNamespace:
-    """``solver.solve()`` without OSQP's notes on stdout (they would corrupt ``--json``)."""
+    """``solver.solve()`` without OSQP's notes on stdout (they would corrupt ``--json``).
+
+    Parameters
+    ----------
+    solver : osqp.OSQP
+        A set-up solver (:func:`osqp_solver`).
+
+    Returns
+    -------
+    SimpleNamespace
+        OSQP's result: ``x``, ``y`` (multipliers), ``info`` (``status_val``,
+        ``iter``, ``obj_val``...), ``prim_inf_cert``. OSQP errors are not raised:
+        read ``info.status_val`` (:func:`osqp_status`).
+
+    Examples
+    --------
+    >>> import numpy as np, scipy.sparse as sp
+    >>> f = Objective(sp.csc_matrix(np.eye(1)), np.zeros(1), 0.0)
+    >>> r = solve_quietly(osqp_solver(f, sp.csc_matrix([[1.0]]), np.array([1.0]), np.array([2.0])))
+    >>> round(float(r.x[0]), 6)
+    1.0
+    """
     with contextlib.redirect_stdout(io.StringIO()):
         return solver.solve(raise_error=False)
 
@@ -250,10 +523,37 @@ def dual_bound(
 ) -> float:
     """The Lagrange dual function at ``y``: a lower bound on the QP's optimum for any ``y``.
 
-    Weak duality: for feasible ``x``, ``y+ (Ax - u) <= 0`` and ``y- (l - Ax)
-    <= 0``, so ``f(x) >= min_x f(x) + y'Ax - u'y+ + l'y-``, and with ``P``
-    positive definite the minimum over ``x`` is closed-form. Multipliers on
-    infinite sides are dropped (they would give ``-inf``).
+    Weak duality: for feasible ``x``, ``y+'(Ax - u) <= 0`` and ``y-'(Ax - l)
+    <= 0`` (``y+ = max(y, 0)``, ``y- = min(y, 0)``, OSQP's sign convention), so
+    ``f(x) >= min_x [f(x) + y'Ax] - u'y+ - l'y-``, and with ``P`` positive
+    definite the minimum over ``x`` is closed-form. Multipliers on infinite
+    sides are dropped (they would give ``-inf``).
+
+    Parameters
+    ----------
+    objective : Objective
+        ``P`` must be positive definite (it is factorised).
+    A : (m, n) sparse matrix
+    l, u : (m,) float ndarray
+        The QP's constraints ``l <= A x <= u``.
+    y : (m,) array-like
+        Any multipliers, e.g. OSQP's ``result.y`` (need not be optimal or even
+        accurate: the bound is valid for every ``y``).
+
+    Returns
+    -------
+    float
+        A lower bound on the QP's optimal value, ``objective.constant`` included.
+
+    Examples
+    --------
+    >>> import numpy as np, scipy.sparse as sp
+    >>> f = Objective(sp.csc_matrix(2 * np.eye(1)), np.array([-2.0]), 1.0)  # (x - 1)^2
+    >>> A, l, u = sp.csc_matrix([[1.0]]), np.array([-np.inf]), np.array([0.5])  # x <= 0.5
+    >>> round(dual_bound(f, A, l, u, np.array([1.0])), 12)  # the optimum, 0.25
+    0.25
+    >>> dual_bound(f, A, l, u, np.array([0.0]))  # a weaker bound
+    0.0
     """
     y = np.asarray(y, dtype=float)
     y_up = np.where(np.isfinite(u), np.maximum(y, 0.0), 0.0)
@@ -275,6 +575,32 @@ def certifies_infeasibility(
     y'Ax <= u'y+ + l'y-`` and ``(A'y)'x >= -sum_j |A'y|_j radius_j``; if the
     second bound exceeds the first, there is no feasible ``x``. The check is
     made with a margin of 1e-9 relative to the magnitudes involved.
+
+    Parameters
+    ----------
+    A : (m, n) sparse matrix
+    l, u : (m,) float ndarray
+        The constraints ``l <= A x <= u``.
+    y : (m,) array-like
+        A candidate certificate, e.g. OSQP's ``prim_inf_cert`` (rescaled here).
+    radius : (n,) array-like
+        A bound on each ``|x_j|`` that every feasible point satisfies.
+
+    Returns
+    -------
+    bool
+        True only when ``y`` proves infeasibility; ``False`` for a zero,
+        non-finite or insufficient ``y``.
+
+    Examples
+    --------
+    >>> import numpy as np, scipy.sparse as sp
+    >>> A = sp.csc_matrix([[1.0], [1.0]])  # x >= 1 and x <= 0
+    >>> l, u = np.array([1.0, -np.inf]), np.array([np.inf, 0.0])
+    >>> certifies_infeasibility(A, l, u, np.array([-1.0, 1.0]), np.array([10.0]))
+    True
+    >>> certifies_infeasibility(A, l, u, np.array([0.0, 1.0]), np.array([10.0]))
+    False
     """
     y = np.asarray(y, dtype=float)
     if not np.all(np.isfinite(y)) or not np.any(y):
