@@ -68,8 +68,24 @@ __all__ = [
 def plan_energy(scenario: Scenario, paths: Any) -> float:
     """``sum_k sum_t ||p_k(t+1) - p_k(t)||^2`` of a plan (cells or waypoints).
 
-    ``paths``: ``(K, tau + 1, 2)`` in agent order, or a mapping name -> cells
-    (as in :attr:`dpcopt.result.Result.paths`, or a :class:`~dpcopt.plan.Plan`).
+    Parameters
+    ----------
+    scenario : Scenario
+        Gives the agents (their number and order).
+    paths : (K, tau + 1, 2) array-like or mapping name -> cells
+        In agent order, or a mapping (as :attr:`dpcopt.result.Result.paths`, or
+        a :class:`~dpcopt.plan.Plan`); cells or continuous waypoints.
+
+    Returns
+    -------
+    float
+        In squared cell units.
+
+    Raises
+    ------
+    ValueError
+        When ``paths`` is not waypoints for the scenario's agents
+        (:func:`dpcopt.continuous.as_trajectory`).
 
     Examples
     --------
@@ -84,6 +100,17 @@ def plan_energy(scenario: Scenario, paths: Any) -> float:
 
 def straight_line_bound(scenario: Scenario) -> float:
     """``sum_k ||goal_k - start_k||``: no continuous trajectory is shorter.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its starts and goals.
+
+    Returns
+    -------
+    float
+        The summed Euclidean distance from start to goal, in cell units: the
+        ``trajectory_lower_bound`` of the ``qp`` method.
 
     Examples
     --------
@@ -119,25 +146,60 @@ def solve_qp(
 
     Parameters
     ----------
+    scenario : Scenario
+        The problem; when it fixes a horizon, the start plan must have it.
+    time_limit : float, optional
+        Seconds for this function (checking the start plan included); at the
+        limit the last accepted SCP iterate is returned. ``None``: no limit.
+    progress : bool, default False
+        A bar over the SCP iterations on stderr.
     start : Result, Plan, (K, tau + 1, 2) array-like, mapping name -> cells, or str
         The grid plan to refine. Through :func:`dpcopt.solve`, a method name
         (``"dpc"``, the default; any method without a chained option of its own,
         see :data:`dpcopt.solve.CHAINS`) runs that method first on half the time limit.
+        Called directly, a name is rejected: pass a plan or a Result.
     horizon : int, optional
         When given, the start plan must have this horizon.
-    length_weight, smooth_weight : float
+    length_weight, smooth_weight : float, default 1.0 and 0.5
         Weights of squared steps and squared second differences.
     region_radius, clearance, max_iterations, tolerance
-        See :class:`~formulations.qp_refine.RefineSettings`.
-    sides : int
-        Sides of the polygons that replace communication discs.
+        See :class:`~formulations.qp_refine.RefineSettings` (defaults 2, 0.05,
+        50, 1e-4).
+    sides : int, default 16
+        Sides of the inner polygons that replace communication discs (>= 3).
 
     Returns
     -------
     Outcome
-        ``feasible`` with the grid plan, its bound (from the start Result) and
-        the refined ``trajectory``; ``infeasible``/``unknown`` when the start
-        plan is missing or invalid.
+        ``feasible`` with the grid plan, its bound (from the start Result), the
+        refined ``trajectory`` and ``trajectory_lower_bound`` (the straight
+        lines, :func:`straight_line_bound`); ``extra`` holds grid and refined
+        lengths, energies and objectives, the weights and the SCP history.
+        ``infeasible`` or ``unknown`` (with the start's message) when the start
+        Result has no plan; ``unknown`` with the grid plan when the start plan
+        breaks the grid rules. (The front door makes a ``feasible`` plan whose
+        cost meets its bound ``optimal``.)
+
+    Raises
+    ------
+    OptionError
+        ``start`` a method name (called directly) or not a plan for the
+        scenario's agents; its horizon not ``horizon`` or the scenario's; a
+        setting out of range (:class:`~formulations.qp_refine.RefineSettings`).
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 1)),), horizon=3)
+    >>> out = solve_qp(s, start=[[[0, 0], [1, 0], [2, 0], [2, 1]]])
+    >>> out.status, out.trajectory.shape, round(out.trajectory_lower_bound, 6)
+    ('feasible', (1, 4, 2), 2.236068)
+    >>> out.extra["refined_length"] < out.extra["grid_length"]
+    True
+    >>> solve_qp(s, start="dpc")
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.OptionError: start: a method name is run by dpcopt.solve; solve_qp takes a plan or a Result (got 'dpc')
     """
     _check_count(sides, "sides", 3)
     if horizon is not None:

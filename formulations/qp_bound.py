@@ -56,10 +56,39 @@ __all__ = ["EnergyBound", "energy_bound", "cost_bound_from_energy", "displacemen
 class EnergyBound:
     """What the relaxation proved.
 
-    ``status``: ``"bound"`` (``bound`` is a proved lower bound), ``"infeasible"``
-    (proved: no valid plan at this horizon, ``message`` says why) or
-    ``"unknown"`` (nothing proved). ``relaxed`` is the relaxation's
-    ``(K, tau + 1, 2)`` minimiser when OSQP returned one.
+    Attributes
+    ----------
+    status : {"bound", "infeasible", "unknown"}
+        ``"bound"``: ``bound`` is a proved lower bound; ``"infeasible"``: proved
+        that no valid plan exists at this horizon (``message`` says why);
+        ``"unknown"``: nothing proved.
+    horizon : int
+        The horizon ``tau`` the relaxation was posed at.
+    bound : float or None
+        The proved lower bound on the squared-step energy (squared cell
+        units) of every valid plan; ``None`` unless ``status == "bound"``.
+    primal : float or None
+        The relaxation's objective at OSQP's point (an approximate optimum, not
+        a bound), when OSQP returned a finite point; for ``horizon < 2`` the
+        energy of the only candidate, the straight step.
+    osqp_status : str or None
+        OSQP's status name (``None`` when OSQP was not run).
+    iterations : int, default 0
+        OSQP's ADMM iterations.
+    message : str or None
+        Why, in words: the infeasibility, or OSQP's status when it was not
+        ``solved``.
+    relaxed : (K, tau + 1, 2) float ndarray or None
+        The relaxation's minimiser, when OSQP returned one (for ``horizon < 2``
+        the fixed waypoints).
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), horizon=1)
+    >>> b = energy_bound(s)  # horizon too short: no QP to solve
+    >>> b.status, b.message
+    ('infeasible', "horizon 1 is too short: agent 'a' needs at least 2 steps")
     """
 
     status: str
@@ -74,6 +103,22 @@ class EnergyBound:
 
 def cost_bound_from_energy(scenario: Scenario, energy: float) -> float:
     """A lower bound on the contract cost of any plan whose energy is ``>= energy``.
+
+    See the module docstring for why the ratios hold.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Supplies the moves (4 or 8) and the cost rule (``distance`` or ``time``).
+    energy : float
+        A lower bound on the plans' squared-step energy (e.g.
+        :attr:`EnergyBound.bound` or :func:`displacement_bound`).
+
+    Returns
+    -------
+    float
+        ``energy`` with 4 moves; ``energy / sqrt 2`` (distance) or ``energy / 2``
+        (time) with 8 moves.
 
     Examples
     --------
@@ -95,6 +140,16 @@ def displacement_bound(scenario: Scenario) -> float:
     agent's L1 displacement. It is often stronger than the QP relaxation,
     whose continuous steps may spread one move over several steps; the
     relaxation wins when communication forces detours.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its starts and goals.
+
+    Returns
+    -------
+    float
+        The summed L1 distance from start to goal, in cells.
 
     Examples
     --------

@@ -67,10 +67,39 @@ OSQP_EPS = 1e-7
 class RefineSettings:
     """Weights and limits of the refinement (see the module docstring).
 
-    ``region_radius``: how many cells a free box may grow beyond a step's
-    cells; ``clearance``: distance kept from blocked squares and the map's
-    edge; ``sides``: of the inner communication polygon; ``tolerance``: SCP
-    stops when no waypoint moves more than this between iterations.
+    Attributes
+    ----------
+    length_weight : float, default 1.0
+        Weight of the squared step lengths (finite, > 0).
+    smooth_weight : float, default 0.5
+        Weight of the squared second differences (finite, >= 0; 0 turns
+        smoothing off).
+    region_radius : int, default 2
+        How many cells a free box may grow beyond a step's cells (>= 0).
+    clearance : float, default 0.05
+        Distance (cell units) kept from blocked squares and the map's edge, in
+        ``(0, 0.5)``.
+    sides : int, default 16
+        Sides of the inner polygon that replaces each communication disc (>= 3).
+    max_iterations : int, default 50
+        Most SCP iterations (OSQP solves); 0 returns the grid plan unchanged.
+    tolerance : float, default 1e-4
+        SCP stops (converged) when no waypoint coordinate moves more than this
+        (cell units) between iterations (finite, >= 0).
+
+    Raises
+    ------
+    ValueError
+        A value out of its range, naming the field first (``"sides: ..."``).
+
+    Examples
+    --------
+    >>> RefineSettings(smooth_weight=0.0).length_weight
+    1.0
+    >>> RefineSettings(clearance=0.5)
+    Traceback (most recent call last):
+    ...
+    ValueError: clearance: expected a number in (0, 0.5), got 0.5
     """
 
     length_weight: float = 1.0
@@ -106,8 +135,37 @@ class RefineSettings:
 class Refinement:
     """The refined trajectory and how SCP got there.
 
-    ``history`` has one entry per iteration: objective, largest waypoint
-    move, OSQP status, OSQP iterations, and whether the iterate was accepted.
+    Attributes
+    ----------
+    trajectory : (K, tau + 1, 2) float ndarray
+        The last accepted iterate (the grid plan itself if none was), a valid
+        trajectory by :func:`dpcopt.continuous.validate_trajectory`.
+    grid_objective : float
+        The objective (:func:`~formulations.qp_problem.objective_value` with the
+        settings' weights) of the grid plan.
+    objective : float
+        The objective of ``trajectory``, never above ``grid_objective``.
+    iterations : int
+        OSQP solves made (a rejected last iterate included).
+    converged : bool
+        True when the waypoints moved less than ``tolerance`` (or there was
+        nothing to refine: ``tau < 2`` or ``max_iterations == 0``).
+    message : str
+        How SCP stopped: ``"converged after n iterations"``, ``"iteration
+        limit"``, ``"time limit"``, ``"OSQP: <status>"``, ``"stopped: iterate n
+        rejected (...)"`` or ``"nothing to refine"``.
+    history : tuple of dict
+        One entry per iteration: ``iteration``, ``osqp_status``,
+        ``osqp_iterations``, ``accepted`` and, when OSQP solved it,
+        ``objective`` and ``step`` (the largest waypoint move).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(2, 1), agents=(Agent("a", (0, 0), (1, 0)),))
+    >>> refine_trajectory(s, np.array([[[0, 0], [1, 0]]])).message
+    'nothing to refine'
     """
 
     trajectory: np.ndarray
@@ -252,8 +310,33 @@ def refine_trajectory(
 ) -> Refinement:
     """Refine a valid grid plan ``paths`` ``(K, tau + 1, 2)`` into continuous waypoints.
 
-    Raises :class:`ValueError` if ``paths`` fails the continuous rules (a
-    valid grid plan never does).
+    Sequential convex programming (see the module docstring): every accepted
+    iterate passes the continuous validator and does not raise the objective.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The rules (map, separation, communication) the waypoints must obey.
+    paths : (K, tau + 1, 2) int array-like
+        A valid grid plan in agent order; its horizon is the trajectory's.
+    settings : RefineSettings, optional
+        Weights and limits; default ``RefineSettings()``.
+    time_limit : float, optional
+        Seconds for the whole refinement (OSQP's own limit is set to what is
+        left before each solve); at the limit the last accepted iterate is
+        returned. ``None``: no limit.
+    progress : bool, default False
+        A bar over the SCP iterations on stderr.
+
+    Returns
+    -------
+    Refinement
+
+    Raises
+    ------
+    ValueError
+        If ``paths`` fails the continuous rules (a valid grid plan never does),
+        or is not waypoints for the scenario's agents.
 
     Examples
     --------
