@@ -208,9 +208,10 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
           and ``gap`` when a bound is known);
         - ``"infeasible"``: proved that no valid plan exists at ``horizon``
           (``message`` says why; no plan, no bound);
-        - ``"unknown"``: no valid plan and nothing proved (a time limit, a
-          heuristic that did not converge, a plan the validator rejected:
-          ``violations`` then lists why).
+        - ``"unknown"``: no valid plan and nothing proved about the optimum (a
+          time limit, a heuristic that did not converge, a plan the validator
+          rejected: ``paths`` and ``violations`` then show it); a proved
+          ``lower_bound`` may still be given.
 
         ``solve_time`` is the wall time of the whole call (a chained start
         included, loading a scenario file not).
