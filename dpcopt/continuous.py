@@ -148,6 +148,7 @@ class TrajectoryCheck:
 
     @property
     def valid(self) -> bool:
+        """True when no rule is broken (``violations`` is empty)."""
         return not self.violations
 
 

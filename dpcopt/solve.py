@@ -231,7 +231,7 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
     --------
     method_options : The options of a method, with their defaults.
     register_method : Add a method.
-    dpcopt.compare.compare : Run several methods on one scenario.
+    dpcopt.compare.compare_methods : Run several methods on one scenario.
     dpcopt.summary.summarize : The result as the lines ``dpcopt solve`` prints.
     dpcopt.validate.validate_plan : The independent validator.
 
