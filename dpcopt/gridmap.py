@@ -60,6 +60,15 @@ class GridMap:
         name = f"{self.name!r}, " if self.name else ""
         return f"GridMap({name}{self.width}x{self.height}, {int((~self.free).sum())} blocked)"
 
+    def __eq__(self, other: object) -> bool:
+        # the generated __eq__ would compare arrays elementwise (an ambiguous truth value)
+        if not isinstance(other, GridMap):
+            return NotImplemented
+        return self.name == other.name and np.array_equal(self.free, other.free)
+
+    def __hash__(self) -> int:
+        return hash((self.name, self.free.shape, self.free.tobytes()))
+
     def contains(self, cell: Cell) -> bool:
         x, y = cell
         return 0 <= x < self.width and 0 <= y < self.height

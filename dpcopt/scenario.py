@@ -145,6 +145,19 @@ class Scenario:
         self._check_agents()
         self._check_communication()
 
+    def __getstate__(self) -> dict[str, Any]:
+        # a read-only mappingproxy cannot be pickled: ship the control section as a dict
+        # (Dask tasks and the protocol's agent processes send scenarios as values)
+        state = dict(self.__dict__)
+        if state.get("control") is not None:
+            state["control"] = dict(state["control"])
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        if state.get("control") is not None:
+            state = {**state, "control": MappingProxyType(dict(state["control"]))}
+        self.__dict__.update(state)
+
     # -- validation -------------------------------------------------------
     def _check_options(self) -> None:
         if self.moves not in MOVES or isinstance(self.moves, bool):

@@ -121,3 +121,16 @@ def test_errors_are_value_errors_with_file_key_value(write):
     err = info.value
     assert isinstance(err, ScenarioError)
     assert err.file == str(p) and err.key == "agents[0].start" and err.value == [9, 9]
+
+
+def test_scenarios_pickle_with_their_control_section_and_compare_equal():
+    # Dask tasks and the protocol's agent processes ship scenarios as values
+    import pickle
+
+    s = load_scenario(EXAMPLES / "paper-circle.yaml")
+    t = pickle.loads(pickle.dumps(s))
+    assert t == s and t.grid == s.grid and hash(t.grid) == hash(s.grid)
+    assert dict(t.control) == dict(s.control)
+    with pytest.raises(TypeError):
+        t.control["gamma"] = 0  # still read-only after the trip
+    assert GridMap.empty(3, 2) != GridMap.empty(2, 3)
