@@ -35,7 +35,7 @@ def check_refinement(s: Scenario, grid_paths: np.ndarray, result) -> None:
     d = result.to_dict()
     assert set(d["trajectory"]) == set(s.agent_names)
     # zero only when no agent has anywhere to go (every start is its goal)
-    assert (d["trajectory_cost"] > 0) == (trajectory_length(grid_paths) > 0)
+    assert (d["trajectory_cost"] > 1e-9) == (trajectory_length(grid_paths) > 0)
     check = validate_trajectory(s, traj, horizon=grid_paths.shape[1] - 1)
     assert check.valid, check.violations
     w = result.extra["weights"]
