@@ -11,7 +11,8 @@ Sections (``--sections``, comma-separated; default all but ``ablation``):
 - ``constrained``: 8 vehicles on random-32-32-10 under pi = 4 on a spanning tree
   and r = 1 (benchmarks/dpc-spanning-tree-8.yaml; target a valid plan in <= 10 s);
 - ``orders``: sequential (Gauss-Seidel) against synchronous (Jacobi) updates;
-- ``ablation``: weight scope x increment rule x step size, the evidence for the defaults.
+- ``ablation``: weight scope x increment rule x step size, the evidence for the defaults;
+- ``starts``: starting plan x who replans x avoid price (issue 13's scale defaults).
 
 Run: ``.venv/bin/python benchmarks/bench_dpc.py [--sections mapf] [--quick]``.
 Every plan is checked by dpcopt's independent validator (through ``dpcopt.solve``).
@@ -105,7 +106,7 @@ def section_mapf(args, out):
         for i in scens:
             scen = f"random-32-32-10-random-{i}"
             s = mapf_scenario("random-32-32-10", scen, n)
-            r = dpcopt.solve(s, method="dpc", time_limit=args.time_limit)
+            r = dpcopt.solve(s, method="dpc", time_limit=args.time_limit, **args.options)
             peer = (
                 solve_cbs(s, time_limit=args.cbs_timeout)
                 if cbs
@@ -265,10 +266,24 @@ def section_orders(args, out):
     )
 
 
+def section_starts(args, out):
+    """Starting plan x who replans x avoid price: the evidence for the scale defaults (issue 13)."""
+    paper = {"start": "independent", "replan": "all"}
+    configs = [
+        ("paper: independent/all avoid=1e-3", {**paper, "avoid": 1e-3}),
+        ("independent/all avoid=10", {**paper, "avoid": 10.0}),
+        ("prioritized/conflicts avoid=1e-3", {"avoid": 1e-3}),
+        ("prioritized/conflicts avoid=1", {"avoid": 1.0}),
+        ("prioritized/conflicts avoid=10", {"avoid": 10.0}),
+        ("prioritized/all avoid=10", {"replan": "all", "avoid": 10.0}),
+    ]
+    _study(configs, args, out, "starts")
+
+
 def section_ablation(args, out):
     configs = [("defaults", {})]
     for scope in ("pair", "step"):
-        configs.append((f"weights={scope}", {"weights": scope}))
+        configs.append((f"scope={scope}", {"scope": scope}))
     for rule in ("proportional", "multiplicative"):
         configs.append((f"increment={rule}", {"increment": rule}))
     for step in (0.1, 0.5, 1.0):
@@ -287,7 +302,23 @@ SECTIONS = {
     "constrained": section_constrained,
     "orders": section_orders,
     "ablation": section_ablation,
+    "starts": section_starts,
 }
+
+
+def _options(text: str) -> dict:
+    """``key=value,...`` as DPC options (numbers parsed, the rest strings)."""
+    out: dict = {}
+    for item in filter(None, text.split(",")):
+        key, _, value = item.partition("=")
+        try:
+            out[key] = int(value)
+        except ValueError:
+            try:
+                out[key] = float(value)
+            except ValueError:
+                out[key] = {"true": True, "false": False}.get(value.lower(), value)
+    return out
 
 
 def main(argv=None) -> int:
@@ -301,6 +332,12 @@ def main(argv=None) -> int:
     )
     p.add_argument("--no-cbs", action="store_true")
     p.add_argument("--json", metavar="FILE", help="also write every row as JSON")
+    p.add_argument(
+        "--options",
+        type=_options,
+        default={},
+        help="DPC options for mapf, e.g. avoid=10,start=independent",
+    )
     args = p.parse_args(argv)
     out: list[dict] = []
     for name in args.sections.split(","):

@@ -60,7 +60,7 @@ OPTIONS = st.fixed_dictionaries(
     {
         "update": st.sampled_from(["sequential", "synchronous"]),
         "seed": st.integers(0, 100),
-        "weights": st.sampled_from(["both", "pair", "step"]),
+        "scope": st.sampled_from(["both", "pair", "step"]),
         "increment": st.sampled_from(["constant", "proportional", "multiplicative"]),
     }
 )

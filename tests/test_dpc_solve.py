@@ -151,9 +151,10 @@ def test_same_seed_same_plan_and_history():
         a = solve_dpc(s, update=update, seed=3, jitter=1e-3)
         b = solve_dpc(s, update=update, seed=3, jitter=1e-3)
         assert np.array_equal(a.paths, b.paths)
-        drop_time = [[(k, v) for k, v in h.items() if k != "time"] for h in a.extra["history"]]
+        clocks = ("time", "cpu_time")
+        drop_time = [[(k, v) for k, v in h.items() if k not in clocks] for h in a.extra["history"]]
         assert drop_time == [
-            [(k, v) for k, v in h.items() if k != "time"] for h in b.extra["history"]
+            [(k, v) for k, v in h.items() if k not in clocks] for h in b.extra["history"]
         ]
 
 
@@ -195,7 +196,7 @@ def test_time_limit_returns_the_best_plan_seen_as_unknown():
 
 
 def test_history_records_every_iteration():
-    r = dpcopt.solve(PASSING, method="dpc")
+    r = dpcopt.solve(PASSING, method="dpc", start="independent")
     history = r.extra["history"]
     assert all(set(h) == set(HISTORY_KEYS) for h in history)
     assert history[0]["iteration"] == 0 and history[0]["max_weight"] == 0.0
@@ -204,6 +205,16 @@ def test_history_records_every_iteration():
     valid = [h for h in history if h["violation"] == 0]
     assert valid and valid[-1]["cost"] == r.cost
     assert all(h["violation"] == 0 for h in history if h["phase"] == "improve")
+
+
+def test_history_of_both_stages_keeps_the_cheapest_valid_plan():
+    r = dpcopt.solve(COUPLED, method="dpc")
+    history = r.extra["history"]
+    assert history[0]["phase"] == "start"
+    assert [h["valid"] for h in history] == [h["violation"] == 0 for h in history]
+    valid = [h["cost"] for h in history if h["valid"]]
+    assert min(valid) == r.cost == history[-1]["best_cost"]
+    assert r.extra["first_valid_time"] == next(h["time"] for h in history if h["valid"])
 
 
 def test_plot_history_writes_an_image(tmp_path):
@@ -262,8 +273,6 @@ def test_horizon_option_must_agree_with_the_scenario():
 def test_weight_scopes_on_the_coupled_corridor():
     # Per-pair weights alone cannot break this deadlock (every path of each agent
     # violates the other's); the per-step part moves the conflict until it resolves.
-    assert (
-        solve_dpc(COUPLED, weights="pair", max_iterations=60, max_extensions=0).status == "unknown"
-    )
+    assert solve_dpc(COUPLED, scope="pair", max_iterations=60, max_extensions=0).status == "unknown"
     for scope in ("step", "both"):
-        assert solve_dpc(COUPLED, weights=scope).status == "feasible"
+        assert solve_dpc(COUPLED, scope=scope).status == "feasible"

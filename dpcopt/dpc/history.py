@@ -2,17 +2,24 @@
 
 Each record (a plain dict, so that it serialises as JSON in ``Result.extra``) has
 
-- ``iteration``: 0 is the start (every agent's own cheapest path), then one per
-  sweep of best responses, then one per improvement sweep;
-- ``phase``: ``"consensus"`` (soft constraints, growing weights) or ``"improve"``
-  (hard constraints, only valid and cheaper changes accepted);
+- ``iteration``: counts the records from 0; a stage (:mod:`dpcopt.dpc.start`)
+  records its starting plan, then one record per sweep of best responses, then
+  one per improvement sweep;
+- ``phase``: ``"start"`` (the prioritized plan, before repair), ``"consensus"``
+  (soft constraints, growing weights) or ``"improve"`` (hard constraints, only
+  valid and cheaper changes accepted);
 - ``horizon``: the horizon the iteration ran at (it grows when DPC extends it);
 - ``cost``: the plan's total cost by the scenario's rule;
 - ``violation``: the sum of all hinges over pairs and steps (0: a valid plan);
 - ``violated_pairs``: how many pairs violate a constraint at some step;
 - ``max_weight``: the largest weight ``W[k, l, t]``;
 - ``replanned``: how many agents computed a best response;
-- ``time``: seconds since the method started.
+- ``time``: seconds since the method started;
+- ``cpu_time``: CPU seconds of the process since the method started
+  (``time.process_time``; below ``time`` on a loaded machine);
+- ``valid``: the record's plan has no violation;
+- ``best_cost``: the lowest cost of a valid plan so far (``None`` before the
+  first), never increasing: the anytime curve, cost against ``time``.
 """
 
 from __future__ import annotations
@@ -33,6 +40,9 @@ HISTORY_KEYS = (
     "max_weight",
     "replanned",
     "time",
+    "cpu_time",
+    "valid",
+    "best_cost",
 )
 
 

@@ -20,33 +20,37 @@ from __future__ import annotations
 
 import numpy as np
 
-from dpcopt.dpc.loop import COST_TOLERANCE, Context, Plan, best_response, path_costs
+from dpcopt.dpc.loop import (
+    COST_TOLERANCE,
+    HARD_WEIGHT,
+    Context,
+    TeamPaths,
+    best_response,
+    path_costs,
+)
 from dpcopt.dpc.penalties import pair_violations
 
 __all__ = ["HARD_WEIGHT", "MAX_GROUP", "improve"]
 
-HARD_WEIGHT = 1e9
-"""The weight of a hard constraint: any violation outprices every path."""
 MAX_GROUP = 6
 """The most blockers a group move replans (each costs one best response)."""
 
 
-def improve(ctx: Context, plan: Plan, weights: np.ndarray, alone: np.ndarray) -> Plan:
+def improve(ctx: Context, plan: TeamPaths, weights: np.ndarray, alone: np.ndarray) -> TeamPaths:
     """Run improvement sweeps on the valid ``plan``; ``alone`` holds each agent's own cheapest path."""
     s = ctx.settings
-    k_all, horizon = plan.nodes.shape[0], ctx.model.horizon
-    no_violation = np.zeros((k_all, k_all, horizon + 1))
+    k_all = plan.nodes.shape[0]
     for _ in range(s.max_improve_sweeps):
         changed = 0
         for k in ctx.rng.permutation(k_all):
-            if ctx.clock.expired():
+            if ctx.deadline.expired():
                 break
             if plan.costs[k] <= ctx.lower[k] + COST_TOLERANCE:
                 continue
             if _alone_move(ctx, plan, k) or _group_move(ctx, plan, k, alone[k]):
                 changed += 1
-        ctx.record(plan, no_violation, weights, "improve", changed)
-        if changed == 0 or ctx.clock.expired():
+        ctx.record(plan, 0.0, weights, "improve", changed)
+        if changed == 0 or ctx.deadline.expired():
             break
     return plan
 
@@ -58,9 +62,12 @@ def _hard(k_all: int, horizon: int, free: np.ndarray | None = None) -> np.ndarra
     return w
 
 
-def _alone_move(ctx: Context, plan: Plan, k: int) -> bool:
+def _alone_move(ctx: Context, plan: TeamPaths, k: int) -> bool:
     k_all, horizon = plan.nodes.shape[0], ctx.model.horizon
-    nodes = best_response(ctx, plan, k, _hard(k_all, horizon), jitter=False)
+    # Hard against everyone: the team's separation table priced prohibitively.
+    nodes = best_response(
+        ctx, plan, k, np.zeros((k_all, horizon + 1)), jitter=False, avoid=HARD_WEIGHT
+    )
     if len(nodes) == 0:
         return False
     trial = path_costs(ctx.model, nodes[None], plan.goals[k : k + 1], ctx.rule)[0]
@@ -74,7 +81,7 @@ def _alone_move(ctx: Context, plan: Plan, k: int) -> bool:
     return True
 
 
-def _group_move(ctx: Context, plan: Plan, k: int, own: np.ndarray) -> bool:
+def _group_move(ctx: Context, plan: TeamPaths, k: int, own: np.ndarray) -> bool:
     k_all, horizon = plan.nodes.shape[0], ctx.model.horizon
     trial = plan.copy()
     trial.set_agent(k, own)

@@ -24,29 +24,27 @@ from typing import Any
 
 import numpy as np
 
+from dpcopt.deadline import Deadline
 from dpcopt.dpc.options import Settings
 from dpcopt.dpc.penalties import PenaltyModel, pair_violations, path_moves, penalty_arrays
+from dpcopt.dpc.table import SeparationTable
 from dpcopt.dpc.weights import increment_weights
 from dpcopt.graph import TimeExpandedGraph
 from dpcopt.paths import cheapest_path
 
-__all__ = ["Clock", "Plan", "Context", "path_costs", "best_response", "consensus"]
+__all__ = [
+    "HARD_WEIGHT",
+    "TeamPaths",
+    "Context",
+    "path_costs",
+    "best_response",
+    "consensus",
+    "violating_agents",
+]
 
 COST_TOLERANCE = 1e-9
-
-
-class Clock:
-    """Wall time since the start, and whether ``time_limit`` has run out."""
-
-    def __init__(self, time_limit: float | None) -> None:
-        self.start = time.perf_counter()
-        self.deadline = None if time_limit is None else self.start + float(time_limit)
-
-    def elapsed(self) -> float:
-        return time.perf_counter() - self.start
-
-    def expired(self) -> bool:
-        return self.deadline is not None and time.perf_counter() >= self.deadline
+HARD_WEIGHT = 1e9
+"""The weight of a hard constraint: any violation outprices every path."""
 
 
 def path_costs(model: PenaltyModel, nodes: np.ndarray, goals: np.ndarray, rule: str) -> np.ndarray:
@@ -63,8 +61,12 @@ def path_costs(model: PenaltyModel, nodes: np.ndarray, goals: np.ndarray, rule: 
     return model.graph.step_length[moves].sum(axis=1)
 
 
-class Plan:
-    """Every agent's current path as nodes, cells, moves and costs (kept in sync)."""
+class TeamPaths:
+    """Every agent's current path as nodes, cells, moves and costs (kept in sync).
+
+    ``table`` is the team's :class:`~dpcopt.dpc.table.SeparationTable`, built on
+    first use (:meth:`separation_table`) and then kept in sync by :meth:`set_agent`.
+    """
 
     def __init__(
         self, model: PenaltyModel, nodes: np.ndarray, goals: np.ndarray, rule: str
@@ -74,17 +76,30 @@ class Plan:
         self.cells = model.graph.cells[self.nodes]
         self.moves = path_moves(model, self.cells)
         self.costs = path_costs(model, self.nodes, goals, rule)
+        self.table: SeparationTable | None = None
+
+    def separation_table(self) -> SeparationTable:
+        if self.table is None:
+            self.table = SeparationTable(self.model)
+            for k in range(len(self.nodes)):
+                self.table.add(self.cells[k])
+        return self.table
 
     def set_agent(self, k: int, nodes: np.ndarray) -> None:
+        if self.table is not None:
+            self.table.add(self.cells[k], -1.0)
         self.nodes[k] = nodes
         self.cells[k] = self.model.graph.cells[nodes]
         self.moves[k] = path_moves(self.model, self.cells[k : k + 1])[0]
         self.costs[k] = path_costs(
             self.model, self.nodes[k : k + 1], self.goals[k : k + 1], self.rule
         )[0]
+        if self.table is not None:
+            self.table.add(self.cells[k])
 
-    def copy(self) -> Plan:
-        return Plan(self.model, self.nodes, self.goals, self.rule)
+    def copy(self) -> TeamPaths:
+        """A copy of the paths (without the table: copies are kept, rarely replanned)."""
+        return TeamPaths(self.model, self.nodes, self.goals, self.rule)
 
     @property
     def cost(self) -> float:
@@ -100,19 +115,36 @@ class Context:
     rule: str
     lower: np.ndarray
     settings: Settings
-    clock: Clock
+    deadline: Deadline
     rng: np.random.Generator
     bar: Any = None
     history: list[dict[str, Any]] = field(default_factory=list)
-    best: Plan | None = None
+    best: TeamPaths | None = None
     best_key: tuple[float, float] = (np.inf, np.inf)
     iteration: int = 0
+    best_cost: float | None = None
+    """The lowest cost of a valid plan so far, over every horizon (the anytime curve)."""
+    cpu_start: float = field(default_factory=time.process_time)
 
     def record(
-        self, plan: Plan, violation: np.ndarray, weights: np.ndarray, phase: str, replanned: int
+        self,
+        plan: TeamPaths,
+        violation: np.ndarray | float,
+        weights: np.ndarray | float,
+        phase: str,
+        replanned: int,
     ) -> None:
-        total = float(violation.sum()) / 2.0  # V is symmetric: count each pair once
-        pairs = int(np.count_nonzero(np.triu(violation.any(axis=2), 1)))
+        """Append one history record (:mod:`dpcopt.dpc.history`) and keep the best plan."""
+        if isinstance(violation, np.ndarray):
+            total = float(violation.sum()) / 2.0  # V is symmetric: count each pair once
+            pairs = int(np.count_nonzero(np.triu(violation.any(axis=2), 1)))
+        else:
+            total, pairs = float(violation), 0 if violation == 0 else -1
+        if isinstance(weights, np.ndarray):
+            weights = float(weights.max()) if weights.size else 0.0
+        valid = total <= 0.0
+        if valid and (self.best_cost is None or plan.cost < self.best_cost):
+            self.best_cost = plan.cost
         self.history.append(
             {
                 "iteration": self.iteration,
@@ -121,9 +153,12 @@ class Context:
                 "cost": plan.cost,
                 "violation": total,
                 "violated_pairs": pairs,
-                "max_weight": float(weights.max()) if weights.size else 0.0,
+                "max_weight": float(weights),
                 "replanned": int(replanned),
-                "time": self.clock.elapsed(),
+                "time": self.deadline.elapsed(),
+                "cpu_time": time.process_time() - self.cpu_start,
+                "valid": valid,
+                "best_cost": self.best_cost,
             }
         )
         key = (total, plan.cost)
@@ -136,16 +171,30 @@ class Context:
 
 
 def best_response(
-    ctx: Context, plan: Plan, k: int, weights: np.ndarray, *, jitter: bool
+    ctx: Context,
+    plan: TeamPaths,
+    k: int,
+    weights: np.ndarray,
+    *,
+    jitter: bool,
+    avoid: float = 0.0,
 ) -> np.ndarray:
     """Agent ``k``'s exact cheapest path given the others' paths in ``plan`` (eq. 24).
 
-    ``weights`` is ``W[k]``, ``(K, T + 1)``. With ``jitter``, a seeded random
-    price per node and step, below ``settings.jitter`` summed over a path,
-    breaks ties between equal-cost paths, so that symmetric agents do not
-    mirror each other and conflicts do not sit still.
+    ``weights`` is ``W[k]``, ``(K, T + 1)``; ``avoid`` is added to every
+    weight (``W[k] + avoid`` is priced), its separation part read from the
+    team's :class:`~dpcopt.dpc.table.SeparationTable` instead of scattered
+    over every agent and step. With ``jitter``, a seeded random price per node
+    and step, below ``settings.jitter`` summed over a path, breaks ties between
+    equal-cost paths, so that symmetric agents do not mirror each other and
+    conflicts do not sit still.
     """
-    node, edge = penalty_arrays(ctx.model, plan.cells, plan.moves, k, weights)
+    node, edge = penalty_arrays(ctx.model, plan.cells, plan.moves, k, weights, partner_floor=avoid)
+    if avoid > 0:
+        tn, te = plan.separation_table().priced(2.0 * avoid, without=plan.cells[k])
+        node += tn
+        if te is not None:
+            edge = te if edge is None else edge + te
     if jitter and ctx.settings.jitter > 0:
         # Scaled so that a whole path's random price stays below `jitter`.
         node += (ctx.settings.jitter / node.shape[0]) * ctx.rng.random(node.shape)
@@ -153,9 +202,21 @@ def best_response(
     return found.nodes
 
 
+def violating_agents(violation: np.ndarray) -> np.ndarray:
+    """The agents with a violation in ``V`` (``(K, K, T + 1)``), as an index array."""
+    return np.flatnonzero(violation.any(axis=(1, 2)))
+
+
 def consensus(
-    ctx: Context, plan: Plan, weights: np.ndarray, *, budget: int, patience: int | None
-) -> tuple[Plan, np.ndarray, str, int]:
+    ctx: Context,
+    plan: TeamPaths,
+    weights: np.ndarray,
+    *,
+    budget: int,
+    patience: int | None,
+    replan: str = "all",
+    avoid: float | None = None,
+) -> tuple[TeamPaths, np.ndarray, str, int]:
     """Iterate best responses and weight growth until no violation is left.
 
     Parameters
@@ -164,6 +225,14 @@ def consensus(
         Most iterations to run.
     patience : int or None
         Stop early after this many iterations without a new lowest total violation.
+    replan : {"all", "conflicts"}
+        Who takes a best response: every agent that is not its own best
+        response already (the paper), or only the agents with a violation
+        when their turn comes (MAPF-LNS2's repair: the rest of the team is
+        left alone until the plan is valid; improvement sweeps then lower
+        the cost).
+    avoid : float, optional
+        The price added to every weight (default ``settings.avoid``).
 
     Returns
     -------
@@ -172,49 +241,21 @@ def consensus(
         ``"stalled"`` or ``"time"``) and the iterations used.
     """
     s = ctx.settings
-    k_all = plan.nodes.shape[0]
     violation = pair_violations(ctx.model, plan.cells)
     ctx.record(plan, violation, weights, "consensus", 0)
     lowest, since = float(violation.sum()), 0
     for used in range(budget):
         if not violation.any():
             return plan, weights, "valid", used
-        if ctx.clock.expired():
+        if ctx.deadline.expired():
             return plan, weights, "time", used
         if patience is not None and since >= patience:
             return plan, weights, "stalled", used
         weights = increment_weights(
             weights, violation, rule=s.increment, step=s.step, scope=s.scope
         )
-        priced = weights + s.avoid if s.avoid > 0 else weights
-        replanned = 0
-        if s.update == "sequential":
-            for k in ctx.rng.permutation(k_all):
-                if ctx.clock.expired():
-                    break
-                if _settled(ctx, plan, k):
-                    continue
-                plan.set_agent(k, best_response(ctx, plan, k, priced[k], jitter=True))
-                replanned += 1
-        else:
-            active = np.flatnonzero(
-                violation.any(axis=(1, 2)) | (plan.costs > ctx.lower + COST_TOLERANCE)
-            )
-            if s.inertia > 0 and len(active) > 1:
-                # Each agent keeps its path with probability `inertia`: without it the two
-                # agents of a violated pair dodge (and come back) together, forever.
-                keep = ctx.rng.random(len(active)) < s.inertia
-                if keep.all():
-                    keep[ctx.rng.integers(len(active))] = False
-                active = active[~keep]
-            new = {}
-            for k in active:
-                if ctx.clock.expired():
-                    break
-                new[k] = best_response(ctx, plan, k, priced[k], jitter=True)
-            for k, nodes in new.items():
-                plan.set_agent(k, nodes)
-            replanned = len(new)
+        step = _sequential if s.update == "sequential" else _synchronous
+        replanned = step(ctx, plan, weights, violation, replan, s.avoid if avoid is None else avoid)
         violation = pair_violations(ctx.model, plan.cells)
         ctx.record(plan, violation, weights, "consensus", replanned)
         total = float(violation.sum())
@@ -222,7 +263,64 @@ def consensus(
     return plan, weights, "valid" if not violation.any() else "iterations", budget
 
 
-def _settled(ctx: Context, plan: Plan, k: int) -> bool:
+def _sequential(
+    ctx: Context,
+    plan: TeamPaths,
+    weights: np.ndarray,
+    violation: np.ndarray,
+    replan: str,
+    avoid: float,
+) -> int:
+    agents = np.arange(plan.nodes.shape[0])
+    if replan == "conflicts":
+        agents = violating_agents(violation)
+    replanned = 0
+    for k in ctx.rng.permutation(agents):
+        if ctx.deadline.expired():
+            break
+        if replan == "conflicts":
+            # An earlier best response of this sweep may have cleared k's conflicts.
+            if not pair_violations(ctx.model, plan.cells, rows=np.array([k])).any():
+                continue
+        elif _settled(ctx, plan, k):
+            continue
+        plan.set_agent(k, best_response(ctx, plan, k, weights[k], jitter=True, avoid=avoid))
+        replanned += 1
+    return replanned
+
+
+def _synchronous(
+    ctx: Context,
+    plan: TeamPaths,
+    weights: np.ndarray,
+    violation: np.ndarray,
+    replan: str,
+    avoid: float,
+) -> int:
+    s = ctx.settings
+    conflicted = violation.any(axis=(1, 2))
+    if replan == "conflicts":
+        active = np.flatnonzero(conflicted)
+    else:
+        active = np.flatnonzero(conflicted | (plan.costs > ctx.lower + COST_TOLERANCE))
+    if s.inertia > 0 and len(active) > 1:
+        # Each agent keeps its path with probability `inertia`: without it the two
+        # agents of a violated pair dodge (and come back) together, forever.
+        keep = ctx.rng.random(len(active)) < s.inertia
+        if keep.all():
+            keep[ctx.rng.integers(len(active))] = False
+        active = active[~keep]
+    new = {}
+    for k in active:
+        if ctx.deadline.expired():
+            break
+        new[k] = best_response(ctx, plan, k, weights[k], jitter=True, avoid=avoid)
+    for k, nodes in new.items():
+        plan.set_agent(k, nodes)
+    return len(new)
+
+
+def _settled(ctx: Context, plan: TeamPaths, k: int) -> bool:
     """True when agent ``k`` violates nothing and costs its bound: its own best response."""
     if plan.costs[k] > ctx.lower[k] + COST_TOLERANCE:
         return False

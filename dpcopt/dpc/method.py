@@ -8,10 +8,12 @@ from typing import Any
 
 import numpy as np
 
+from dpcopt.deadline import Deadline
 from dpcopt.dpc.improve import improve
-from dpcopt.dpc.loop import COST_TOLERANCE, Clock, Context, Plan, consensus
+from dpcopt.dpc.loop import COST_TOLERANCE, Context, TeamPaths, consensus
 from dpcopt.dpc.options import Settings, check_count
-from dpcopt.dpc.penalties import TOLERANCE, penalty_model
+from dpcopt.dpc.penalties import TOLERANCE, pair_violations, penalty_model
+from dpcopt.dpc.start import prioritized_paths, priority_order
 from dpcopt.errors import OptionError
 from dpcopt.graph import default_horizon, time_expanded_graphs
 from dpcopt.independent import independent_paths, infeasibility_reason
@@ -41,7 +43,7 @@ def solve_dpc(
     update: str = "sequential",
     increment: str = "constant",
     step: float = 0.25,
-    weights: str = "both",
+    scope: str = "both",
     avoid: float = 1e-3,
     jitter: float = 1e-3,
     inertia: float = 0.5,
@@ -49,8 +51,11 @@ def solve_dpc(
     improve: bool = True,
     max_improve_sweeps: int = 20,
     horizon: int | None = None,
+    start_horizon: int | None = None,
     max_extensions: int = 3,
     patience: int = 50,
+    start: str = "both",
+    repair_avoid: float = 10.0,
 ) -> Outcome:
     """Distributed path consensus (paper section 4.3, eqs. 21-25).
 
@@ -70,7 +75,7 @@ def solve_dpc(
         How a violated weight grows (:mod:`dpcopt.dpc.weights`).
     step : float
         The increment's size.
-    weights : {"both", "pair", "step"}
+    scope : {"both", "pair", "step"}
         Where a violated pair's weights grow: at the violated steps, at all
         its steps, or both (:mod:`dpcopt.dpc.weights`).
     avoid : float
@@ -90,14 +95,31 @@ def solve_dpc(
         After the first valid plan, run improvement sweeps.
     max_improve_sweeps : int
     horizon : int, optional
-        The starting horizon when the scenario leaves it open (default:
-        :func:`dpcopt.graph.default_horizon`); must agree with the scenario's.
+        The horizon, fixed (:func:`dpcopt.solve` re-poses the scenario at it);
+        must agree with the scenario's.
+    start_horizon : int, optional
+        The first horizon tried when the horizon is the planner's (default:
+        :func:`dpcopt.graph.default_horizon`); it may still be extended.
     max_extensions : int
         When the horizon is the planner's and no valid plan is found, extend
         it (:func:`extended_horizon`) up to this many times.
     patience : int
         When the horizon is the planner's, move on to a longer one after this
         many iterations without a new lowest total violation.
+    start : {"both", "prioritized", "independent"}
+        The starting plans (:mod:`dpcopt.dpc.start`). ``prioritized``:
+        prioritized planning with a priced reservation table, whose few
+        conflicts DPC's weights repair, replanning only the agents in
+        conflict (MAPF-LNS2's repair); a valid plan fast, at any scale.
+        ``independent``: every agent's own cheapest path, every agent
+        replanning each iteration: the paper's plain iteration. ``both``:
+        prioritized, then, with the time and iterations left, the paper's
+        iteration too (often cheaper on small coupled teams); the cheapest
+        valid plan wins.
+    repair_avoid : float
+        ``avoid`` during the repair of a prioritized start: a conflict there
+        costs about this many steps of detour, so that a repair does not
+        push new conflicts onto the rest of the team.
 
     Returns
     -------
@@ -125,7 +147,7 @@ def solve_dpc(
         update=update,
         increment=increment,
         step=step,
-        scope=weights,
+        scope=scope,
         avoid=avoid,
         jitter=jitter,
         inertia=inertia,
@@ -133,6 +155,8 @@ def solve_dpc(
         max_improve_sweeps=max_improve_sweeps,
         seed=seed,
         patience=patience,
+        start=start,
+        repair_avoid=repair_avoid,
     )
     check_count(max_extensions, "max_extensions", minimum=0)
     fixed = scenario.horizon is not None
@@ -144,8 +168,21 @@ def solve_dpc(
                 key="horizon",
                 value=horizon,
             )
-    tau = int(horizon) if horizon is not None else default_horizon(scenario)
-    clock = Clock(time_limit)
+    if start_horizon is not None:
+        check_count(start_horizon, "start_horizon", minimum=0)
+        if fixed:
+            raise OptionError(
+                f"the scenario fixes the horizon at {scenario.horizon}",
+                key="start_horizon",
+                value=start_horizon,
+            )
+    deadline = Deadline(time_limit)
+    if horizon is not None:
+        tau = int(horizon)
+    elif start_horizon is not None:
+        tau = int(start_horizon)
+    else:
+        tau = default_horizon(scenario)
     tegs = time_expanded_graphs(scenario, tau)
     reason = infeasibility_reason(scenario, tegs) or _endpoint_conflict(scenario, tau)
     if reason is not None:
@@ -158,7 +195,7 @@ def solve_dpc(
         return _run(
             scenario,
             settings,
-            clock,
+            deadline,
             tau,
             tegs,
             bar,
@@ -170,48 +207,63 @@ def solve_dpc(
 
 
 def _run(
-    scenario, settings, clock, tau, tegs, bar, *, extendable: bool, max_extensions: int
+    scenario, settings, deadline, tau, tegs, bar, *, extendable: bool, max_extensions: int
 ) -> Outcome:
     rng = np.random.default_rng(settings.seed)
     history: list[dict[str, Any]] = []
     horizons = [tau]
-    best: tuple[tuple[float, float], Plan, np.ndarray] | None = None
-    budget, iteration = settings.max_iterations, 0
+    best: tuple[tuple[float, float], TeamPaths, np.ndarray] | None = None
+    budget, iteration, best_cost, calls = settings.max_iterations, 0, None, 0
+    stages = ("prioritized", "independent") if settings.start == "both" else (settings.start,)
     while True:
         # Each horizon starts afresh: weights learnt where no plan existed mislead at a longer one.
-        start, lower = independent_paths(scenario, tegs)
+        alone, lower = independent_paths(scenario, tegs)
         model = penalty_model(scenario, tau)
         goals = model.graph.nodes(scenario.goals)
-        plan = Plan(model, model.graph.nodes(start), goals, scenario.cost)
-        weights = np.zeros((scenario.num_agents, scenario.num_agents, tau + 1))
-        ctx = Context(model, tegs, scenario.cost, lower, settings, clock, rng, bar, history)
-        ctx.iteration = iteration
+        ctx = Context(model, tegs, scenario.cost, lower, settings, deadline, rng, bar, history)
+        ctx.iteration, ctx.best_cost = iteration, best_cost
         last = not extendable or len(horizons) > max_extensions
-        patience = None if last else settings.patience
-        plan, weights, why, used = consensus(ctx, plan, weights, budget=budget, patience=patience)
-        budget -= used
-        if why == "valid" and settings.improve:
-            plan = improve(ctx, plan, weights, model.graph.nodes(start))
-        iteration = ctx.iteration
+        for stage in stages:
+            plan = TeamPaths(model, model.graph.nodes(alone), goals, scenario.cost)
+            weights = np.zeros((scenario.num_agents, scenario.num_agents, tau + 1))
+            # Once a valid plan exists a later stage only tries to beat it: it may stall early.
+            patience = None if last and ctx.best_cost is None else settings.patience
+            if stage == "prioritized":
+                placed = prioritized_paths(ctx, plan, priority_order(lower, rng))
+                ctx.record(plan, pair_violations(model, plan.cells), weights, "start", placed)
+                replan, avoid = "conflicts", settings.repair_avoid
+            else:
+                replan, avoid = "all", settings.avoid
+            plan, weights, why, used = consensus(
+                ctx, plan, weights, budget=budget, patience=patience, replan=replan, avoid=avoid
+            )
+            budget, calls = budget - used, calls + 1
+            if why == "valid" and settings.improve:
+                plan = improve(ctx, plan, weights, model.graph.nodes(alone))
+            if deadline.expired() or budget <= 0:
+                why = "time" if deadline.expired() else why
+                break
+        iteration, best_cost = ctx.iteration, ctx.best_cost
         if best is None or ctx.best_key < best[0]:
             best = (ctx.best_key, ctx.best, lower)
-        if why in ("valid", "time") or last or budget <= 0:
+        if ctx.best_cost is not None or why == "time" or last or budget <= 0:
             break
         tau = extended_horizon(tau)
         horizons.append(tau)
         tegs = time_expanded_graphs(scenario, tau)
     key, plan, lower = best
-    return _outcome(plan, key, lower, history, horizons, settings, why)
+    return _outcome(plan, key, lower, history, horizons, settings, why, calls)
 
 
 def _outcome(
-    best: Plan,
+    best: TeamPaths,
     best_key: tuple[float, float],
     lower: np.ndarray,
     history: list[dict[str, Any]],
     horizons: list[int],
     settings: Settings,
     why: str,
+    calls: int,
 ) -> Outcome:
     bound = float(lower.sum())
     tau = best.model.horizon
@@ -220,7 +272,8 @@ def _outcome(
     extensions = len(horizons) - 1
     extra = {
         "history": history,
-        "iterations": sum(1 for h in history if h["phase"] == "consensus") - len(horizons),
+        # Each consensus call records its starting plan once before iterating.
+        "iterations": sum(1 for h in history if h["phase"] == "consensus") - calls,
         "improve_sweeps": sum(1 for h in history if h["phase"] == "improve"),
         "horizons": horizons,
         "update": settings.update,
@@ -228,6 +281,9 @@ def _outcome(
         "step": settings.step,
         "seed": settings.seed,
         "agent_costs": best.costs.tolist(),
+        "start": settings.start,
+        "first_valid_time": next((h["time"] for h in history if h["valid"]), None),
+        "first_valid_cpu_time": next((h["cpu_time"] for h in history if h["valid"]), None),
     }
     grew = f" (horizon extended from {horizons[0]} to {tau})" if extensions else ""
     if violation <= TOLERANCE:

@@ -11,23 +11,23 @@ import numpy as np
 from dpcopt.dpc.weights import INCREMENT_RULES, SCOPES
 from dpcopt.errors import OptionError
 
-__all__ = ["UPDATES", "Settings", "check_count"]
+__all__ = ["UPDATES", "STARTS", "Settings", "check_count"]
 
 UPDATES = ("sequential", "synchronous")
+STARTS = ("both", "prioritized", "independent")
 
 
 @dataclass(frozen=True)
 class Settings:
     """The options of one DPC run, checked at construction (:class:`~dpcopt.errors.OptionError`).
 
-    Field names are the keyword options of :func:`dpcopt.dpc.solve_dpc`
-    (``scope`` is its ``weights``).
+    Field names are the keyword options of :func:`dpcopt.dpc.solve_dpc`.
 
     Examples
     --------
     >>> Settings(max_iterations=10, update="gauss", increment="constant", step=0.25,
     ...     scope="both", avoid=0.0, jitter=0.0, inertia=0.5, improve=True,
-    ...     max_improve_sweeps=5, seed=0, patience=10)
+    ...     max_improve_sweeps=5, seed=0, patience=10, start="both", repair_avoid=10.0)
     Traceback (most recent call last):
     ...
     dpcopt.errors.OptionError: update: expected one of sequential, synchronous (got 'gauss')
@@ -45,6 +45,8 @@ class Settings:
     max_improve_sweeps: int
     seed: int
     patience: int
+    start: str
+    repair_avoid: float
 
     def __post_init__(self) -> None:
         check_count(self.max_iterations, "max_iterations", minimum=0)
@@ -53,12 +55,14 @@ class Settings:
         check_count(self.patience, "patience", minimum=1)
         _check_choice(self.update, "update", UPDATES)
         _check_choice(self.increment, "increment", INCREMENT_RULES)
-        _check_choice(self.scope, "weights", SCOPES)
+        _check_choice(self.scope, "scope", SCOPES)
+        _check_choice(self.start, "start", STARTS)
         for key, positive in (
             ("step", True),
             ("avoid", False),
             ("jitter", False),
             ("inertia", False),
+            ("repair_avoid", False),
         ):
             value = getattr(self, key)
             _check_number(value, key, positive=positive)

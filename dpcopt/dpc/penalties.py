@@ -40,6 +40,7 @@ __all__ = [
     "path_moves",
     "pair_violations",
     "penalty_arrays",
+    "add_communication",
     "segment_min_distance",
     "TOLERANCE",
 ]
@@ -284,6 +285,8 @@ def penalty_arrays(
     moves: np.ndarray,
     k: int,
     weights: np.ndarray,
+    *,
+    partner_floor: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray | None]:
     """Agent ``k``'s ``node_penalty`` and ``edge_penalty`` against the others' paths.
 
@@ -297,6 +300,9 @@ def penalty_arrays(
     k : int
     weights : (K, T + 1) float array
         ``W[k, l, t]``; only entries ``> 0`` (and ``l != k``) are priced.
+    partner_floor : float
+        Added to the weights of the communication partners only (DPC's ``avoid``
+        price, whose separation part comes from a :class:`~dpcopt.dpc.table.SeparationTable`).
 
     Returns
     -------
@@ -322,16 +328,28 @@ def penalty_arrays(
                 graph, model, cells, moves, ls[sel], ts[sel], 2.0 * w[ls[sel], ts[sel]]
             )
     node = node.reshape(tau + 1, n)
+    add_communication(node, model, cells, k, w + partner_floor if partner_floor else w)
+    return node, edge
+
+
+def add_communication(
+    node: np.ndarray, model: PenaltyModel, cells: np.ndarray, k: int, weights: np.ndarray
+) -> None:
+    """Add agent ``k``'s communication prices ``2 * W[k, l, t] * hinge`` to ``node`` (in place).
+
+    ``node`` is ``(T + 1, N)``; only ``k``'s constrained partners ``l`` with
+    ``weights[l, t] > 0`` are priced (separation is not: see :func:`penalty_arrays`).
+    """
+    graph = model.graph
     for l in model.partners[k]:
         lim = model.limits[k, l]
-        ts = np.flatnonzero(np.isfinite(lim) & (w[l] > 0))
+        ts = np.flatnonzero(np.isfinite(lim) & (weights[l] > 0))
         if len(ts) == 0:
             continue
         rel = graph.cells[None, :, :] - cells[l, ts][:, None, :]
         hinge = np.maximum(0.0, np.hypot(rel[..., 0], rel[..., 1]) - lim[ts, None])
         hinge[hinge <= TOLERANCE] = 0.0
-        node[ts] += 2.0 * w[l, ts, None] * hinge
-    return node, edge
+        node[ts] += 2.0 * weights[l, ts, None] * hinge
 
 
 def _in_map(graph: GridGraph, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
