@@ -19,11 +19,12 @@ is charged, as the contract requires.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
-from dpcopt.graph import TimeExpandedGraph
+from dpcopt.graph import GridGraph, TimeExpandedGraph
 
 __all__ = ["PathSearch", "cheapest_path"]
 
@@ -80,27 +81,32 @@ def cheapest_path(
     n = graph.num_nodes
     if teg.is_empty:
         return PathSearch(np.empty(0, dtype=np.int64), float("inf"))
-    step = graph.move_cost(cost_rule)
+    step = graph.move_cost(cost_rule)[:, None]
     timed = cost_rule == "time"
-    # Index n is a sentinel "no node" with infinite value, so -1 predecessors need no masks.
-    pred = np.where(graph.predecessors >= 0, graph.predecessors, n)
-    val = np.full(n + 1, np.inf)
-    val[teg.start] = 0.0 if node_penalty is None else node_penalty[0, teg.start]
-    choice = np.empty((tau, n), dtype=np.int8)
-    rows = np.arange(n)
+    pred_t = _sentinel_predecessors(graph)
+    edge_t = None
+    if edge_penalty is not None:
+        # (T, M, N): each layer's moves as contiguous rows, so the minimum over moves
+        # is a reduction over a few long rows (several times faster than over short ones).
+        edge_t = np.ascontiguousarray(np.transpose(edge_penalty, (0, 2, 1)))
+    # vals[t, v]: the cheapest price of reaching v at step t; column n is a sentinel
+    # "no node" with infinite value, so -1 predecessors need no masks.
+    vals = np.full((tau + 1, n + 1), np.inf)
+    vals[0, teg.start] = 0.0 if node_penalty is None else node_penalty[0, teg.start]
+    unreachable = ~teg.reach
     goal = teg.goal
-    done = val[goal] if (timed and teg.start == goal) else np.inf
+    done = vals[0, goal] if (timed and teg.start == goal) else np.inf
     stayed_done = np.zeros(tau, dtype=bool)
     for t in range(tau):
-        cand = val[pred] + step
-        if edge_penalty is not None:
-            cand += edge_penalty[t]
-        m = np.argmin(cand, axis=1)
-        best = cand[rows, m]
-        best[~teg.reach[t + 1]] = np.inf
+        cand = vals[t][pred_t]
+        cand += step
+        if edge_t is not None:
+            cand += edge_t[t]
+        best = vals[t + 1, :n]
+        np.minimum.reduce(cand, axis=0, out=best)
+        np.copyto(best, np.inf, where=unreachable[t + 1])
         if node_penalty is not None:
             best += node_penalty[t + 1]
-        choice[t] = m
         if timed:
             stay = done
             if edge_penalty is not None:
@@ -111,10 +117,11 @@ def cheapest_path(
                 done, stayed_done[t] = stay, True
             else:
                 done = best[goal]
-        val[:n] = best
-    total = done if timed else val[goal]
+    total = done if timed else vals[tau, goal]
     if not np.isfinite(total):
         return PathSearch(np.empty(0, dtype=np.int64), float("inf"))
+    # Backtrack: recompute the few candidates of the path's own nodes (the first
+    # cheapest move, as an argmin over every layer would pick).
     nodes = np.empty(tau + 1, dtype=np.int64)
     v, in_done = goal, timed
     nodes[tau] = v
@@ -123,6 +130,22 @@ def cheapest_path(
             nodes[t] = goal
             continue
         in_done = False
-        v = int(graph.predecessors[v, choice[t, v]])
+        c = vals[t][pred_t[:, v]] + step[:, 0]
+        if edge_t is not None:
+            c += edge_t[t, :, v]
+        v = int(graph.predecessors[v, int(np.argmin(c))])
         nodes[t] = v
     return PathSearch(nodes, float(total))
+
+
+_PREDECESSORS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _sentinel_predecessors(graph: GridGraph) -> np.ndarray:
+    """``(M, N)`` predecessors with ``-1`` replaced by the sentinel ``N`` (cached per graph)."""
+    hit = _PREDECESSORS.get(graph)
+    if hit is None:
+        pred = graph.predecessors
+        hit = np.ascontiguousarray(np.where(pred >= 0, pred, graph.num_nodes).T)
+        _PREDECESSORS[graph] = hit
+    return hit
