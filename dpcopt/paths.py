@@ -26,7 +26,7 @@ import numpy as np
 
 from dpcopt.graph import GridGraph, TimeExpandedGraph
 
-__all__ = ["PathSearch", "cheapest_path"]
+__all__ = ["PathSearch", "ScaledEdges", "cheapest_path"]
 
 
 @dataclass(frozen=True)
@@ -41,12 +41,51 @@ class PathSearch:
         return bool(np.isfinite(self.cost))
 
 
+class ScaledEdges:
+    """Edge prices ``scale * base + sparse`` in the ``(tau, M, N)`` layout, never materialised.
+
+    ``base`` is shared (a team's table of hinges, :class:`dpcopt.dpc.table.SeparationTable`);
+    ``index`` and ``value`` are flat positions into ``(tau, M, N)`` and the
+    amounts added there (an agent's own hinges removed, its per-pair weights).
+    The kernel scales one layer at a time, so a best response reads the table
+    once instead of copying it.
+    """
+
+    def __init__(self, base: np.ndarray, scale: float, index: np.ndarray, value: np.ndarray):
+        self.base, self.scale = base, float(scale)
+        tau, m, n = base.shape
+        self.layer_size = m * n
+        order = np.argsort(index, kind="stable")
+        self.index, self.value = np.asarray(index)[order], np.asarray(value, dtype=float)[order]
+        self.bounds = np.searchsorted(self.index, np.arange(tau + 1) * self.layer_size)
+        self._buffer = np.empty((m, n))
+
+    def layer(self, t: int) -> np.ndarray:
+        """``(M, N)`` prices of layer ``t`` (a reused buffer: consume before the next call)."""
+        out = np.multiply(self.base[t], self.scale, out=self._buffer)
+        a, b = self.bounds[t], self.bounds[t + 1]
+        if b > a:
+            np.add.at(out.reshape(-1), self.index[a:b] - t * self.layer_size, self.value[a:b])
+        return out
+
+    def column(self, t: int, v: int) -> np.ndarray:
+        """``(M,)`` prices of the moves arriving at node ``v`` at step ``t + 1``."""
+        out = self.scale * self.base[t, :, v]
+        a, b = self.bounds[t], self.bounds[t + 1]
+        local = self.index[a:b] - t * self.layer_size
+        hit = local % self.base.shape[2] == v
+        if hit.any():
+            np.add.at(out, local[hit] // self.base.shape[2], self.value[a:b][hit])
+        return out
+
+
 def cheapest_path(
     teg: TimeExpandedGraph,
     cost_rule: str,
     *,
     node_penalty: np.ndarray | None = None,
-    edge_penalty: np.ndarray | None = None,
+    edge_penalty: np.ndarray | ScaledEdges | None = None,
+    moves_first: bool = False,
 ) -> PathSearch:
     """The exact minimum-price path from start to goal in ``teg``.
 
@@ -58,6 +97,9 @@ def cheapest_path(
         Added when the path is at node ``v`` at step ``t``.
     edge_penalty : (tau, N, M) array, optional
         Added for the move ``m`` arriving at ``v`` at step ``t + 1``.
+    moves_first : bool
+        ``edge_penalty`` is laid out ``(tau, M, N)`` instead (the kernel's own
+        layout: no transposed copy); a :class:`ScaledEdges` always is.
 
     Returns
     -------
@@ -85,7 +127,12 @@ def cheapest_path(
     timed = cost_rule == "time"
     pred_t = _sentinel_predecessors(graph)
     edge_t = None
-    if edge_penalty is not None:
+    scaled = edge_penalty if isinstance(edge_penalty, ScaledEdges) else None
+    if scaled is not None:
+        edge_penalty = None
+    elif edge_penalty is not None and moves_first:
+        edge_t = edge_penalty
+    elif edge_penalty is not None:
         # (T, M, N): each layer's moves as contiguous rows, so the minimum over moves
         # is a reduction over a few long rows (several times faster than over short ones).
         edge_t = np.ascontiguousarray(np.transpose(edge_penalty, (0, 2, 1)))
@@ -102,6 +149,9 @@ def cheapest_path(
         cand += step
         if edge_t is not None:
             cand += edge_t[t]
+        elif scaled is not None:
+            layer = scaled.layer(t)
+            cand += layer
         best = vals[t + 1, :n]
         np.minimum.reduce(cand, axis=0, out=best)
         np.copyto(best, np.inf, where=unreachable[t + 1])
@@ -109,8 +159,10 @@ def cheapest_path(
             best += node_penalty[t + 1]
         if timed:
             stay = done
-            if edge_penalty is not None:
-                stay += edge_penalty[t, goal, 0]
+            if edge_t is not None:
+                stay += edge_t[t, 0, goal]
+            elif scaled is not None:
+                stay += layer[0, goal]
             if node_penalty is not None:
                 stay += node_penalty[t + 1, goal]
             if stay <= best[goal]:
@@ -133,6 +185,8 @@ def cheapest_path(
         c = vals[t][pred_t[:, v]] + step[:, 0]
         if edge_t is not None:
             c += edge_t[t, :, v]
+        elif scaled is not None:
+            c += scaled.column(t, v)
         v = int(graph.predecessors[v, int(np.argmin(c))])
         nodes[t] = v
     return PathSearch(nodes, float(total))

@@ -19,6 +19,7 @@ iterations, or at the time limit.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -26,7 +27,7 @@ import numpy as np
 
 from dpcopt.deadline import Deadline
 from dpcopt.dpc.options import Settings
-from dpcopt.dpc.penalties import PenaltyModel, pair_violations, path_moves, penalty_arrays
+from dpcopt.dpc.penalties import PenaltyModel, add_communication, pair_violations, path_moves
 from dpcopt.dpc.table import SeparationTable
 from dpcopt.dpc.weights import increment_weights
 from dpcopt.graph import TimeExpandedGraph
@@ -45,6 +46,8 @@ __all__ = [
 COST_TOLERANCE = 1e-9
 HARD_WEIGHT = 1e9
 """The weight of a hard constraint: any violation outprices every path."""
+STALL = 2
+"""Iterations without a new lowest violation after which a repair step takes over."""
 
 
 def path_costs(model: PenaltyModel, nodes: np.ndarray, goals: np.ndarray, rule: str) -> np.ndarray:
@@ -189,15 +192,18 @@ def best_response(
     equal-cost paths, so that symmetric agents do not mirror each other and
     conflicts do not sit still.
     """
-    node, edge = penalty_arrays(ctx.model, plan.cells, plan.moves, k, weights, partner_floor=avoid)
-    if avoid > 0:
-        tn, te = plan.separation_table().priced(2.0 * avoid, without=plan.cells[k])
-        node += tn
-        if te is not None:
-            edge = te if edge is None else edge + te
+    table = plan.separation_table()
+    node, _, extra = table.priced(2.0 * avoid, without=plan.cells[k])
+    w = np.array(weights, dtype=float)
+    w[k] = 0.0
+    ls, ts = np.nonzero(w > 0)
+    table.add_weighted(node, extra, plan.cells, plan.moves, ls, ts, 2.0 * w[ls, ts])
+    node = node.reshape(table.shape_node)
+    add_communication(node, ctx.model, plan.cells, k, w + avoid if avoid else w)
     if jitter and ctx.settings.jitter > 0:
         # Scaled so that a whole path's random price stays below `jitter`.
         node += (ctx.settings.jitter / node.shape[0]) * ctx.rng.random(node.shape)
+    edge = table.edges(2.0 * avoid, extra)
     found = cheapest_path(ctx.tegs[k], ctx.rule, node_penalty=node, edge_penalty=edge)
     return found.nodes
 
@@ -216,6 +222,7 @@ def consensus(
     patience: int | None,
     replan: str = "all",
     avoid: float | None = None,
+    repair: Callable[[Context, TeamPaths, np.ndarray, np.ndarray], int] | None = None,
 ) -> tuple[TeamPaths, np.ndarray, str, int]:
     """Iterate best responses and weight growth until no violation is left.
 
@@ -233,6 +240,10 @@ def consensus(
         the cost).
     avoid : float, optional
         The price added to every weight (default ``settings.avoid``).
+    repair : callable, optional
+        ``repair(ctx, plan, violation, weights) -> replanned``, run instead of
+        the best responses once :data:`STALL` iterations in a row brought no
+        new lowest violation (:func:`dpcopt.dpc.repair.repair_step`).
 
     Returns
     -------
@@ -254,8 +265,13 @@ def consensus(
         weights = increment_weights(
             weights, violation, rule=s.increment, step=s.step, scope=s.scope
         )
-        step = _sequential if s.update == "sequential" else _synchronous
-        replanned = step(ctx, plan, weights, violation, replan, s.avoid if avoid is None else avoid)
+        if repair is not None and since >= STALL:
+            replanned = repair(ctx, plan, violation, weights)
+        else:
+            step = _sequential if s.update == "sequential" else _synchronous
+            replanned = step(
+                ctx, plan, weights, violation, replan, s.avoid if avoid is None else avoid
+            )
         violation = pair_violations(ctx.model, plan.cells)
         ctx.record(plan, violation, weights, "consensus", replanned)
         total = float(violation.sum())

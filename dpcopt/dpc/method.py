@@ -13,6 +13,7 @@ from dpcopt.dpc.improve import improve
 from dpcopt.dpc.loop import COST_TOLERANCE, Context, TeamPaths, consensus
 from dpcopt.dpc.options import Settings, check_count
 from dpcopt.dpc.penalties import TOLERANCE, pair_violations, penalty_model
+from dpcopt.dpc.repair import repair_step
 from dpcopt.dpc.start import prioritized_paths, priority_order
 from dpcopt.errors import OptionError
 from dpcopt.graph import default_horizon, time_expanded_graphs
@@ -229,13 +230,20 @@ def _run(
             # Once a valid plan exists a later stage only tries to beat it: it may stall early.
             patience = None if last and ctx.best_cost is None else settings.patience
             if stage == "prioritized":
-                placed = prioritized_paths(ctx, plan, priority_order(lower, rng))
+                placed = prioritized_paths(ctx, plan, priority_order(lower, rng, model.partners))
                 ctx.record(plan, pair_violations(model, plan.cells), weights, "start", placed)
-                replan, avoid = "conflicts", settings.repair_avoid
+                replan, avoid, repair = "conflicts", settings.repair_avoid, repair_step
             else:
-                replan, avoid = "all", settings.avoid
+                replan, avoid, repair = "all", settings.avoid, None
             plan, weights, why, used = consensus(
-                ctx, plan, weights, budget=budget, patience=patience, replan=replan, avoid=avoid
+                ctx,
+                plan,
+                weights,
+                budget=budget,
+                patience=patience,
+                replan=replan,
+                avoid=avoid,
+                repair=repair,
             )
             budget, calls = budget - used, calls + 1
             if why == "valid" and settings.improve:

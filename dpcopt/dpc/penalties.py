@@ -27,6 +27,7 @@ communication hinges are dense but only for the constrained partners.
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -340,16 +341,44 @@ def add_communication(
     ``node`` is ``(T + 1, N)``; only ``k``'s constrained partners ``l`` with
     ``weights[l, t] > 0`` are priced (separation is not: see :func:`penalty_arrays`).
     """
+    if not len(model.partners[k]):
+        return
     graph = model.graph
+    dist, at_node, span = _distance_lookup(graph)
     for l in model.partners[k]:
         lim = model.limits[k, l]
         ts = np.flatnonzero(np.isfinite(lim) & (weights[l] > 0))
         if len(ts) == 0:
             continue
-        rel = graph.cells[None, :, :] - cells[l, ts][:, None, :]
-        hinge = np.maximum(0.0, np.hypot(rel[..., 0], rel[..., 1]) - lim[ts, None])
-        hinge[hinge <= TOLERANCE] = 0.0
-        node[ts] += 2.0 * weights[l, ts, None] * hinge
+        c = cells[l, ts]
+        # Distances by lookup of the offset (one gather) instead of a hypot per node and step.
+        d = dist[at_node[None, :] - (c[:, 0] * span + c[:, 1])[:, None]]
+        d -= lim[ts, None]
+        hinge = np.where(d > TOLERANCE, d, 0.0)
+        hinge *= 2.0 * weights[l, ts, None]
+        node[ts] += hinge
+
+
+_LOOKUPS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _distance_lookup(graph: GridGraph) -> tuple[np.ndarray, np.ndarray, int]:
+    """Euclidean length of every offset between two cells, and each node's index into it.
+
+    ``dist[at_node[v] - (x * span + y)]`` is the distance from node ``v`` to cell ``(x, y)``.
+    """
+    hit = _LOOKUPS.get(graph)
+    if hit is None:
+        w, h = graph.width, graph.height
+        span = 2 * h - 1
+        dx = np.arange(-(w - 1), w)[:, None]
+        dy = np.arange(-(h - 1), h)[None, :]
+        dist = np.hypot(dx, dy).ravel()
+        x, y = graph.cells[:, 0], graph.cells[:, 1]
+        at_node = x * span + y + (w - 1) * span + (h - 1)
+        hit = (dist, at_node, span)
+        _LOOKUPS[graph] = hit
+    return hit
 
 
 def _in_map(graph: GridGraph, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -28,21 +28,55 @@ from dpcopt.paths import cheapest_path
 __all__ = ["HARD_WEIGHT", "priority_order", "prioritized_paths"]
 
 
-def priority_order(lower: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """Agents by increasing own cost, ties in seeded random order.
+def priority_order(
+    lower: np.ndarray, rng: np.random.Generator, partners: tuple[np.ndarray, ...] | None = None
+) -> np.ndarray:
+    """Agents by increasing own cost, ties in seeded random order; partners connected.
 
     Under the sum of costs short agents planned first arrive early and are
     out of the way; planned last they wait for every long path crossing their
     goal. Measured on random-32-32-10-random-1, 200 agents: 4756 shortest
     first, 5661 random, 6286 longest first (lower bound 4388).
 
+    With communication constraints (``partners[k]``: the agents ``k`` must stay
+    near), the order is a breadth-first search of that graph, each component
+    from its cheapest agent, neighbours cheapest first: every agent is then
+    placed after a partner (in a tree, after exactly one, its parent), so it
+    can always follow it, where a free order could leave it between two placed
+    partners that drift apart.
+
     Examples
     --------
-    >>> priority_order(np.array([3.0, 9.0, 5.0]), np.random.default_rng(0)).tolist()
+    >>> rng = np.random.default_rng(0)
+    >>> priority_order(np.array([3.0, 9.0, 5.0]), rng).tolist()
     [0, 2, 1]
+    >>> chain = (np.array([1]), np.array([0, 2]), np.array([1]))
+    >>> priority_order(np.array([3.0, 1.0, 5.0]), rng, chain).tolist()
+    [1, 0, 2]
+    >>> priority_order(np.array([1.0, 9.0, 5.0]), rng, chain).tolist()
+    [0, 1, 2]
     """
     tie = rng.random(len(lower))
-    return np.lexsort((tie, np.asarray(lower, dtype=float)))
+    by_cost = np.lexsort((tie, np.asarray(lower, dtype=float)))
+    if partners is None or not any(len(p) for p in partners):
+        return by_cost
+    rank = np.empty(len(by_cost), dtype=np.int64)
+    rank[by_cost] = np.arange(len(by_cost))
+    seen = np.zeros(len(by_cost), dtype=bool)
+    order: list[int] = []
+    for root in by_cost:
+        if seen[root]:
+            continue
+        seen[root] = True
+        queue = [int(root)]
+        while queue:
+            k = queue.pop(0)
+            order.append(k)
+            for l in sorted(partners[k].tolist(), key=lambda a: rank[a]):
+                if not seen[l]:
+                    seen[l] = True
+                    queue.append(l)
+    return np.array(order, dtype=np.int64)
 
 
 def prioritized_paths(ctx: Context, plan: TeamPaths, order: np.ndarray) -> int:
@@ -61,9 +95,11 @@ def prioritized_paths(ctx: Context, plan: TeamPaths, order: np.ndarray) -> int:
     for k in order:
         if ctx.deadline.expired():
             break
-        node, edge = table.priced(HARD_WEIGHT)
+        node, _, extra = table.priced(HARD_WEIGHT)
+        node = node.reshape(table.shape_node)
         if model.partners[k].size:
             add_communication(node, model, plan.cells, int(k), hard)
+        edge = table.edges(HARD_WEIGHT, extra)
         found = cheapest_path(ctx.tegs[k], ctx.rule, node_penalty=node, edge_penalty=edge)
         if found.found:
             plan.set_agent(int(k), found.nodes)

@@ -1,9 +1,9 @@
 """A space-time table of the team's separation hinges: a reservation table with prices.
 
 ``node[t, v]`` sums, over the agents in the table, the separation hinge an agent
-at node ``v`` at step ``t`` would have against each of them; ``edge[t, v, m]``
-the same for the move ``m`` arriving at ``v`` at step ``t + 1`` (the layout of
-:func:`dpcopt.paths.cheapest_path`). Adding or removing one agent scatters only
+at node ``v`` at step ``t`` would have against each of them; ``edge[t, m, v]``
+the same for the move ``m`` arriving at ``v`` at step ``t + 1`` (the
+``moves_first`` layout of :func:`dpcopt.paths.cheapest_path`). Adding or removing one agent scatters only
 its own path (``T`` steps times a small stencil), so a best response against
 *every* other agent costs one table copy instead of a scatter over ``K x T``
 positions, and the table is the reservation table of prioritized planning when
@@ -30,6 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from dpcopt.dpc.penalties import PenaltyModel, _in_map, path_moves
+from dpcopt.paths import ScaledEdges
 
 __all__ = ["SeparationTable"]
 
@@ -44,7 +45,7 @@ class SeparationTable:
     Attributes
     ----------
     node : ((T + 1) * N,) float array
-    edge : (T * N * M,) float array or None
+    edge : (T * M * N,) float array or None
         ``None`` when the scenario has no edge hinges (no separation).
     """
 
@@ -52,7 +53,7 @@ class SeparationTable:
         g = model.graph
         self.model = model
         self.shape_node = (model.horizon + 1, g.num_nodes)
-        self.shape_edge = (model.horizon, g.num_nodes, g.num_moves)
+        self.shape_edge = (model.horizon, g.num_moves, g.num_nodes)
         self.active = model.separation > 0
         self.node = np.zeros(int(np.prod(self.shape_node)))
         has_edges = self.active and bool((model.edge_hinge > 0).any())
@@ -78,8 +79,43 @@ class SeparationTable:
         nodes, ok = _in_map(g, cells[1:, None, :] + m.edge_offsets[ml])
         ok &= hinge > 0
         t = np.arange(tau)[:, None]
-        edge_idx = ((t * n + nodes) * g.num_moves + m.edge_moves[ml])[ok]
+        edge_idx = ((t * g.num_moves + m.edge_moves[ml]) * n + nodes)[ok]
         return node_idx, node_val, edge_idx, hinge[ok]
+
+    def add_weighted(
+        self,
+        node: np.ndarray,
+        extra: list,
+        cells: np.ndarray,
+        moves: np.ndarray,
+        ls: np.ndarray,
+        ts: np.ndarray,
+        scale: np.ndarray,
+    ) -> None:
+        """Add ``scale[i]`` times the hinges against agent ``ls[i]`` at step ``ts[i]``.
+
+        Node prices go into the flat ``node`` (in place), edge prices onto the
+        sparse list ``extra`` (both from :meth:`priced`); ``cells`` and
+        ``moves`` are the team's paths. This is the per-pair, per-step part of
+        a best response's prices (eq. 24).
+        """
+        if not self.active or len(ls) == 0:
+            return
+        m, g = self.model, self.model.graph
+        n = g.num_nodes
+        nodes, ok = _in_map(g, cells[ls, ts][:, None, :] + m.node_offsets[None, :, :])
+        vals = scale[:, None] * m.node_hinge[None, :]
+        np.add.at(node, (ts[:, None] * n + nodes)[ok], vals[ok])
+        sel = ts < m.horizon
+        if self.edge is None or not sel.any():
+            return
+        ls, ts, scale = ls[sel], ts[sel], scale[sel]
+        ml = moves[ls, ts]
+        hinge = m.edge_hinge[ml]
+        nodes, ok = _in_map(g, cells[ls, ts + 1][:, None, :] + m.edge_offsets[ml])
+        ok &= hinge > 0
+        idx = (ts[:, None] * g.num_moves + m.edge_moves[ml]) * n + nodes
+        extra.append((idx[ok], (scale[:, None] * hinge)[ok]))
 
     def add(self, cells: np.ndarray, sign: float = 1.0) -> None:
         """Add (``sign=1``) or remove (``sign=-1``) one agent's path ``(T + 1, 2)``."""
@@ -92,25 +128,44 @@ class SeparationTable:
 
     def priced(
         self, scale: float, without: np.ndarray | None = None
-    ) -> tuple[np.ndarray, np.ndarray | None]:
-        """``scale`` times the table, less the path ``without`` (an agent's own), as penalty arrays.
+    ) -> tuple[np.ndarray, ScaledEdges | None, list]:
+        """``scale`` times the table, less the path ``without`` (an agent's own).
 
         Returns
         -------
-        node : (T + 1, N) array
-        edge : (T, N, M) array or None
+        node : ((T + 1) * N,) array
+            A new flat array (reshape to :attr:`shape_node`).
+        edge : ScaledEdges or None
+            The table's edge hinges scaled lazily, plus the sparse entries in
+            ``extra`` (the kernel applies them layer by layer).
+        extra : list of (index, value) arrays
+            Append more sparse edge prices before building ``edge`` with
+            :meth:`edges` (the own path's removal is already there).
         """
-        node = scale * self.node
-        edge = None if self.edge is None else scale * self.edge
+        node = np.multiply(self.node, scale)
+        extra: list = []
         if without is not None and self.active:
             ni, nv, ei, ev = self.entries(without)
             np.add.at(node, ni, -scale * nv)
+            if not self.exact:
+                # Removing a path leaves rounding residue where irrational hinges cancel.
+                near = np.abs(node[ni]) < 1e-9 * max(1.0, abs(scale))
+                node[ni[near]] = 0.0
             if ei is not None:
-                np.add.at(edge, ei, -scale * ev)
-        # Removing a path leaves rounding residue where irrational hinges cancel: clear it.
-        if without is not None and self.active and not self.exact:
-            node[np.abs(node) < 1e-9 * max(1.0, abs(scale))] = 0.0
-            if edge is not None:
-                edge[np.abs(edge) < 1e-9 * max(1.0, abs(scale))] = 0.0
-        node = node.reshape(self.shape_node)
-        return node, None if edge is None else edge.reshape(self.shape_edge)
+                extra.append((ei, -scale * ev))
+        return node, self.edge, extra
+
+    def edges(self, scale: float, extra: list) -> ScaledEdges | None:
+        """The kernel's edge prices: ``scale`` times the table plus ``extra``."""
+        if self.edge is None:
+            return None
+        index = np.concatenate([e[0] for e in extra]) if extra else np.zeros(0, dtype=np.int64)
+        value = np.concatenate([e[1] for e in extra]) if extra else np.zeros(0)
+        return ScaledEdges(self.edge.reshape(self.shape_edge), scale, index, value)
+
+    def copy(self) -> SeparationTable:
+        out = SeparationTable.__new__(SeparationTable)
+        out.__dict__.update(self.__dict__)
+        out.node = self.node.copy()
+        out.edge = None if self.edge is None else self.edge.copy()
+        return out
