@@ -3,7 +3,7 @@
 When DPC's weights stop making progress (a conflict that needs agents *not*
 in it to make room, e.g. a follower between two vehicles of a formation), a
 small group is taken out of the plan and put back one agent after the other,
-in a seeded random order, each by an exact best response with prohibitive
+those with the most partners in the plan first (ties in seeded random order), each by an exact best response with prohibitive
 prices (:data:`~dpcopt.dpc.loop.HARD_WEIGHT`) on every hinge against the
 agents in the plan: fewest violations first, then the lowest cost. The new
 paths are kept when the group's violations do not grow (Li et al., AAAI 2022,
@@ -80,7 +80,10 @@ def replan_group(ctx: Context, plan: TeamPaths, group: np.ndarray) -> TeamPaths:
         table.add(trial.cells[j], -1.0)
     hard = np.full((k_all, tau + 1), HARD_WEIGHT)
     hard[group] = 0.0
-    for j in ctx.rng.permutation(group):
+    pending = set(int(j) for j in group)
+    while pending:
+        j = _next_agent(ctx, pending)
+        pending.discard(j)
         node, _, extra = table.priced(HARD_WEIGHT)
         node = node.reshape(table.shape_node)
         if model.partners[j].size:
@@ -95,6 +98,19 @@ def replan_group(ctx: Context, plan: TeamPaths, group: np.ndarray) -> TeamPaths:
         hard[j] = HARD_WEIGHT
     trial.table = table
     return trial
+
+
+def _next_agent(ctx: Context, pending: set[int]) -> int:
+    """The pending agent with the most partners already placed (ties at random).
+
+    Communication constraints make a free order fail: an agent put back before
+    its partners cannot know where to stay; one put back after them follows.
+    """
+    partners = ctx.model.partners
+    candidates = sorted(pending)
+    placed = np.array([sum(int(l) not in pending for l in partners[j]) for j in candidates])
+    best = np.flatnonzero(placed == placed.max())
+    return candidates[int(ctx.rng.choice(best))]
 
 
 def repair_step(ctx: Context, plan: TeamPaths, violation: np.ndarray, weights: np.ndarray) -> int:
