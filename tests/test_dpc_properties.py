@@ -62,6 +62,7 @@ OPTIONS = st.fixed_dictionaries(
         "seed": st.integers(0, 100),
         "scope": st.sampled_from(["both", "pair", "step"]),
         "increment": st.sampled_from(["constant", "proportional", "multiplicative"]),
+        "start": st.sampled_from(["both", "prioritized", "independent"]),
     }
 )
 
