@@ -11,7 +11,8 @@ and tries two moves:
    (at most ``max_group``), it takes that path and the blockers replan one after
    the other, in random order, with hard constraints against everyone already
    placed (a small large-neighbourhood search, as in MAPF-LNS); kept only if
-   every blocker finds a valid path and the total cost drops.
+   every blocker finds a valid path and the total cost drops
+   (:func:`dpcopt.dpc.repair.replan_group`, the team's table copied once).
 
 Sweeps repeat until one changes nothing, ``max_improve_sweeps`` or the time limit.
 """
@@ -29,6 +30,7 @@ from dpcopt.dpc.loop import (
     path_costs,
 )
 from dpcopt.dpc.penalties import pair_violations
+from dpcopt.dpc.repair import replan_group
 
 __all__ = ["HARD_WEIGHT", "MAX_GROUP", "improve"]
 
@@ -55,13 +57,6 @@ def improve(ctx: Context, plan: TeamPaths, weights: np.ndarray, alone: np.ndarra
     return plan
 
 
-def _hard(k_all: int, horizon: int, free: np.ndarray | None = None) -> np.ndarray:
-    w = np.full((k_all, horizon + 1), HARD_WEIGHT)
-    if free is not None:
-        w[free] = 0.0
-    return w
-
-
 def _alone_move(ctx: Context, plan: TeamPaths, k: int) -> bool:
     k_all, horizon = plan.nodes.shape[0], ctx.model.horizon
     # Hard against everyone: the team's separation table priced prohibitively.
@@ -82,25 +77,17 @@ def _alone_move(ctx: Context, plan: TeamPaths, k: int) -> bool:
 
 
 def _group_move(ctx: Context, plan: TeamPaths, k: int, own: np.ndarray) -> bool:
-    k_all, horizon = plan.nodes.shape[0], ctx.model.horizon
     trial = plan.copy()
+    trial.table = plan.separation_table().copy()
     trial.set_agent(k, own)
     blocked_by = pair_violations(ctx.model, trial.cells, rows=np.array([k]))[0].any(axis=1)
     group = np.flatnonzero(blocked_by)
     if len(group) == 0 or len(group) > MAX_GROUP:
         return False
-    pending = np.zeros(k_all, dtype=bool)
-    pending[group] = True
-    for j in ctx.rng.permutation(group):
-        # Blockers not yet replanned are out of the plan: they constrain no one.
-        nodes = best_response(ctx, trial, j, _hard(k_all, horizon, free=pending), jitter=False)
-        if len(nodes) == 0:
-            return False
-        trial.set_agent(j, nodes)
-        pending[j] = False
-        v = pair_violations(ctx.model, trial.cells, rows=np.array([j]))[0]
-        if v[~pending].any():
-            return False
+    # Blockers not yet put back are out of the plan: they constrain no one.
+    trial = replan_group(ctx, trial, group, jitter=False)
+    if pair_violations(ctx.model, trial.cells, rows=np.array([k, *group])).any():
+        return False
     if trial.cost >= plan.cost - COST_TOLERANCE:
         return False
     for j in (k, *group):

@@ -223,6 +223,7 @@ def consensus(
     replan: str = "all",
     avoid: float | None = None,
     repair: Callable[[Context, TeamPaths, np.ndarray, np.ndarray], int] | None = None,
+    violation: np.ndarray | None = None,
 ) -> tuple[TeamPaths, np.ndarray, str, int]:
     """Iterate best responses and weight growth until no violation is left.
 
@@ -244,6 +245,8 @@ def consensus(
         ``repair(ctx, plan, violation, weights) -> replanned``, run instead of
         the best responses once :data:`STALL` iterations in a row brought no
         new lowest violation (:func:`dpcopt.dpc.repair.repair_step`).
+    violation : array, optional
+        ``pair_violations`` of ``plan`` when the caller has it already.
 
     Returns
     -------
@@ -252,7 +255,8 @@ def consensus(
         ``"stalled"`` or ``"time"``) and the iterations used.
     """
     s = ctx.settings
-    violation = pair_violations(ctx.model, plan.cells)
+    if violation is None:
+        violation = pair_violations(ctx.model, plan.cells)
     ctx.record(plan, violation, weights, "consensus", 0)
     lowest, since = float(violation.sum()), 0
     for used in range(budget):

@@ -177,7 +177,10 @@ def solve_dpc(
                 key="start_horizon",
                 value=start_horizon,
             )
-    deadline = Deadline(time_limit)
+    # The last best response and the outcome run past the moment the limit is checked:
+    # stop a little early so that the limit holds (5 %, at most half a second).
+    margin = 0.0 if time_limit is None else min(0.5, 0.05 * float(time_limit))
+    deadline = Deadline(None if time_limit is None else float(time_limit) - margin)
     if horizon is not None:
         tau = int(horizon)
     elif start_horizon is not None:
@@ -229,9 +232,11 @@ def _run(
             weights = np.zeros((scenario.num_agents, scenario.num_agents, tau + 1))
             # Once a valid plan exists a later stage only tries to beat it: it may stall early.
             patience = None if last and ctx.best_cost is None else settings.patience
+            violation = None
             if stage == "prioritized":
                 placed = prioritized_paths(ctx, plan, priority_order(lower, rng, model.partners))
-                ctx.record(plan, pair_violations(model, plan.cells), weights, "start", placed)
+                violation = pair_violations(model, plan.cells)
+                ctx.record(plan, violation, weights, "start", placed)
                 replan, avoid, repair = "conflicts", settings.repair_avoid, repair_step
             else:
                 replan, avoid, repair = "all", settings.avoid, None
@@ -244,6 +249,7 @@ def _run(
                 replan=replan,
                 avoid=avoid,
                 repair=repair,
+                violation=violation,
             )
             budget, calls = budget - used, calls + 1
             if why == "valid" and settings.improve:

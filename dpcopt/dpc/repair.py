@@ -67,10 +67,13 @@ def neighbourhood(
     return np.array(sorted(set(group)), dtype=np.int64)
 
 
-def replan_group(ctx: Context, plan: TeamPaths, group: np.ndarray) -> TeamPaths:
+def replan_group(
+    ctx: Context, plan: TeamPaths, group: np.ndarray, *, jitter: bool = True
+) -> TeamPaths:
     """A copy of ``plan`` with ``group`` replanned one by one, hard against everyone placed.
 
-    Agents of ``group`` not yet replanned are out of the plan: they constrain no one.
+    Agents of ``group`` not yet replanned are out of the plan: they constrain no
+    one. ``jitter`` adds the seeded tie-breaking prices of ``settings.jitter``.
     """
     model = ctx.model
     k_all, tau = plan.nodes.shape[0], model.horizon
@@ -88,7 +91,7 @@ def replan_group(ctx: Context, plan: TeamPaths, group: np.ndarray) -> TeamPaths:
         node = node.reshape(table.shape_node)
         if model.partners[j].size:
             add_communication(node, model, trial.cells, int(j), hard)
-        if ctx.settings.jitter > 0:
+        if jitter and ctx.settings.jitter > 0:
             node += (ctx.settings.jitter / node.shape[0]) * ctx.rng.random(node.shape)
         edge = table.edges(HARD_WEIGHT, extra)
         found = cheapest_path(ctx.tegs[j], ctx.rule, node_penalty=node, edge_penalty=edge)
