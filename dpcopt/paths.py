@@ -86,6 +86,7 @@ def cheapest_path(
     node_penalty: np.ndarray | None = None,
     edge_penalty: np.ndarray | ScaledEdges | None = None,
     moves_first: bool = False,
+    arrive_by: int | None = None,
 ) -> PathSearch:
     """The exact minimum-price path from start to goal in ``teg``.
 
@@ -100,6 +101,11 @@ def cheapest_path(
     moves_first : bool
         ``edge_penalty`` is laid out ``(tau, M, N)`` instead (the kernel's own
         layout: no transposed copy); a :class:`ScaledEdges` always is.
+    arrive_by : int, optional
+        The agent's own horizon: from this step on the path stays at the goal
+        (its penalties still paid). The DP then spans ``arrive_by`` full layers
+        and a single node beyond, so a short agent in a long team horizon is
+        cheap; ``None`` is the team's horizon.
 
     Returns
     -------
@@ -138,13 +144,14 @@ def cheapest_path(
         edge_t = np.ascontiguousarray(np.transpose(edge_penalty, (0, 2, 1)))
     # vals[t, v]: the cheapest price of reaching v at step t; column n is a sentinel
     # "no node" with infinite value, so -1 predecessors need no masks.
-    vals = np.full((tau + 1, n + 1), np.inf)
+    a = tau if arrive_by is None else max(0, min(tau, int(arrive_by)))
+    vals = np.full((a + 1, n + 1), np.inf)
     vals[0, teg.start] = 0.0 if node_penalty is None else node_penalty[0, teg.start]
     unreachable = ~teg.reach
     goal = teg.goal
     done = vals[0, goal] if (timed and teg.start == goal) else np.inf
     stayed_done = np.zeros(tau, dtype=bool)
-    for t in range(tau):
+    for t in range(a):
         cand = vals[t][pred_t]
         cand += step
         if edge_t is not None:
@@ -169,15 +176,25 @@ def cheapest_path(
                 done, stayed_done[t] = stay, True
             else:
                 done = best[goal]
-    total = done if timed else vals[tau, goal]
+    # Past the agent's own horizon: waits at the goal only (free moves, paid penalties).
+    total = done if timed else vals[a, goal]
+    for t in range(a, tau):
+        total += 0.0 if timed else step[0, 0]
+        if edge_t is not None:
+            total += edge_t[t, 0, goal]
+        elif scaled is not None:
+            total += scaled.column(t, goal)[0]
+        if node_penalty is not None:
+            total += node_penalty[t + 1, goal]
+        stayed_done[t] = True
     if not np.isfinite(total):
         return PathSearch(np.empty(0, dtype=np.int64), float("inf"))
     # Backtrack: recompute the few candidates of the path's own nodes (the first
     # cheapest move, as an argmin over every layer would pick).
     nodes = np.empty(tau + 1, dtype=np.int64)
+    nodes[a:] = goal
     v, in_done = goal, timed
-    nodes[tau] = v
-    for t in range(tau - 1, -1, -1):
+    for t in range(a - 1, -1, -1):
         if in_done and stayed_done[t]:
             nodes[t] = goal
             continue

@@ -18,6 +18,7 @@ from dpcopt.dpc.start import prioritized_paths, priority_order
 from dpcopt.errors import OptionError
 from dpcopt.graph import default_horizon, time_expanded_graphs
 from dpcopt.independent import independent_paths, infeasibility_reason
+from dpcopt.paths import cheapest_path
 from dpcopt.result import Outcome
 from dpcopt.scenario import Scenario
 
@@ -221,7 +222,7 @@ def _run(
     stages = ("prioritized", "independent") if settings.start == "both" else (settings.start,)
     while True:
         # Each horizon starts afresh: weights learnt where no plan existed mislead at a longer one.
-        alone, lower = independent_paths(scenario, tegs)
+        alone, lower = _alone(scenario, tegs)
         model = penalty_model(scenario, tau)
         goals = model.graph.nodes(scenario.goals)
         ctx = Context(model, tegs, scenario.cost, lower, settings, deadline, rng, bar, history)
@@ -267,6 +268,25 @@ def _run(
         tegs = time_expanded_graphs(scenario, tau)
     key, plan, lower = best
     return _outcome(plan, key, lower, history, horizons, settings, why, calls)
+
+
+def _alone(scenario: Scenario, tegs) -> tuple[np.ndarray, np.ndarray]:
+    """Every agent's own cheapest path and cost (the start of the paper's iteration, the bound).
+
+    Under the time rule an agent alone arrives after its fewest moves ``d`` and
+    waits: its DP needs ``d`` layers only (``arrive_by``), not the team's
+    horizon, which on a large map with one long journey is most of the work.
+    """
+    if scenario.cost != "time":
+        return independent_paths(scenario, tegs)
+    graph = tegs[0].graph
+    paths, costs = [], []
+    for teg in tegs:
+        d = int(np.argmax(teg.reach[:, teg.goal]))
+        found = cheapest_path(teg, "time", arrive_by=d)
+        paths.append(graph.cells[found.nodes])
+        costs.append(found.cost)
+    return np.stack(paths), np.array(costs, dtype=float)
 
 
 def _outcome(

@@ -18,14 +18,38 @@ or star the followers plan around the leader.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from dpcopt.dpc.loop import HARD_WEIGHT, Context, TeamPaths
 from dpcopt.dpc.penalties import add_communication
 from dpcopt.dpc.table import SeparationTable
+from dpcopt.graph import TimeExpandedGraph
 from dpcopt.paths import cheapest_path
 
-__all__ = ["HARD_WEIGHT", "priority_order", "prioritized_paths"]
+__all__ = ["HARD_WEIGHT", "own_horizon", "priority_order", "prioritized_paths"]
+
+
+def own_horizon(teg: TimeExpandedGraph) -> int:
+    """An agent's own horizon: its fewest moves ``d`` plus the default slack, ``d + max(2, ceil(d / 4))``.
+
+    The team's horizon is set by its longest path; a short agent planned over
+    it would pay a full DP layer per step of another agent's journey. Planned
+    to be at its goal by its own horizon (then waiting there), its DP costs
+    ``d`` layers plus slack; only when no violation-free path arrives by
+    then does it get the team's (the horizon grows only where it has to).
+
+    Examples
+    --------
+    >>> from dpcopt.graph import grid_graph, time_expanded_graph
+    >>> from dpcopt.scenario import GridMap
+    >>> teg = time_expanded_graph(grid_graph(GridMap.empty(9, 1), 4), (0, 0), (8, 0), 40)
+    >>> own_horizon(teg)
+    10
+    """
+    d = int(np.argmax(teg.reach[:, teg.goal])) if teg.reach[:, teg.goal].any() else teg.horizon
+    return min(teg.horizon, d + max(2, math.ceil(d / 4)))
 
 
 def priority_order(
@@ -100,7 +124,13 @@ def prioritized_paths(ctx: Context, plan: TeamPaths, order: np.ndarray) -> int:
         if model.partners[k].size:
             add_communication(node, model, plan.cells, int(k), hard)
         edge = table.edges(HARD_WEIGHT, extra)
-        found = cheapest_path(ctx.tegs[k], ctx.rule, node_penalty=node, edge_penalty=edge)
+        teg = ctx.tegs[k]
+        found = cheapest_path(
+            teg, ctx.rule, node_penalty=node, edge_penalty=edge, arrive_by=own_horizon(teg)
+        )
+        if not found.found or found.cost >= HARD_WEIGHT:
+            # Blocked within its own horizon: the agent may use the team's.
+            found = cheapest_path(teg, ctx.rule, node_penalty=node, edge_penalty=edge)
         if found.found:
             plan.set_agent(int(k), found.nodes)
         table.add(plan.cells[k])
