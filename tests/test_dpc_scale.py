@@ -28,6 +28,7 @@ from dpcopt.dpc.repair import replan_group
 from dpcopt.dpc.start import prioritized_paths, priority_order
 from dpcopt.graph import default_horizon, time_expanded_graphs
 from dpcopt.independent import independent_paths, infeasibility_reason
+from dpcopt.paths import cheapest_path
 from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
 from dpcopt.validate import validate_plan
 
@@ -249,3 +250,28 @@ def test_a_larger_team_gets_a_valid_plan_from_the_prioritized_start():
     check = validate_plan(s, out.paths, horizon=out.horizon)
     assert out.status in ("feasible", "optimal") and check.valid
     assert out.extra["first_valid_time"] is not None
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(small_scenarios(), st.integers(0, 2**31 - 1), st.sampled_from(["distance", "time"]))
+def test_own_horizon_equals_forcing_the_goal_by_penalties(scenario, seed, rule):
+    tau = default_horizon(scenario)
+    tegs = time_expanded_graphs(scenario, tau)
+    assume(infeasibility_reason(scenario, tegs) is None)
+    rng = np.random.default_rng(seed)
+    teg = tegs[0]
+    g = teg.graph
+    d = int(np.argmax(teg.reach[:, teg.goal]))
+    arrive = int(rng.integers(d, tau + 1))
+    node = rng.random((tau + 1, g.num_nodes)) * (rng.random((tau + 1, g.num_nodes)) < 0.3)
+    edge = rng.random((tau, g.num_nodes, g.num_moves)) * (
+        rng.random((tau, g.num_nodes, g.num_moves)) < 0.3
+    )
+    forced = node.copy()
+    away = np.ones(g.num_nodes, dtype=bool)
+    away[teg.goal] = False
+    forced[arrive:, away] = np.inf
+    reference = cheapest_path(teg, rule, node_penalty=forced, edge_penalty=edge)
+    own = cheapest_path(teg, rule, node_penalty=node, edge_penalty=edge, arrive_by=arrive)
+    assert own.cost == pytest.approx(reference.cost)
+    assert (own.nodes[arrive:] == teg.goal).all()
