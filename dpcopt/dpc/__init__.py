@@ -10,9 +10,11 @@ weights grow where violations remain until the agents agree on a valid plan.
 Improvement sweeps then lower the cost while keeping the plan valid.
 
 Modules: :mod:`~dpcopt.dpc.penalties` (hinges and best-response prices),
+:mod:`~dpcopt.dpc.table` (the team's space-time table of separation hinges),
 :mod:`~dpcopt.dpc.weights` (increment rules), :mod:`~dpcopt.dpc.loop`
-(iterations and update orders), :mod:`~dpcopt.dpc.improve` (improvement
-sweeps), :mod:`~dpcopt.dpc.options` (validated options),
+(iterations and update orders), :mod:`~dpcopt.dpc.start` (starting plans:
+prioritized planning), :mod:`~dpcopt.dpc.repair` (neighbourhood repair),
+:mod:`~dpcopt.dpc.improve` (improvement sweeps), :mod:`~dpcopt.dpc.options` (validated options),
 :mod:`~dpcopt.dpc.method` (:func:`solve_dpc`: horizon extension, the outcome),
 :mod:`~dpcopt.dpc.history` (convergence records and :func:`plot_history`).
 See ``docs/dpc.md`` for the options, their defaults and the measurements
