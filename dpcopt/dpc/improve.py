@@ -15,6 +15,12 @@ and tries two moves:
    (:func:`dpcopt.dpc.repair.replan_group`, the team's table copied once).
 
 Sweeps repeat until one changes nothing, ``max_improve_sweeps`` or the time limit.
+Then, anytime, a large-neighbourhood search (MAPF-LNS, Li et al. 2021) keeps
+going: a delayed agent, the blockers of its own cheapest path and the agents
+nearest to it in space-time (:data:`LNS_SIZE` in all) are taken out and put
+back one by one, hard against the rest; kept when valid and cheaper, until
+:data:`LNS_PATIENCE` rounds in a row bring nothing or the time runs out. Each
+improvement is one history record (phase ``improve``).
 """
 
 from __future__ import annotations
@@ -32,10 +38,14 @@ from dpcopt.dpc.loop import (
 from dpcopt.dpc.penalties import pair_violations
 from dpcopt.dpc.repair import replan_group
 
-__all__ = ["HARD_WEIGHT", "MAX_GROUP", "improve"]
+__all__ = ["HARD_WEIGHT", "MAX_GROUP", "LNS_SIZE", "LNS_PATIENCE", "improve"]
 
 MAX_GROUP = 6
 """The most blockers a group move replans (each costs one best response)."""
+LNS_SIZE = 8
+"""Agents per large-neighbourhood round (MAPF-LNS's default neighbourhood)."""
+LNS_PATIENCE = 50
+"""Rounds in a row without a cheaper valid plan after which the search stops."""
 
 
 def improve(ctx: Context, plan: TeamPaths, weights: np.ndarray, alone: np.ndarray) -> TeamPaths:
@@ -54,7 +64,45 @@ def improve(ctx: Context, plan: TeamPaths, weights: np.ndarray, alone: np.ndarra
         ctx.record(plan, 0.0, weights, "improve", changed)
         if changed == 0 or ctx.deadline.expired():
             break
+    if s.max_improve_sweeps > 0:
+        _neighbourhood_search(ctx, plan, weights, alone)
     return plan
+
+
+def _neighbourhood_search(
+    ctx: Context, plan: TeamPaths, weights: np.ndarray, alone: np.ndarray
+) -> None:
+    fails = 0
+    while fails < LNS_PATIENCE and not ctx.deadline.expired():
+        delayed = np.flatnonzero(plan.costs > ctx.lower + COST_TOLERANCE)
+        if len(delayed) == 0:
+            return
+        k = int(ctx.rng.choice(delayed))
+        group = _around(ctx, plan, k, alone[k])
+        trial = replan_group(ctx, plan, group)
+        if (
+            trial.cost < plan.cost - COST_TOLERANCE
+            and not pair_violations(ctx.model, trial.cells, rows=group).any()
+        ):
+            for j in group:
+                plan.set_agent(int(j), trial.nodes[j])
+            ctx.record(plan, 0.0, weights, "improve", len(group))
+            fails = 0
+        else:
+            fails += 1
+
+
+def _around(ctx: Context, plan: TeamPaths, k: int, own: np.ndarray) -> np.ndarray:
+    """Agent ``k``, the blockers of its own cheapest path, then its nearest in space-time."""
+    trial_cells = plan.cells.copy()
+    trial_cells[k] = ctx.model.graph.cells[own]
+    blockers = pair_violations(ctx.model, trial_cells, rows=np.array([k]))[0].any(axis=1)
+    d = plan.cells - plan.cells[k][None]
+    near = (d * d).sum(axis=2).min(axis=1).astype(float)
+    near[blockers] = -1.0  # blockers first
+    near[k] = -2.0
+    near += 1e-3 * ctx.rng.random(len(near))  # ties at random
+    return np.sort(np.argsort(near)[:LNS_SIZE])
 
 
 def _alone_move(ctx: Context, plan: TeamPaths, k: int) -> bool:
