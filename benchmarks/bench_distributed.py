@@ -1,4 +1,4 @@
-"""Distributed DPC (issue 15): convergence against message loss and delay; the numbers go to docs/dpc.md.
+"""Distributed DPC: convergence against message loss and delay; the numbers go to docs/dpc.md.
 
 For every case, centralised DPC (the default method) runs once, then the
 protocol (``execution="distributed"``, simulated backend) runs at

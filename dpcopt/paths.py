@@ -19,14 +19,15 @@ is charged, as the contract requires.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
 from dpcopt.deadline import Deadline
-from dpcopt.graph import TimeExpandedGraph
+from dpcopt.graph import GridGraph, TimeExpandedGraph
 
-__all__ = ["PathSearch", "cheapest_path"]
+__all__ = ["PathSearch", "ScaledEdges", "cheapest_path"]
 
 
 @dataclass(frozen=True)
@@ -41,12 +42,52 @@ class PathSearch:
         return bool(np.isfinite(self.cost))
 
 
+class ScaledEdges:
+    """Edge prices ``scale * base + sparse`` in the ``(tau, M, N)`` layout, never materialised.
+
+    ``base`` is shared (a team's table of hinges, :class:`dpcopt.dpc.table.SeparationTable`);
+    ``index`` and ``value`` are flat positions into ``(tau, M, N)`` and the
+    amounts added there (an agent's own hinges removed, its per-pair weights).
+    The kernel scales one layer at a time, so a best response reads the table
+    once instead of copying it.
+    """
+
+    def __init__(self, base: np.ndarray, scale: float, index: np.ndarray, value: np.ndarray):
+        self.base, self.scale = base, float(scale)
+        tau, m, n = base.shape
+        self.layer_size = m * n
+        order = np.argsort(index, kind="stable")
+        self.index, self.value = np.asarray(index)[order], np.asarray(value, dtype=float)[order]
+        self.bounds = np.searchsorted(self.index, np.arange(tau + 1) * self.layer_size)
+        self._buffer = np.empty((m, n))
+
+    def layer(self, t: int) -> np.ndarray:
+        """``(M, N)`` prices of layer ``t`` (a reused buffer: consume before the next call)."""
+        out = np.multiply(self.base[t], self.scale, out=self._buffer)
+        a, b = self.bounds[t], self.bounds[t + 1]
+        if b > a:
+            np.add.at(out.reshape(-1), self.index[a:b] - t * self.layer_size, self.value[a:b])
+        return out
+
+    def column(self, t: int, v: int) -> np.ndarray:
+        """``(M,)`` prices of the moves arriving at node ``v`` at step ``t + 1``."""
+        out = self.scale * self.base[t, :, v]
+        a, b = self.bounds[t], self.bounds[t + 1]
+        local = self.index[a:b] - t * self.layer_size
+        hit = local % self.base.shape[2] == v
+        if hit.any():
+            np.add.at(out, local[hit] // self.base.shape[2], self.value[a:b][hit])
+        return out
+
+
 def cheapest_path(
     teg: TimeExpandedGraph,
     cost_rule: str,
     *,
     node_penalty: np.ndarray | None = None,
-    edge_penalty: np.ndarray | None = None,
+    edge_penalty: np.ndarray | ScaledEdges | None = None,
+    moves_first: bool = False,
+    arrive_by: int | None = None,
     deadline: Deadline | None = None,
 ) -> PathSearch:
     """The exact minimum-price path from start to goal in ``teg``.
@@ -59,6 +100,14 @@ def cheapest_path(
         Added when the path is at node ``v`` at step ``t``.
     edge_penalty : (tau, N, M) array, optional
         Added for the move ``m`` arriving at ``v`` at step ``t + 1``.
+    moves_first : bool
+        ``edge_penalty`` is laid out ``(tau, M, N)`` instead (the kernel's own
+        layout: no transposed copy); a :class:`ScaledEdges` always is.
+    arrive_by : int, optional
+        The agent's own horizon: from this step on the path stays at the goal
+        (its penalties still paid). The DP then spans ``arrive_by`` full layers
+        and a single node beyond, so a short agent in a long team horizon is
+        cheap; ``None`` is the team's horizon.
     deadline : Deadline, optional
         Checked at every step; raises :class:`~dpcopt.deadline.TimeLimitReached`.
 
@@ -84,51 +133,96 @@ def cheapest_path(
     n = graph.num_nodes
     if teg.is_empty:
         return PathSearch(np.empty(0, dtype=np.int64), float("inf"))
-    step = graph.move_cost(cost_rule)
+    step = graph.move_cost(cost_rule)[:, None]
     timed = cost_rule == "time"
-    # Index n is a sentinel "no node" with infinite value, so -1 predecessors need no masks.
-    pred = np.where(graph.predecessors >= 0, graph.predecessors, n)
-    val = np.full(n + 1, np.inf)
-    val[teg.start] = 0.0 if node_penalty is None else node_penalty[0, teg.start]
-    choice = np.empty((tau, n), dtype=np.int8)
-    rows = np.arange(n)
+    pred_t = _sentinel_predecessors(graph)
+    edge_t = None
+    scaled = edge_penalty if isinstance(edge_penalty, ScaledEdges) else None
+    if scaled is not None:
+        edge_penalty = None
+    elif edge_penalty is not None and moves_first:
+        edge_t = edge_penalty
+    elif edge_penalty is not None:
+        # (T, M, N): each layer's moves as contiguous rows, so the minimum over moves
+        # is a reduction over a few long rows (several times faster than over short ones).
+        edge_t = np.ascontiguousarray(np.transpose(edge_penalty, (0, 2, 1)))
+    # vals[t, v]: the cheapest price of reaching v at step t; column n is a sentinel
+    # "no node" with infinite value, so -1 predecessors need no masks.
+    a = tau if arrive_by is None else max(0, min(tau, int(arrive_by)))
+    vals = np.full((a + 1, n + 1), np.inf)
+    vals[0, teg.start] = 0.0 if node_penalty is None else node_penalty[0, teg.start]
     goal = teg.goal
-    done = val[goal] if (timed and teg.start == goal) else np.inf
+    done = vals[0, goal] if (timed and teg.start == goal) else np.inf
     stayed_done = np.zeros(tau, dtype=bool)
-    for t in range(tau):
+    for t in range(a):
         if deadline is not None:
             deadline.check("the path search")
-        cand = val[pred] + step
-        if edge_penalty is not None:
-            cand += edge_penalty[t]
-        m = np.argmin(cand, axis=1)
-        best = cand[rows, m]
-        best[~teg.mask(t + 1)] = np.inf
+        cand = vals[t][pred_t]
+        cand += step
+        if edge_t is not None:
+            cand += edge_t[t]
+        elif scaled is not None:
+            layer = scaled.layer(t)
+            cand += layer
+        best = vals[t + 1, :n]
+        np.minimum.reduce(cand, axis=0, out=best)
+        # one layer's mask at a time: the pruned graph keeps windows, not a dense table
+        np.copyto(best, np.inf, where=~teg.mask(t + 1))
         if node_penalty is not None:
             best += node_penalty[t + 1]
-        choice[t] = m
         if timed:
             stay = done
-            if edge_penalty is not None:
-                stay += edge_penalty[t, goal, 0]
+            if edge_t is not None:
+                stay += edge_t[t, 0, goal]
+            elif scaled is not None:
+                stay += layer[0, goal]
             if node_penalty is not None:
                 stay += node_penalty[t + 1, goal]
             if stay <= best[goal]:
                 done, stayed_done[t] = stay, True
             else:
                 done = best[goal]
-        val[:n] = best
-    total = done if timed else val[goal]
+    # Past the agent's own horizon: waits at the goal only (free moves, paid penalties).
+    total = done if timed else vals[a, goal]
+    for t in range(a, tau):
+        total += 0.0 if timed else step[0, 0]
+        if edge_t is not None:
+            total += edge_t[t, 0, goal]
+        elif scaled is not None:
+            total += scaled.column(t, goal)[0]
+        if node_penalty is not None:
+            total += node_penalty[t + 1, goal]
+        stayed_done[t] = True
     if not np.isfinite(total):
         return PathSearch(np.empty(0, dtype=np.int64), float("inf"))
+    # Backtrack: recompute the few candidates of the path's own nodes (the first
+    # cheapest move, as an argmin over every layer would pick).
     nodes = np.empty(tau + 1, dtype=np.int64)
+    nodes[a:] = goal
     v, in_done = goal, timed
-    nodes[tau] = v
-    for t in range(tau - 1, -1, -1):
+    for t in range(a - 1, -1, -1):
         if in_done and stayed_done[t]:
             nodes[t] = goal
             continue
         in_done = False
-        v = int(graph.predecessors[v, choice[t, v]])
+        c = vals[t][pred_t[:, v]] + step[:, 0]
+        if edge_t is not None:
+            c += edge_t[t, :, v]
+        elif scaled is not None:
+            c += scaled.column(t, v)
+        v = int(graph.predecessors[v, int(np.argmin(c))])
         nodes[t] = v
     return PathSearch(nodes, float(total))
+
+
+_PREDECESSORS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _sentinel_predecessors(graph: GridGraph) -> np.ndarray:
+    """``(M, N)`` predecessors with ``-1`` replaced by the sentinel ``N`` (cached per graph)."""
+    hit = _PREDECESSORS.get(graph)
+    if hit is None:
+        pred = graph.predecessors
+        hit = np.ascontiguousarray(np.where(pred >= 0, pred, graph.num_nodes).T)
+        _PREDECESSORS[graph] = hit
+    return hit

@@ -60,8 +60,9 @@ OPTIONS = st.fixed_dictionaries(
     {
         "update": st.sampled_from(["sequential", "synchronous"]),
         "seed": st.integers(0, 100),
-        "weights": st.sampled_from(["both", "pair", "step"]),
+        "scope": st.sampled_from(["both", "pair", "step"]),
         "increment": st.sampled_from(["constant", "proportional", "multiplicative"]),
+        "start": st.sampled_from(["both", "prioritized", "independent"]),
     }
 )
 

@@ -130,7 +130,7 @@ def test_counts_match_the_network_tally():
     opts = Settings(
         max_iterations=200, update="synchronous", increment="constant", step=0.25,
         scope="both", avoid=1e-3, jitter=1e-3, inertia=0.5, improve=True,
-        max_improve_sweeps=20, seed=3, patience=50,
+        max_improve_sweeps=20, seed=3, patience=50, start="independent", repair_avoid=10.0,
     )  # fmt: skip
     net = Network(topo, 0.4, DelayModel.parse({0: 1, 3: 1}), seed=3)
     resend = resend_period(topo.diameter, 3)
@@ -300,7 +300,7 @@ def test_rng_streams_are_per_agent():
     opts = Settings(
         max_iterations=1, update="synchronous", increment="constant", step=0.25,
         scope="both", avoid=0.0, jitter=1e-3, inertia=0.5, improve=True,
-        max_improve_sweeps=1, seed=0, patience=1,
+        max_improve_sweeps=1, seed=0, patience=1, start="independent", repair_avoid=10.0,
     )  # fmt: skip
     a = Agent(s, 0, 14, opts, topo, resend=4)
     b = Agent(s, 1, 14, opts, topo, resend=4)

@@ -11,56 +11,106 @@ and tries two moves:
    (at most ``max_group``), it takes that path and the blockers replan one after
    the other, in random order, with hard constraints against everyone already
    placed (a small large-neighbourhood search, as in MAPF-LNS); kept only if
-   every blocker finds a valid path and the total cost drops.
+   every blocker finds a valid path and the total cost drops
+   (:func:`dpcopt.dpc.repair.replan_group`, the team's table copied once).
 
 Sweeps repeat until one changes nothing, ``max_improve_sweeps`` or the time limit.
+Then, anytime, a large-neighbourhood search (MAPF-LNS, Li et al. 2021) keeps
+going: a delayed agent, the blockers of its own cheapest path and the agents
+nearest to it in space-time (:data:`LNS_SIZE` in all) are taken out and put
+back one by one, hard against the rest; kept when valid and cheaper, until
+:data:`LNS_PATIENCE` rounds in a row bring nothing or the time runs out. Each
+improvement is one history record (phase ``improve``).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from dpcopt.dpc.loop import COST_TOLERANCE, Context, Plan, best_response, path_costs
+from dpcopt.dpc.loop import (
+    COST_TOLERANCE,
+    HARD_WEIGHT,
+    Context,
+    TeamPaths,
+    best_response,
+    path_costs,
+)
 from dpcopt.dpc.penalties import pair_violations
+from dpcopt.dpc.repair import replan_group
 
-__all__ = ["HARD_WEIGHT", "MAX_GROUP", "improve"]
+__all__ = ["HARD_WEIGHT", "MAX_GROUP", "LNS_SIZE", "LNS_PATIENCE", "improve"]
 
-HARD_WEIGHT = 1e9
-"""The weight of a hard constraint: any violation outprices every path."""
 MAX_GROUP = 6
 """The most blockers a group move replans (each costs one best response)."""
+LNS_SIZE = 8
+"""Agents per large-neighbourhood round (MAPF-LNS's default neighbourhood)."""
+LNS_PATIENCE = 50
+"""Rounds in a row without a cheaper valid plan after which the search stops."""
 
 
-def improve(ctx: Context, plan: Plan, weights: np.ndarray, alone: np.ndarray) -> Plan:
+def improve(ctx: Context, plan: TeamPaths, weights: np.ndarray, alone: np.ndarray) -> TeamPaths:
     """Run improvement sweeps on the valid ``plan``; ``alone`` holds each agent's own cheapest path."""
     s = ctx.settings
-    k_all, horizon = plan.nodes.shape[0], ctx.model.horizon
-    no_violation = np.zeros((k_all, k_all, horizon + 1))
+    k_all = plan.nodes.shape[0]
     for _ in range(s.max_improve_sweeps):
         changed = 0
         for k in ctx.rng.permutation(k_all):
-            if ctx.clock.expired():
+            if ctx.deadline.expired():
                 break
             if plan.costs[k] <= ctx.lower[k] + COST_TOLERANCE:
                 continue
             if _alone_move(ctx, plan, k) or _group_move(ctx, plan, k, alone[k]):
                 changed += 1
-        ctx.record(plan, no_violation, weights, "improve", changed)
-        if changed == 0 or ctx.clock.expired():
+        ctx.record(plan, 0.0, weights, "improve", changed)
+        if changed == 0 or ctx.deadline.expired():
             break
+    if s.max_improve_sweeps > 0:
+        _neighbourhood_search(ctx, plan, weights, alone)
     return plan
 
 
-def _hard(k_all: int, horizon: int, free: np.ndarray | None = None) -> np.ndarray:
-    w = np.full((k_all, horizon + 1), HARD_WEIGHT)
-    if free is not None:
-        w[free] = 0.0
-    return w
+def _neighbourhood_search(
+    ctx: Context, plan: TeamPaths, weights: np.ndarray, alone: np.ndarray
+) -> None:
+    fails = 0
+    while fails < LNS_PATIENCE and not ctx.deadline.expired():
+        delayed = np.flatnonzero(plan.costs > ctx.lower + COST_TOLERANCE)
+        if len(delayed) == 0:
+            return
+        k = int(ctx.rng.choice(delayed))
+        group = _around(ctx, plan, k, alone[k])
+        trial = replan_group(ctx, plan, group)
+        if (
+            trial.cost < plan.cost - COST_TOLERANCE
+            and not pair_violations(ctx.model, trial.cells, rows=group).any()
+        ):
+            for j in group:
+                plan.set_agent(int(j), trial.nodes[j])
+            ctx.record(plan, 0.0, weights, "improve", len(group))
+            fails = 0
+        else:
+            fails += 1
 
 
-def _alone_move(ctx: Context, plan: Plan, k: int) -> bool:
+def _around(ctx: Context, plan: TeamPaths, k: int, own: np.ndarray) -> np.ndarray:
+    """Agent ``k``, the blockers of its own cheapest path, then its nearest in space-time."""
+    trial_cells = plan.cells.copy()
+    trial_cells[k] = ctx.model.graph.cells[own]
+    blockers = pair_violations(ctx.model, trial_cells, rows=np.array([k]))[0].any(axis=1)
+    d = plan.cells - plan.cells[k][None]
+    near = (d * d).sum(axis=2).min(axis=1).astype(float)
+    near[blockers] = -1.0  # blockers first
+    near[k] = -2.0
+    near += 1e-3 * ctx.rng.random(len(near))  # ties at random
+    return np.sort(np.argsort(near)[:LNS_SIZE])
+
+
+def _alone_move(ctx: Context, plan: TeamPaths, k: int) -> bool:
     k_all, horizon = plan.nodes.shape[0], ctx.model.horizon
-    nodes = best_response(ctx, plan, k, _hard(k_all, horizon), jitter=False)
+    # Hard against everyone: the team's separation table priced prohibitively.
+    nodes = best_response(
+        ctx, plan, k, np.zeros((k_all, horizon + 1)), jitter=False, avoid=HARD_WEIGHT
+    )
     if len(nodes) == 0:
         return False
     trial = path_costs(ctx.model, nodes[None], plan.goals[k : k + 1], ctx.rule)[0]
@@ -74,26 +124,18 @@ def _alone_move(ctx: Context, plan: Plan, k: int) -> bool:
     return True
 
 
-def _group_move(ctx: Context, plan: Plan, k: int, own: np.ndarray) -> bool:
-    k_all, horizon = plan.nodes.shape[0], ctx.model.horizon
+def _group_move(ctx: Context, plan: TeamPaths, k: int, own: np.ndarray) -> bool:
     trial = plan.copy()
+    trial.table = plan.separation_table().copy()
     trial.set_agent(k, own)
     blocked_by = pair_violations(ctx.model, trial.cells, rows=np.array([k]))[0].any(axis=1)
     group = np.flatnonzero(blocked_by)
     if len(group) == 0 or len(group) > MAX_GROUP:
         return False
-    pending = np.zeros(k_all, dtype=bool)
-    pending[group] = True
-    for j in ctx.rng.permutation(group):
-        # Blockers not yet replanned are out of the plan: they constrain no one.
-        nodes = best_response(ctx, trial, j, _hard(k_all, horizon, free=pending), jitter=False)
-        if len(nodes) == 0:
-            return False
-        trial.set_agent(j, nodes)
-        pending[j] = False
-        v = pair_violations(ctx.model, trial.cells, rows=np.array([j]))[0]
-        if v[~pending].any():
-            return False
+    # Blockers not yet put back are out of the plan: they constrain no one.
+    trial = replan_group(ctx, trial, group, jitter=False)
+    if pair_violations(ctx.model, trial.cells, rows=np.array([k, *group])).any():
+        return False
     if trial.cost >= plan.cost - COST_TOLERANCE:
         return False
     for j in (k, *group):
