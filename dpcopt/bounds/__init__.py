@@ -1,0 +1,232 @@
+"""Lower bounds on the team's optimum, from the project's own DP kernels (model layer).
+
+Every bound here holds for every valid plan at the horizon of the graphs
+passed in; each module proves its own validity in its docstring:
+
+- :mod:`dpcopt.bounds.pair`: the exact optimum of a pair of agents (joint DP);
+- :mod:`dpcopt.bounds.combine`: pair extra costs -> a team bound (WDG vertex cover);
+- :mod:`dpcopt.bounds.lagrange`: a Lagrangian bound (subgradient on penalties);
+- :func:`team_bound`: both, under a deadline, the best of them.
+
+Imports only model modules (scenario, graph, paths, deadline), so methods
+(``formulations``, ``dpcopt.dpc``) and orchestration may all use it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dpcopt.bounds.combine import vertex_cover_bound
+from dpcopt.bounds.lagrange import LagrangeResult, lagrangian_bound
+from dpcopt.bounds.pair import MAX_PAIR_STATES, PairOptimum, pair_optimum
+from dpcopt.deadline import Deadline
+from dpcopt.graph import TimeExpandedGraph
+from dpcopt.paths import cheapest_path
+from dpcopt.scenario import Scenario
+
+__all__ = [
+    "TeamBound",
+    "team_bound",
+    "pair_bounds",
+    "conflicting_pairs",
+    "endpoint_conflict",
+    "pair_optimum",
+    "PairOptimum",
+    "vertex_cover_bound",
+    "lagrangian_bound",
+    "LagrangeResult",
+    "BOUND_METHODS",
+]
+
+BOUND_METHODS = ("independent", "pairs", "lagrangian")
+TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class TeamBound:
+    """The best proved lower bound, its source, and every bound computed.
+
+    ``value`` is ``inf`` when the bounds prove that no plan exists at this horizon.
+    """
+
+    value: float
+    source: str
+    bounds: dict[str, float] = field(default_factory=dict)
+    pair_extras: dict[tuple[int, int], float] = field(default_factory=dict)
+    skipped_pairs: int = 0
+
+    def __post_init__(self) -> None:
+        if self.source not in self.bounds:
+            raise ValueError(f"source {self.source!r} is not among the bounds")
+        if math.isnan(self.value):
+            raise ValueError("a bound is a number")
+
+
+def _segment_distance(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    qq = (q * q).sum(axis=-1)
+    s = np.clip(-(p * q).sum(axis=-1) / np.where(qq > 0, qq, 1.0), 0.0, 1.0)
+    return np.linalg.norm(p + np.where(qq > 0, s, 0.0)[..., None] * q, axis=-1)
+
+
+def conflicting_pairs(scenario: Scenario, cells: np.ndarray, horizon: int) -> list[tuple[int, int]]:
+    """Pairs whose paths ``cells`` ``(K, tau + 1, 2)`` break a pair rule (separation, communication).
+
+    Applied to each agent's own cheapest path: a pair whose paths do *not*
+    conflict has ``Delta = 0`` exactly (both are optimal alone and jointly
+    valid), so only the pairs listed here can raise a pairwise bound.
+    """
+    k_count = len(cells)
+    p = cells.astype(float)
+    rel = p[:, None] - p[None, :]  # (K, K, tau + 1, 2)
+    d = np.linalg.norm(rel, axis=-1)
+    bad = np.zeros((k_count, k_count), dtype=bool)
+    r = scenario.separation
+    if r > 0:
+        bad |= (d < r - TOLERANCE).any(axis=2)
+        q = rel[:, :, 1:] - rel[:, :, :-1]
+        if scenario.separation_check == "motion":
+            bad |= (_segment_distance(rel[:, :, :-1], q) < r - TOLERANCE).any(axis=2)
+        else:
+            swap = (p[:, None, :-1] == p[None, :, 1:]).all(-1) & (
+                p[:, None, 1:] == p[None, :, :-1]
+            ).all(-1)
+            moved = (p[:, 1:] != p[:, :-1]).any(-1)
+            bad |= (swap & moved[:, None]).any(axis=2)
+    limits = scenario.communication_limits(horizon)  # (tau + 1, K, K)
+    bad |= (d > np.moveaxis(limits, 0, 2) + TOLERANCE).any(axis=2)
+    k, l = np.nonzero(np.triu(bad, 1))
+    return list(zip(k.tolist(), l.tolist()))
+
+
+def endpoint_conflict(scenario: Scenario, horizon: int) -> str | None:
+    """Why the fixed starts (``t = 0``) or goals (``t = horizon``) already break a pair rule."""
+    limits = scenario.communication_limits(horizon)
+    r = scenario.separation
+    names = scenario.agent_names
+    for what, cells, t in (("starts", scenario.starts, 0), ("goals", scenario.goals, horizon)):
+        c = np.asarray(cells, dtype=float)
+        d = np.linalg.norm(c[:, None] - c[None, :], axis=-1)
+        for k in range(len(c)):
+            for l in range(k + 1, len(c)):
+                if r > 0 and d[k, l] < r - TOLERANCE:
+                    return f"the {what} of {names[k]!r} and {names[l]!r} are {d[k, l]:.4g} apart, closer than r = {r:g}"
+                if d[k, l] > limits[t, k, l] + TOLERANCE:
+                    return (
+                        f"the {what} of {names[k]!r} and {names[l]!r} are {d[k, l]:.4g} apart at step {t},"
+                        f" beyond the communication distance {limits[t, k, l]:g}"
+                    )
+    return None
+
+
+def pair_bounds(
+    scenario: Scenario,
+    graphs: tuple[TimeExpandedGraph, ...],
+    alone: np.ndarray,
+    cells: np.ndarray,
+    *,
+    deadline: Deadline | None = None,
+    max_states: int = MAX_PAIR_STATES,
+) -> tuple[dict[tuple[int, int], float], int]:
+    """``Delta_kl`` of every pair whose own paths conflict (most constrained first), and how many were skipped."""
+    deltas: dict[tuple[int, int], float] = {}
+    skipped = 0
+    for k, l in conflicting_pairs(scenario, cells, graphs[0].horizon):
+        if deadline is not None and deadline.expired():
+            skipped += 1
+            continue
+        out = pair_optimum(scenario, graphs, k, l, max_states=max_states)
+        if out.cost is None:
+            skipped += 1
+            continue
+        deltas[k, l] = (
+            max(out.cost - alone[k] - alone[l], 0.0) if math.isfinite(out.cost) else math.inf
+        )
+        if math.isinf(deltas[k, l]):
+            break  # no joint plan for this pair: nor for the team
+    return deltas, skipped
+
+
+def team_bound(
+    scenario: Scenario,
+    graphs: tuple[TimeExpandedGraph, ...],
+    *,
+    deadline: Deadline | None = None,
+    budget_share: float = 1.0,
+    methods: tuple[str, ...] = BOUND_METHODS,
+    upper: float | None = None,
+    max_states: int = MAX_PAIR_STATES,
+) -> TeamBound:
+    """The strongest bound of ``methods`` within ``budget_share`` of the deadline's remaining time.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    graphs : tuple of TimeExpandedGraph
+        Every agent's pruned graph at the horizon the bound is for.
+    deadline : Deadline, optional
+    budget_share : float
+        The share of the deadline's remaining time the bounds may use (in ``(0, 1]``).
+    methods : tuple of str
+        Among :data:`BOUND_METHODS`.
+    upper : float, optional
+        A known plan's cost (the Lagrangian ascent's target).
+    max_states : int
+        The pair kernel's cap.
+
+    Returns
+    -------
+    TeamBound
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> s = Scenario(grid=GridMap.from_rows(["@.@", "..."]), moves=4, cost="time",
+    ...     separation=1.0, separation_check="steps", horizon=5,
+    ...     agents=(Agent("a", (0, 1), (2, 1)), Agent("b", (2, 1), (0, 1))))
+    >>> b = team_bound(s, time_expanded_graphs(s))
+    >>> b.bounds["independent"], b.bounds["pairs"], b.source
+    (4.0, 7.0, 'pairs')
+    """
+    unknown = set(methods) - set(BOUND_METHODS)
+    if unknown:
+        raise ValueError(f"unknown bound methods {sorted(unknown)}; expected {BOUND_METHODS}")
+    if not 0 < budget_share <= 1:
+        raise ValueError(f"budget_share must be in (0, 1], got {budget_share!r}")
+    left = None if deadline is None else deadline.remaining()
+    mine = Deadline(None if left is None else left * budget_share)
+    if any(g.is_empty for g in graphs):
+        return TeamBound(math.inf, "independent", {"independent": math.inf})
+    searches = [cheapest_path(g, scenario.cost) for g in graphs]
+    alone = np.array([s.cost for s in searches])
+    floor = float(alone.sum())
+    bounds = {"independent": floor}
+    timed = scenario.cost == "time"
+    deltas: dict[tuple[int, int], float] = {}
+    skipped = 0
+    if endpoint_conflict(scenario, graphs[0].horizon) is not None:
+        bounds["pairs"] = math.inf
+    elif "pairs" in methods and len(graphs) > 1:
+        cells = np.stack([g.graph.cells[s.nodes] for g, s in zip(graphs, searches)])
+        deltas, skipped = pair_bounds(
+            scenario, graphs, alone, cells, deadline=mine, max_states=max_states
+        )
+        extra = vertex_cover_bound(
+            len(graphs), deltas, integral=timed, time_limit=_cap(mine.remaining(), 5.0)
+        )
+        bounds["pairs"] = floor + extra if math.isfinite(extra) else math.inf
+        if timed and math.isfinite(bounds["pairs"]):
+            bounds["pairs"] = float(math.ceil(bounds["pairs"] - 1e-6))
+    if "lagrangian" in methods and len(graphs) > 1 and scenario.separation > 0:
+        if not math.isinf(bounds.get("pairs", 0.0)) and not mine.expired():
+            res = lagrangian_bound(scenario, graphs, deadline=mine, upper=upper)
+            bounds["lagrangian"] = max(res.best, floor)
+    source = max(bounds, key=lambda name: (bounds[name], -list(bounds).index(name)))
+    return TeamBound(bounds[source], source, bounds, deltas, skipped)
+
+
+def _cap(left: float | None, most: float) -> float:
+    return most if left is None else max(min(left, most), 0.1)

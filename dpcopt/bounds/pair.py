@@ -1,0 +1,244 @@
+"""The exact optimum of two agents alone: a joint DP on the product of their graphs.
+
+A plan of the whole team, restricted to agents ``k`` and ``l``, is a plan of
+the pair that obeys the pair's own constraints (separation between them, the
+communication rule of the pair with its schedule). So the pair's optimum
+``J*_kl`` bounds ``cost_k + cost_l`` in every team plan from below, and
+``Delta_kl = J*_kl - L_k - L_l >= 0`` (``L`` the single-agent optima at the
+same horizon) is extra cost the pair must pay (:mod:`dpcopt.bounds.combine`).
+
+The DP runs over the time layers of the two pruned time-expanded graphs
+(:func:`dpcopt.graph.time_expanded_graphs`); its states at step ``t`` are
+the pairs ``(i, j)`` of nodes kept at ``t`` plus, under the ``time`` rule, a
+*done* slot per agent (at the goal for good, free waits: the semantics of
+:mod:`dpcopt.paths`, cost = steps until the last arrival). One step is
+
+1. the unconstrained transition, separable: minimise over agent ``l``'s
+   moves, then over agent ``k``'s (``2 (M + 1)`` gathers, not ``(M + 1)^2``);
+2. an exact recomputation, over every pair of moves, of the states where a
+   motion conflict is possible (the agents end the step within
+   ``r + 2 sqrt(2)``, a sparse set), with the moves that conflict masked:
+   ``motion``: the straight-line motions come closer than ``r``; ``steps``:
+   a swap;
+3. the constraints at the new step: separation ``>= r``, communication
+   ``<= pi(t)`` when the pair is active.
+
+Everything is exact (no relaxation): the kernel equals brute force on tiny
+grids (tests/test_bounds_pair.py). States are capped (``max_states`` per
+layer); a pair above the cap is skipped and bounds nothing, which is valid.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from dpcopt.graph import TimeExpandedGraph
+from dpcopt.scenario import Scenario
+
+__all__ = ["PairOptimum", "pair_optimum", "MAX_PAIR_STATES", "TOLERANCE"]
+
+TOLERANCE = 1e-9  # the contract's tolerance on distances
+MAX_PAIR_STATES = 60_000  # (nodes of k) x (nodes of l) at one step; above: the pair is skipped
+_REACH = 2.0 * math.sqrt(2.0)  # the most two moves can change a relative position
+
+
+@dataclass(frozen=True)
+class PairOptimum:
+    """``cost``: the pair's optimum (``inf``: no joint plan); ``None`` when skipped (too big)."""
+
+    k: int
+    l: int
+    cost: float | None
+    states: int
+
+    def __post_init__(self) -> None:
+        if self.cost is not None and not (self.cost >= 0):
+            raise ValueError(f"a pair optimum is >= 0 or inf, got {self.cost!r}")
+
+
+def _segment_distance(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """``min over s in [0, 1] of |p + s q|``: closest approach of straight-line motions."""
+    qq = (q * q).sum(axis=-1)
+    safe = np.where(qq > 0, qq, 1.0)
+    s = np.clip(-(p * q).sum(axis=-1) / safe, 0.0, 1.0)
+    s = np.where(qq > 0, s, 0.0)
+    return np.linalg.norm(p + s[..., None] * q, axis=-1)
+
+
+class _Agent:
+    """One agent's layers: nodes, positions, and per-move predecessor indices."""
+
+    def __init__(self, teg: TimeExpandedGraph, cost_rule: str) -> None:
+        graph = teg.graph
+        self.teg, self.goal = teg, teg.goal
+        self.timed = cost_rule == "time"
+        self.step = graph.move_cost(cost_rule)
+        self.offsets = graph.offsets.astype(float)
+        self.index = np.full((teg.horizon + 1, graph.num_nodes), -1, dtype=np.int64)
+        self.nodes = []
+        for t in range(teg.horizon + 1):
+            layer = np.flatnonzero(teg.reach[t])
+            self.index[t, layer] = np.arange(len(layer))
+            self.nodes.append(layer)
+        self.cells = graph.cells.astype(float)
+
+    def size(self, t: int) -> int:
+        return len(self.nodes[t]) + 1  # + the done slot (always inf under distance)
+
+    def positions(self, t: int) -> np.ndarray:
+        """``(size, 2)``: the cells of the layer, then the goal (the done slot)."""
+        return np.vstack([self.cells[self.nodes[t]], self.cells[self.goal][None]])
+
+    def options(self, t: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Predecessors at ``t`` of every slot at ``t + 1``, per option (moves, then "stay done").
+
+        Returns ``prev`` ``(O, size_{t+1})`` (``size_t`` = the inf sentinel),
+        ``cost`` ``(O,)`` and ``disp`` ``(O, 2)``.
+        """
+        graph = self.teg.graph
+        nxt = self.nodes[t + 1]
+        sentinel = self.size(t)  # index of the padding slot (inf)
+        pred = graph.predecessors[nxt]  # (a', M)
+        idx = np.where(pred >= 0, self.index[t][np.where(pred >= 0, pred, 0)], -1)
+        idx = np.where(idx >= 0, idx, sentinel)
+        m_count = graph.num_moves
+        prev = np.full((m_count + 1, len(nxt) + 1), sentinel, dtype=np.int64)
+        prev[:m_count, : len(nxt)] = idx.T
+        prev[m_count, len(nxt)] = len(self.nodes[t])  # done stays done
+        cost = np.append(self.step, 0.0)
+        disp = np.vstack([self.offsets, np.zeros((1, 2))])
+        return prev, cost, disp
+
+    def closure(self, t: int, values: np.ndarray, axis: int) -> None:
+        """Under ``time``: an agent at its goal may be done from now on (free)."""
+        if not self.timed:
+            return
+        g = self.index[t, self.goal]
+        if g < 0:
+            return
+        done = len(self.nodes[t])
+        if axis == 0:
+            np.minimum(values[done], values[g], out=values[done])
+        else:
+            np.minimum(values[:, done], values[:, g], out=values[:, done])
+
+
+def pair_optimum(
+    scenario: Scenario,
+    graphs: tuple[TimeExpandedGraph, ...],
+    k: int,
+    l: int,
+    *,
+    max_states: int = MAX_PAIR_STATES,
+) -> PairOptimum:
+    """The exact optimum of agents ``k`` and ``l`` alone, under the pair's constraints.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    graphs : tuple of TimeExpandedGraph
+        Every agent's pruned graph at one horizon (the bound holds at that horizon).
+    k, l : int
+        Two distinct agents.
+    max_states : int
+        Skip the pair (``cost=None``) when one step has more joint states.
+
+    Returns
+    -------
+    PairOptimum
+
+    Examples
+    --------
+    Two agents swap the ends of a 3-cell corridor: impossible with separation.
+
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),
+    ...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=6, separation=1.0)
+    >>> pair_optimum(s, time_expanded_graphs(s), 0, 1).cost
+    inf
+    >>> s2 = Scenario(grid=GridMap.empty(3, 2), agents=s.agents, moves=4, cost="time",
+    ...     horizon=6, separation=1.0, separation_check="steps")
+    >>> pair_optimum(s2, time_expanded_graphs(s2), 0, 1).cost  # one steps aside: 2 + 4
+    6.0
+    """
+    if k == l:
+        raise ValueError("a pair needs two distinct agents")
+    gk, gl = graphs[k], graphs[l]
+    if gk.is_empty or gl.is_empty:
+        return PairOptimum(k, l, math.inf, 0)
+    a, b = _Agent(gk, scenario.cost), _Agent(gl, scenario.cost)
+    tau = gk.horizon
+    sizes = [a.size(t) * b.size(t) for t in range(tau + 1)]
+    if max(sizes) > max_states:
+        return PairOptimum(k, l, None, max(sizes))
+    r = float(scenario.separation)
+    pi = scenario.communication_limits(tau)[:, k, l]
+    motion = scenario.separation_check == "motion"
+    values = np.full((a.size(0), b.size(0)), np.inf)
+    values[a.index[0, gk.start], b.index[0, gl.start]] = 0.0
+    values = _constrain(values, a.positions(0), b.positions(0), r, pi[0])
+    a.closure(0, values, 0)
+    b.closure(0, values, 1)
+    for t in range(tau):
+        values = _step(values, a, b, t, r, motion)
+        values = _constrain(values, a.positions(t + 1), b.positions(t + 1), r, pi[t + 1])
+        a.closure(t + 1, values, 0)
+        b.closure(t + 1, values, 1)
+        if not np.isfinite(values).any():
+            return PairOptimum(k, l, math.inf, max(sizes))
+    if scenario.cost == "time":
+        end = values[len(a.nodes[tau]), len(b.nodes[tau])]
+    else:
+        end = values[a.index[tau, gk.goal], b.index[tau, gl.goal]]
+    return PairOptimum(k, l, float(end), max(sizes))
+
+
+def _constrain(values, pos_a, pos_b, r: float, pi: float) -> np.ndarray:
+    """Infinite value where the pair breaks separation or communication at this step."""
+    if r <= 0 and not math.isfinite(pi):
+        return values
+    d = np.linalg.norm(pos_a[:, None, :] - pos_b[None, :, :], axis=-1)
+    bad = np.zeros(d.shape, dtype=bool)
+    if r > 0:
+        bad |= d < r - TOLERANCE
+    if math.isfinite(pi):
+        bad |= d > pi + TOLERANCE
+    values[bad] = np.inf
+    return values
+
+
+def _step(values: np.ndarray, a: _Agent, b: _Agent, t: int, r: float, motion: bool) -> np.ndarray:
+    """Values at ``t + 1`` from values at ``t`` (steps 1 and 2 of the module docstring)."""
+    padded = np.full((values.shape[0] + 1, values.shape[1] + 1), np.inf)
+    padded[:-1, :-1] = values
+    prev_a, cost_a, disp_a = a.options(t)
+    prev_b, cost_b, disp_b = b.options(t)
+    # 1. separable minimum: first over b's options (columns), then over a's (rows)
+    cols = np.min(padded[:, prev_b] + cost_b[None, :, None], axis=1)  # (size_a_t + 1, size_b')
+    out = np.min(cols[prev_a] + cost_a[:, None, None], axis=0)  # (size_a', size_b')
+    if r <= 0:
+        return out
+    # 2. exact over move pairs where a conflict during the step is possible
+    pos_a, pos_b = a.positions(t + 1), b.positions(t + 1)
+    rel = pos_a[:, None, :] - pos_b[None, :, :]
+    near_i, near_j = np.nonzero(np.linalg.norm(rel, axis=-1) < r + _REACH)
+    if len(near_i) == 0:
+        return out
+    q = disp_a[:, None, :] - disp_b[None, :, :]  # (Oa, Ob, 2) relative displacement
+    rel_end = rel[near_i, near_j]  # (S, 2)
+    if motion:
+        start = rel_end[:, None, None, :] - q[None]
+        conflict = _segment_distance(start, np.broadcast_to(q, start.shape)) < r - TOLERANCE
+    else:  # steps: only a swap conflicts during a step (the ends are checked at the steps)
+        da, db = disp_a[None, :, None, :], disp_b[None, None, :, :]
+        swap = (np.abs(da + db).sum(-1) == 0) & (np.abs(da).sum(-1) > 0)
+        conflict = swap & (np.abs(rel_end[:, None, None, :] - da).sum(-1) == 0)
+    cand = padded[prev_a[:, near_i][:, None, :], prev_b[:, near_j][None, :, :]]  # (Oa, Ob, S)
+    cand = cand + cost_a[:, None, None] + cost_b[None, :, None]
+    cand = np.where(np.moveaxis(conflict, 0, -1), np.inf, cand)
+    out[near_i, near_j] = cand.min(axis=(0, 1))
+    return out
