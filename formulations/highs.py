@@ -19,6 +19,7 @@ HiGHS prints a banner on stdout the first time a ``Highs`` object is made;
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 import time
@@ -28,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from dpcopt.deadline import Deadline
 from formulations.model import LinearModel
 from formulations.status import kind_of
 
@@ -36,6 +38,8 @@ __all__ = ["SolverRun", "run_highs", "INTERFACES"]
 INTERFACES = ("cvxpy", "highspy")
 _FEASIBLE = 2  # HiGHS kSolutionStatusFeasible
 _BANNER_DONE = False
+POLL = 0.1  # seconds between looks at the deadline while HiGHS runs in its thread
+GRACE = 2.0  # seconds HiGHS gets to honour an interrupt before it is abandoned
 
 
 @dataclass(frozen=True)
@@ -53,7 +57,6 @@ class SolverRun:
     bound: float | None
     solve_time: float
     nodes: int | None = None
-    start_accepted: bool | None = None
 
     @property
     def kind(self) -> str:
@@ -89,16 +92,35 @@ def run_highs(
     model: LinearModel,
     *,
     integral: bool,
-    time_limit: float | None = None,
+    deadline: Deadline | None = None,
     mip_gap: float | None = None,
     start: np.ndarray | None = None,
-    interface: str = "cvxpy",
+    interface: str = "highspy",
     progress: bool = False,
-    highs_options: dict | None = None,
+    verbose: bool = False,
+    label: str = "milp",
 ) -> SolverRun:
     """Solve ``model`` (the MILP if ``integral``, else its LP relaxation) with HiGHS.
 
-    ``start`` (a 0/1 vector of the model's variables) requires ``interface="highspy"``.
+    Parameters
+    ----------
+    model : LinearModel
+    integral : bool
+    deadline : Deadline, optional
+        HiGHS gets only the time that remains; through highspy a solve that
+        overruns it (presolve included) is interrupted, and abandoned
+        :data:`GRACE` seconds after that if HiGHS does not return.
+    mip_gap : float, optional
+    start : 0/1 array, optional
+        A MIP start (requires ``interface="highspy"``).
+    interface : {"highspy", "cvxpy"}
+        cvxpy cannot be interrupted: only HiGHS's own ``time_limit`` holds it.
+    progress : bool
+        A one-line tqdm bar on stderr (bound, incumbent, gap, elapsed).
+    verbose : bool
+        HiGHS's raw log on stderr instead of the bar.
+    label : str
+        The bar's name.
     """
     if interface not in INTERFACES:
         raise ValueError(f"interface must be one of {INTERFACES}, got {interface!r}")
@@ -106,21 +128,21 @@ def run_highs(
         raise ValueError("a MIP start needs interface='highspy' (cvxpy does not pass it to HiGHS)")
     _quiet_banner()
     options: dict[str, object] = {}
-    if time_limit is not None:
-        options["time_limit"] = float(max(time_limit, 1e-3))
+    left = None if deadline is None else deadline.remaining()
+    if left is not None:
+        options["time_limit"] = float(max(left, 1e-3))
     if integral and mip_gap is not None:
         options["mip_rel_gap"] = float(mip_gap)
     if not integral:
         # The relaxations are large and degenerate: the interior point method (with
         # crossover, so the solution is a vertex) beat dual simplex 5-10x on them.
         options["solver"] = "ipm"
-    options.update(highs_options or {})
     if interface == "cvxpy":
-        return _run_cvxpy(model, integral, options, progress=False)  # its log would go to stdout
-    return _run_highspy(model, integral, options, start, progress)
+        return _run_cvxpy(model, integral, options)
+    return _run_highspy(model, integral, options, start, deadline, progress, verbose, label)
 
 
-def _run_cvxpy(model: LinearModel, integral: bool, options: dict, *, progress: bool) -> SolverRun:
+def _run_cvxpy(model: LinearModel, integral: bool, options: dict) -> SolverRun:
     import cvxpy as cp
 
     nb, n = model.num_binary, model.num_variables
@@ -141,7 +163,7 @@ def _run_cvxpy(model: LinearModel, integral: bool, options: dict, *, progress: b
         # At a limit cvxpy warns "may be inaccurate"; the status table reads the limit instead.
         warnings.simplefilter("ignore", UserWarning)
         # nested, because HiGHS' option "solver" clashes with cvxpy's keyword
-        problem.solve(solver="HIGHS", verbose=progress, highs_options=dict(options))
+        problem.solve(solver="HIGHS", verbose=False, highs_options=dict(options))
     elapsed = time.perf_counter() - started
     info = problem.solver_stats.extra_stats if problem.solver_stats is not None else None
     has_value = arcs.value is not None and occupancy.value is not None
@@ -167,17 +189,54 @@ def _bound(info, integral: bool, optimal: bool, objective: float | None) -> floa
 
 
 def _run_highspy(
-    model: LinearModel, integral: bool, options: dict, start: np.ndarray | None, progress: bool
+    model: LinearModel,
+    integral: bool,
+    options: dict,
+    start: np.ndarray | None,
+    deadline: Deadline | None,
+    progress: bool,
+    verbose: bool,
+    label: str,
 ) -> SolverRun:
     import highspy
 
     h = highspy.Highs()
-    h.setOptionValue("output_flag", bool(progress))
-    if progress:
+    h.setOptionValue("output_flag", bool(verbose))
+    if verbose:
         h.setOptionValue("log_to_console", False)
         h.cbLogging.subscribe(lambda e: sys.stderr.write(e.message))
     for key, value in options.items():
         h.setOptionValue(key, value)
+    h.passModel(_highs_lp(model, integral, highspy))
+    if start is not None:
+        sol = highspy.HighsSolution()
+        sol.col_value = np.asarray(start, dtype=float)
+        sol.value_valid = True
+        h.setSolution(sol)
+    watch = _Watch(deadline)
+    for cb in (h.cbSimplexInterrupt, h.cbIpmInterrupt, h.cbMipInterrupt):
+        cb.subscribe(watch.interrupt)
+    if integral:
+        h.cbMipLogging.subscribe(watch.record)
+        h.cbMipImprovingSolution.subscribe(watch.record)
+    started = time.perf_counter()
+    finished = _wait(h, watch, deadline, progress and not verbose, label)
+    elapsed = time.perf_counter() - started
+    if not finished:  # HiGHS ignored the interrupt (e.g. deep in presolve): abandon it
+        bound = watch.dual if integral and math.isfinite(watch.dual) else None
+        return SolverRun("highspy", "kInterrupt", None, None, bound, elapsed, None)
+    raw = h.getModelStatus().name
+    info = h.getInfo()
+    x = None
+    if info.primal_solution_status == _FEASIBLE:
+        x = np.asarray(h.getSolution().col_value, dtype=float)
+    obj = float(model.c @ x) if x is not None else None
+    bound = _bound(info, integral, raw == "kOptimal", obj)
+    nodes = int(info.mip_node_count) if integral else None
+    return SolverRun("highspy", raw, x, obj, bound, elapsed, nodes)
+
+
+def _highs_lp(model: LinearModel, integral: bool, highspy):
     inf = highspy.kHighsInf
     a = sp.vstack([model.a_eq, model.a_ub], format="csc")
     lp = highspy.HighsLp()
@@ -195,22 +254,63 @@ def _run_highspy(
         kinds = [highspy.HighsVarType.kInteger] * model.num_binary
         kinds += [highspy.HighsVarType.kContinuous] * (a.shape[1] - model.num_binary)
         lp.integrality_ = kinds
-    h.passModel(lp)
-    accepted = None
-    if start is not None:
-        sol = highspy.HighsSolution()
-        sol.col_value = np.asarray(start, dtype=float)
-        sol.value_valid = True
-        accepted = h.setSolution(sol) != highspy.HighsStatus.kError
-    started = time.perf_counter()
-    h.run()
-    elapsed = time.perf_counter() - started
-    raw = h.getModelStatus().name
-    info = h.getInfo()
-    x = None
-    if info.primal_solution_status == _FEASIBLE:
-        x = np.asarray(h.getSolution().col_value, dtype=float)
-    obj = float(model.c @ x) if x is not None else None
-    bound = _bound(info, integral, raw == "kOptimal", obj)
-    nodes = int(info.mip_node_count) if integral else None
-    return SolverRun("highspy", raw, x, obj, bound, elapsed, nodes, accepted)
+    return lp
+
+
+class _Watch:
+    """Read by HiGHS's callbacks (solver thread): stop at the deadline; last bound and incumbent."""
+
+    def __init__(self, deadline: Deadline | None) -> None:
+        self.deadline = deadline
+        self.stop = False
+        self.primal = math.inf
+        self.dual = -math.inf
+
+    def interrupt(self, event) -> None:
+        if self.stop or (self.deadline is not None and self.deadline.expired()):
+            event.interrupt()
+
+    def record(self, event) -> None:
+        out = event.data_out
+        primal, dual = float(out.mip_primal_bound), float(out.mip_dual_bound)
+        if math.isfinite(primal) and abs(primal) < 1e30:
+            self.primal = min(self.primal, primal)
+        if math.isfinite(dual) and abs(dual) < 1e30:
+            self.dual = max(self.dual, dual)
+
+
+def _wait(h, watch: _Watch, deadline: Deadline | None, bar_on: bool, label: str) -> bool:
+    """Run HiGHS in its thread, polling the deadline; False if it had to be abandoned."""
+    from tqdm import tqdm
+
+    bar = tqdm(
+        desc=label, file=sys.stderr, disable=not bar_on, leave=False,
+        bar_format="{desc}: {elapsed} {postfix}",
+    )  # fmt: skip
+    thread = h.startSolve()
+    try:
+        abandon_at = math.inf
+        while True:
+            done, _ = h.wait(POLL)
+            if done:
+                return True
+            if bar_on:
+                bar.set_postfix_str(_progress_line(watch), refresh=False)
+                bar.update(0)
+            if deadline is not None and deadline.expired():
+                if not watch.stop:
+                    watch.stop = True
+                    abandon_at = time.perf_counter() + GRACE
+                elif time.perf_counter() > abandon_at:
+                    return not thread.is_alive()
+    finally:
+        bar.close()
+
+
+def _progress_line(watch: _Watch) -> str:
+    lower = f"{watch.dual:.6g}" if math.isfinite(watch.dual) else "-"
+    upper = f"{watch.primal:.6g}" if math.isfinite(watch.primal) else "-"
+    gap = "-"
+    if math.isfinite(watch.dual) and math.isfinite(watch.primal):
+        gap = f"{100 * (watch.primal - watch.dual) / max(abs(watch.primal), 1e-12):.2f}%"
+    return f"bound {lower}  incumbent {upper}  gap {gap}"

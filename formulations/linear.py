@@ -49,7 +49,10 @@ class LinearModel:
     enter_vars, done_vars : (K, tau + 1) int arrays
         Variable of the enter arc at step ``t`` / of the done-wait into ``D(t)``; -1 if none.
     blocks : mapping
-        Rows per block: ``flow``, ``cells``, ``moves``, ``communication``.
+        Rows per block, in the order they are stacked: ``flow`` and
+        ``occupancy`` (equalities), then ``cells``, ``moves``,
+        ``communication`` and ``budget`` (inequalities; ``budget`` holds the
+        cost caps and the total-cost row of a capped model, empty otherwise).
     build_time : float
         Seconds spent building the model.
     binding : bool

@@ -23,6 +23,8 @@ import math
 
 import numpy as np
 
+from dpcopt.bounds import endpoint_conflict
+from dpcopt.deadline import Deadline
 from dpcopt.errors import OptionError
 from dpcopt.graph import default_horizon, time_expanded_graphs
 from dpcopt.independent import independent_paths, infeasibility_reason
@@ -40,7 +42,8 @@ def solve_lp(
     time_limit: float | None = None,
     progress: bool = False,
     horizon: int | None = None,
-    interface: str = "cvxpy",
+    interface: str = "highspy",
+    verbose: bool = False,
 ) -> Outcome:
     """Solve the LP relaxation of the exact model.
 
@@ -48,11 +51,17 @@ def solve_lp(
     ----------
     scenario : Scenario
     time_limit : float, optional
+        Seconds for the whole method (model building included); HiGHS gets
+        what remains and is interrupted at the limit (then ``unknown`` with
+        the independent bound).
     progress : bool
-        HiGHS's log on stderr.
+        A progress line on stderr.
     horizon : int, optional
         Overrides the scenario's horizon.
-    interface : {"cvxpy", "highspy"}
+    interface : {"highspy", "cvxpy"}
+        highspy can be interrupted; cvxpy only obeys HiGHS's own time limit.
+    verbose : bool
+        HiGHS's raw log on stderr.
 
     Returns
     -------
@@ -68,16 +77,40 @@ def solve_lp(
         raise OptionError(
             f"expected one of {', '.join(INTERFACES)}", key="interface", value=interface
         )
+    deadline = Deadline(time_limit)
     tau = default_horizon(scenario) if horizon is None else int(horizon)
     tegs = time_expanded_graphs(scenario, tau)
     reason = infeasibility_reason(scenario, tegs)
     if reason is not None:
         return Outcome("infeasible", horizon=tau, message=reason)
+    reason = endpoint_conflict(scenario, tau)
+    if reason is not None:  # a cheap proof: no model needed
+        return Outcome("infeasible", horizon=tau, message=reason)
     model = build_model(scenario, tau)
-    left = None if time_limit is None else max(time_limit - model.build_time, 1e-3)
-    if progress:
+    if verbose:
         interface = "highspy"  # HiGHS' log on stderr; cvxpy's verbose output goes to stdout
-    run = run_highs(model, integral=False, time_limit=left, interface=interface, progress=progress)
+    if deadline.expired():
+        run = None
+    else:
+        run = run_highs(
+            model,
+            integral=False,
+            deadline=deadline,
+            interface=interface,
+            progress=progress,
+            verbose=verbose,
+            label="lp",
+        )
+    if run is None:
+        _, alone = independent_paths(scenario, tegs)
+        return Outcome(
+            "unknown",
+            lower_bound=float(alone.sum()),
+            horizon=tau,
+            message="time limit reached while building the model",
+            extra={"model": model.sizes()},
+            bound_source="independent",
+        )
     extra = {
         "model": model.sizes(),
         "solve_time": round(run.solve_time, 6),

@@ -32,12 +32,14 @@ from typing import Any
 
 import numpy as np
 
+from dpcopt.bounds import endpoint_conflict
+from dpcopt.deadline import Deadline
 from dpcopt.errors import OptionError
 from dpcopt.graph import default_horizon, time_expanded_graphs
 from dpcopt.independent import independent_paths, infeasibility_reason
 from dpcopt.result import Outcome
 from dpcopt.scenario import Scenario
-from formulations.search import Clock, Search
+from formulations.search import Search
 
 __all__ = ["solve_milp", "STRATEGIES"]
 
@@ -56,6 +58,7 @@ def solve_milp(
     horizon: int | None = None,
     strategy: str = "budget",
     interface: str = "auto",
+    verbose: bool = False,
 ) -> Outcome:
     """Solve the scenario exactly (or to ``mip_gap``) as a mixed-integer linear programme.
 
@@ -63,9 +66,14 @@ def solve_milp(
     ----------
     scenario : Scenario
     time_limit : float, optional
-        Seconds for the whole method (model building included).
+        Seconds for the whole method: the warm start, model building, every
+        model of the search (HiGHS gets only what remains, and a solve that
+        overruns, presolve included, is interrupted). At the limit the best
+        plan and bound so far come back as ``feasible`` or ``unknown``.
     progress : bool
-        HiGHS's log on stderr.
+        A one-line progress bar on stderr (bound, incumbent, gap, elapsed).
+    verbose : bool
+        HiGHS's raw log on stderr instead of the bar.
     mip_gap : float, optional
         Relative gap at which HiGHS stops (default 1e-7). A result whose gap
         is not closed is ``feasible``, never ``optimal``.
@@ -77,7 +85,8 @@ def solve_milp(
         Overrides the scenario's horizon (default: :func:`dpcopt.graph.default_horizon`).
     strategy : {"budget", "direct"}
     interface : {"auto", "cvxpy", "highspy"}
-        ``auto``: cvxpy, or highspy when there is a start to pass.
+        ``auto`` is highspy (interruptible, takes MIP starts); cvxpy is held
+        only by HiGHS's own time limit.
 
     Returns
     -------
@@ -86,16 +95,20 @@ def solve_milp(
         rows per block, build time), the solve time, and one record per model solved.
     """
     _check_options(mip_gap, horizon, strategy, interface)
-    clock = Clock(time_limit)
+    deadline = Deadline(time_limit)
     tau = default_horizon(scenario) if horizon is None else int(horizon)
     tegs = time_expanded_graphs(scenario, tau)
     reason = infeasibility_reason(scenario, tegs)
-    if reason is not None:
+    reason = reason or endpoint_conflict(scenario, tau)
+    if reason is not None:  # cheap proofs first: no model, no HiGHS
         return Outcome("infeasible", horizon=tau, message=reason, extra={"strategy": strategy})
     _, alone = independent_paths(scenario, tegs)
-    start_paths, start_note = _warm_start_paths(scenario, warm_start, tau, clock)
+    start_paths, start_note = _warm_start_paths(scenario, warm_start, tau, deadline)
+    if start_note.get("dpc_status") == "infeasible":  # proved by DPC's checks: no HiGHS needed
+        message = f"proved by dpc: {start_note.get('dpc_message')}"
+        return Outcome("infeasible", horizon=tau, message=message, extra={"strategy": strategy})
     gap = DEFAULT_MIP_GAP if mip_gap is None else float(mip_gap)
-    search = Search(scenario, tau, alone, clock, gap, interface, progress)
+    search = Search(scenario, tau, alone, deadline, gap, interface, progress, verbose)
     extra_strategy = {"strategy": strategy}
     if start_paths is not None:
         accepted = search.offer(start_paths)
@@ -131,7 +144,7 @@ def _check_options(mip_gap: Any, horizon: Any, strategy: Any, interface: Any) ->
 
 
 def _warm_start_paths(
-    scenario: Scenario, warm_start: Any, tau: int, clock: Clock
+    scenario: Scenario, warm_start: Any, tau: int, deadline: Deadline
 ) -> tuple[np.ndarray | None, dict]:
     """The start plan padded to ``tau``, and a note on where it came from."""
     if warm_start is None:
@@ -141,7 +154,7 @@ def _warm_start_paths(
             raise OptionError('expected None, "dpc" or a plan', key="warm_start", value=warm_start)
         import dpcopt
 
-        left = clock.left()
+        left = deadline.remaining()
         result = dpcopt.solve(
             scenario,
             method="dpc",
@@ -149,6 +162,8 @@ def _warm_start_paths(
             time_limit=None if left is None else max(left / 4, 0.1),
         )
         note = {"source": "dpc", "dpc_status": result.status, "dpc_cost": result.cost}
+        if result.status == "infeasible":
+            note["dpc_message"] = result.message
         if not result.success:
             return None, {**note, "used": False}
         plan = result.path_array()

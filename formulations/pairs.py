@@ -104,7 +104,7 @@ class PairCache:
         return False
 
     def pair_bound(
-        self, k: int, l: int, extras: tuple[np.ndarray, np.ndarray], top: float, clock
+        self, k: int, l: int, extras: tuple[np.ndarray, np.ndarray], top: float, deadline
     ) -> float:
         """A proved lower bound on ``e_k + e_l`` in every plan: the pair's own optimum.
 
@@ -116,7 +116,7 @@ class PairCache:
         level = levels.after(-1.0)
         while level is not None and level < top - 1e-9:
             for ek, el in levels.allocations(level):
-                left = clock.left()
+                left = deadline.remaining()
                 verdict = self._feasible(
                     k, l, ek, el, None if left is None else min(left, PAIR_TIME_LIMIT)
                 )
@@ -138,6 +138,7 @@ class PairCache:
             return self.known[key]
         if time_left is not None and time_left <= 0:
             return None
+        from dpcopt.deadline import Deadline
         from formulations.highs import run_highs
         from formulations.model import build_model
 
@@ -145,7 +146,7 @@ class PairCache:
         caps = np.array([self.alone[k] + ek, self.alone[l] + el])
         model = build_model(sub, self.tau, caps=caps, total=float(caps.sum()))
         run = run_highs(
-            model, integral=True, time_limit=time_left, mip_gap=1.0, interface="highspy"
+            model, integral=True, deadline=Deadline(time_left), mip_gap=1.0, interface="highspy"
         )
         self.solved += 1
         self.solve_time += run.solve_time

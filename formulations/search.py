@@ -18,7 +18,6 @@ bound, and runs one of two strategies:
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 
@@ -29,8 +28,9 @@ from formulations.levels import Levels, agent_extras
 from formulations.linear import LinearModel
 from formulations.model import build_model
 from formulations.pairs import MAX_PAIR_AGENTS, PairCache, interacting_pairs, team_bound
+from formulations.status import kind_of
 
-__all__ = ["Search", "Clock", "MAX_SPLIT", "MAX_SPLIT_LEVELS"]
+__all__ = ["Search", "MAX_SPLIT", "MAX_SPLIT_LEVELS"]
 
 MAX_SPLIT = 16  # allocations of one level solved one by one; more: one model for the level
 MAX_SPLIT_LEVELS = 6  # levels split into allocations before whole-level models take over
@@ -38,27 +38,14 @@ MAX_SPLIT_PAIRED = 400  # the same, when two-agent models prune the allocations 
 MAX_ENUMERATE = 20000  # allocations of one level worth listing at all
 
 
-class Clock:
-    """Seconds left of a method's time limit."""
-
-    def __init__(self, limit: float | None) -> None:
-        self.limit = limit
-        self.start = time.perf_counter()
-
-    def left(self) -> float | None:
-        return None if self.limit is None else self.limit - (time.perf_counter() - self.start)
-
-    def out(self) -> bool:
-        left = self.left()
-        return left is not None and left <= 0
-
-
 class Search:
     """State of one ``milp`` call: the best plan, the best proved bound, the models solved."""
 
-    def __init__(self, scenario, tau, alone, clock, gap, interface, progress) -> None:
-        self.scenario, self.tau, self.alone, self.clock = scenario, tau, alone, clock
-        self.gap, self.interface, self.progress = gap, interface, progress
+    def __init__(
+        self, scenario, tau, alone, deadline, gap, interface, progress, verbose=False
+    ) -> None:
+        self.scenario, self.tau, self.alone, self.deadline = scenario, tau, alone, deadline
+        self.gap, self.interface, self.progress, self.verbose = gap, interface, progress, verbose
         self.timed = scenario.cost == "time"
         self.floor = float(alone.sum())  # the independent bound: always proved
         self.lower = self.floor
@@ -103,19 +90,18 @@ class Search:
                 start_x = model.start_vector(self.best_paths)
             except ValueError:  # the incumbent lies outside this capped model
                 start_x = None
-        interface = self.interface
-        if interface == "auto":
-            # highspy for a start, and for the log (cvxpy's verbose output goes to stdout)
-            interface = "highspy" if start_x is not None or self.progress else "cvxpy"
-        left = self.clock.left()
+        # highspy unless cvxpy is asked for: it can be interrupted at the deadline
+        interface = "highspy" if self.interface == "auto" else self.interface
         run = run_highs(
             model,
             integral=True,
-            time_limit=None if left is None else max(left, 1e-3),
+            deadline=self.deadline,
             mip_gap=1.0 if any_plan else self.gap,
             start=start_x,
             interface=interface,
             progress=self.progress,
+            verbose=self.verbose,
+            label=f"milp {len(self.records) + 1}",
         )
         self.last_model, self.raw = model, run.raw_status
         self.solver_time += run.solve_time
@@ -167,6 +153,9 @@ class Search:
         return False
 
     def direct(self) -> None:
+        if self.deadline.expired():
+            self.state = "limit"
+            return
         model = build_model(self.scenario, self.tau)
         self._settle(self._solve(model, None), model, math.inf)
 
@@ -223,9 +212,11 @@ class Search:
         cache = self.pair_cache
         top = (self.best_cost - self.floor) if self.best_paths is not None else math.inf
         for k, l in cache.pairs:
-            if self.clock.out():
+            if self.deadline.expired():
                 break
-            self.pair_bounds[k, l] = cache.pair_bound(k, l, (extras[k], extras[l]), top, self.clock)
+            self.pair_bounds[k, l] = cache.pair_bound(
+                k, l, (extras[k], extras[l]), top, self.deadline
+            )
         if any(math.isinf(b) for b in self.pair_bounds.values()):
             return math.inf
         return team_bound(len(extras), self.pair_bounds)
@@ -236,11 +227,11 @@ class Search:
     def _split(self, allocations: list[tuple[float, ...]], level: float) -> bool:
         """One model per allocation of ``level``; True when a plan (then optimal) is found."""
         for extra in allocations:
-            if self.clock.out():
+            if self.deadline.expired():
                 self.state = "limit"
                 return True
             if len(allocations) > 1 and self.pair_cache is not None:
-                if self.pair_cache.rules_out(extra, self.clock.left()):
+                if self.pair_cache.rules_out(extra, self.deadline.remaining()):
                     continue
             caps = self.alone + np.array(extra)
             model = build_model(self.scenario, self.tau, caps=caps, total=self.floor + level)
@@ -261,6 +252,9 @@ class Search:
         Returns the level covered (all plans up to it are absent), or ``None``
         when the search is over.
         """
+        if self.deadline.expired():
+            self.state = "limit"
+            return None
         top = max(level * 2.0, level + (1.0 if self.timed else 2.0))
         if self.best_paths is not None:
             top = min(top, self.best_cost - self.floor)
@@ -306,6 +300,30 @@ class Search:
             for k, a in enumerate(s.agents)
         ]
 
+    def _summary(self) -> str | None:
+        """What the models did, in words that agree with the status (no raw status alone)."""
+        n = len(self.records)
+        if not n:
+            return None
+        kinds: dict[str, int] = {}
+        for r in self.records:
+            kind = kind_of(r["raw_status"])
+            kinds[kind] = kinds.get(kind, 0) + 1
+        parts = []
+        if kinds.get("optimal"):
+            parts.append(f"{kinds['optimal']} with a plan")
+        if kinds.get("infeasible"):
+            what = "empty" if self.state != "infeasible" else "infeasible"
+            parts.append(f"{kinds['infeasible']} proved {what}")
+        if kinds.get("limit"):
+            parts.append(f"{kinds['limit']} stopped at the time limit")
+        if kinds.get("error"):
+            parts.append(f"{kinds['error']} with a solver error")
+        text = f"{_plural(n, 'model')} solved ({', '.join(parts)})"
+        if self.state == "optimal" and self.best_paths is not None:
+            text += "; no plan costs less than this one"
+        return text
+
     def outcome(self) -> Outcome:
         extra = {
             "independent_bound": self.floor,
@@ -322,10 +340,7 @@ class Search:
             ),
             **({"model": self.last_model.sizes()} if self.last_model is not None else {}),
         }
-        n = len(self.records)
-        message = (
-            f"{n} model{'s' if n != 1 else ''} solved, last HiGHS status {self.raw}" if n else None
-        )
+        message = self._summary()
         if self.state == "infeasible":
             return Outcome(
                 "infeasible", horizon=self.tau, message=_why_infeasible(message), extra=extra
@@ -340,6 +355,10 @@ class Search:
         )
         message = f"{note}; {message}" if message else note
         return Outcome(status, self.best_paths, lower, self.tau, message, extra)
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}{'s' if n != 1 else ''}"
 
 
 def _why_infeasible(raw: str | None) -> str:
