@@ -88,16 +88,19 @@ class PairCache:
         self.solved = 0
         self.solve_time = 0.0
 
-    def rules_out(self, extra: tuple[float, ...], time_left: float | None) -> bool:
+    def rules_out(self, extra: tuple[float, ...], deadline) -> bool:
         """True when some interacting pair cannot have the costs ``alone + extra``.
 
         Pairs that ruled out allocations before are tried first, and answers
-        already known (either way) before new models.
+        already known (either way) before new models. Each new model gets at
+        most :data:`PAIR_TIME_LIMIT` of what ``deadline`` leaves; none is
+        started once it has run out.
         """
         order = sorted(self.pairs, key=lambda p: -self.strikes[p])
         known = [p for p in order if self._key(p, extra) in self.known]
         for pair in known + [p for p in order if p not in known]:
-            left = None if time_left is None else min(time_left, PAIR_TIME_LIMIT)
+            left = deadline.remaining()
+            left = PAIR_TIME_LIMIT if left is None else min(left, PAIR_TIME_LIMIT)
             if self._feasible(pair[0], pair[1], extra[pair[0]], extra[pair[1]], left) is False:
                 self.strikes[pair] += 1
                 return True

@@ -22,6 +22,7 @@ import math
 import numpy as np
 
 from dpcopt.graph import time_expanded_graphs
+from dpcopt.paths import cheapest_path
 from dpcopt.result import Outcome
 from formulations.highs import SolverRun, run_highs
 from formulations.levels import Levels, agent_extras
@@ -58,6 +59,7 @@ class Search:
         self.raw = ""
         self.pair_cache: PairCache | None = None
         self.pair_bounds: dict[tuple[int, int], float] = {}
+        self.dp_pairs: dict[str, int] = {}
 
     def offer(self, paths: np.ndarray) -> bool:
         """A start plan: kept as the incumbent if the project's validator accepts it."""
@@ -173,6 +175,15 @@ class Search:
             # Pair models rule allocations out cheaply: split far more before giving up.
             max_levels = math.inf
         level = levels.after(-1.0)  # 0: the independent bound itself
+        team = self._dp_pair_bounds()
+        if math.isinf(team):  # some pair has no joint plan: nor has the team (no HiGHS)
+            self.state = "infeasible"
+            return
+        if self.pair_bounds:
+            if self.pair_cache is not None:
+                max_split = MAX_SPLIT_PAIRED
+            if team > 1e-7:  # start at the strongest bound: lower levels are proved empty
+                level = levels.after(team - 1e-6)
         while level is not None:
             # Every plan costs at least floor + level: lower levels are settled.
             self.lower = max(self.lower, self._round(self.floor + level))
@@ -221,6 +232,29 @@ class Search:
             return math.inf
         return team_bound(len(extras), self.pair_bounds)
 
+    def _dp_pair_bounds(self) -> float:
+        """Each conflicting pair's exact extra cost by the pair DP, and the team bound they imply.
+
+        Pairs whose own cheapest paths do not conflict have extra 0 exactly,
+        so this is every pair's optimum (skipped pairs bound nothing).
+        """
+        from dpcopt.bounds import pair_bounds
+
+        graphs = time_expanded_graphs(self.scenario, self.tau)
+        cells = np.stack(
+            [g.graph.cells[cheapest_path(g, self.scenario.cost).nodes] for g in graphs]
+        )
+        deltas, skipped = pair_bounds(
+            self.scenario, graphs, self.alone, cells, deadline=self.deadline
+        )
+        self.dp_pairs = {"computed": len(deltas), "skipped": skipped}
+        if any(math.isinf(d) for d in deltas.values()):
+            return math.inf
+        self.pair_bounds.update({p: d for p, d in deltas.items() if d > 1e-9})
+        team = team_bound(self.scenario.num_agents, self.pair_bounds)
+        self.lower = max(self.lower, self._round(self.floor + team))
+        return team
+
     def _meets_pairs(self, extra: tuple[float, ...]) -> bool:
         return all(extra[k] + extra[l] >= b - 1e-7 for (k, l), b in self.pair_bounds.items())
 
@@ -231,7 +265,7 @@ class Search:
                 self.state = "limit"
                 return True
             if len(allocations) > 1 and self.pair_cache is not None:
-                if self.pair_cache.rules_out(extra, self.deadline.remaining()):
+                if self.pair_cache.rules_out(extra, self.deadline):
                     continue
             caps = self.alone + np.array(extra)
             model = build_model(self.scenario, self.tau, caps=caps, total=self.floor + level)
@@ -338,6 +372,7 @@ class Search:
                 if self.pair_cache is not None
                 else {}
             ),
+            **({"pair_dp": self.dp_pairs} if self.dp_pairs else {}),
             **({"model": self.last_model.sizes()} if self.last_model is not None else {}),
         }
         message = self._summary()

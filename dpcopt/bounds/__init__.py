@@ -15,7 +15,7 @@ Imports only model modules (scenario, graph, paths, deadline), so methods
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -23,8 +23,9 @@ from dpcopt.bounds.combine import vertex_cover_bound
 from dpcopt.bounds.lagrange import LagrangeResult, lagrangian_bound
 from dpcopt.bounds.pair import MAX_PAIR_STATES, PairOptimum, pair_optimum
 from dpcopt.deadline import Deadline
-from dpcopt.graph import TimeExpandedGraph
+from dpcopt.graph import TimeExpandedGraph, time_expanded_graphs
 from dpcopt.paths import cheapest_path
+from dpcopt.result import Outcome
 from dpcopt.scenario import Scenario
 
 __all__ = [
@@ -39,9 +40,13 @@ __all__ = [
     "lagrangian_bound",
     "LagrangeResult",
     "BOUND_METHODS",
+    "with_team_bound",
+    "DEFAULT_BOUND_SHARE",
 ]
 
 BOUND_METHODS = ("independent", "pairs", "lagrangian")
+DEFAULT_BOUND_SHARE = 0.25  # of a method's time limit spent on a strong bound (DPC)
+MIN_BOUND_TIME = 1.0  # seconds a bound may take without a limit, at least (also x2 the method's)
 TOLERANCE = 1e-9
 
 
@@ -137,7 +142,7 @@ def pair_bounds(
         if deadline is not None and deadline.expired():
             skipped += 1
             continue
-        out = pair_optimum(scenario, graphs, k, l, max_states=max_states)
+        out = pair_optimum(scenario, graphs, k, l, max_states=max_states, deadline=deadline)
         if out.cost is None:
             skipped += 1
             continue
@@ -226,6 +231,43 @@ def team_bound(
             bounds["lagrangian"] = max(res.best, floor)
     source = max(bounds, key=lambda name: (bounds[name], -list(bounds).index(name)))
     return TeamBound(bounds[source], source, bounds, deltas, skipped)
+
+
+def with_team_bound(
+    scenario: Scenario,
+    outcome: Outcome,
+    *,
+    plan_cost: float | None,
+    time_limit: float | None,
+) -> Outcome:
+    """``outcome`` with the stronger of its bound and :func:`team_bound` at its horizon.
+
+    A ``feasible`` plan whose cost meets the new bound becomes ``optimal``; a
+    bound proving no plan exists (a pair without joint plan) is not applied
+    to a valid plan (that cannot happen: the plan itself is one), so only
+    finite bounds are used. ``time_limit`` bounds the work (``None``: no limit).
+    """
+    if outcome.horizon is None or outcome.paths is None:
+        return outcome
+    graphs = time_expanded_graphs(scenario, outcome.horizon)
+    team = team_bound(scenario, graphs, deadline=Deadline(time_limit), upper=plan_cost)
+    old = -math.inf if outcome.lower_bound is None else outcome.lower_bound
+    if not math.isfinite(team.value) or team.value <= old + 1e-9:
+        return outcome
+    value = team.value if plan_cost is None else min(team.value, plan_cost)
+    status = outcome.status
+    if (
+        status == "feasible"
+        and plan_cost is not None
+        and plan_cost <= value + 1e-7 * max(1.0, value)
+    ):
+        status = "optimal"
+    extra = {**outcome.extra, "bounds": {k: _finite(v) for k, v in team.bounds.items()}}
+    return replace(outcome, status=status, lower_bound=value, extra=extra, bound_source=team.source)
+
+
+def _finite(v: float) -> float | None:
+    return v if math.isfinite(v) else None
 
 
 def _cap(left: float | None, most: float) -> float:

@@ -66,6 +66,7 @@ def lagrangian_bound(
     deadline: Deadline | None = None,
     max_iterations: int = 300,
     upper: float | None = None,
+    patience: int = 40,
 ) -> LagrangeResult:
     """Ascend ``L(lam)`` (module docstring) and return the best value seen.
 
@@ -79,6 +80,8 @@ def lagrangian_bound(
     max_iterations : int
     upper : float, optional
         A plan's cost: the Polyak target, and a stop once the bound meets it.
+    patience : int
+        Stop after this many iterations without a better bound.
 
     Returns
     -------
@@ -117,7 +120,7 @@ def lagrangian_bound(
     dirty = np.ones(k_count, dtype=bool)
     history: list[float] = []
     best = -math.inf
-    theta, stall = 1.0, 0
+    theta, stall, since_best = 1.0, 0, 0
     dp_calls = 0
     target = upper
     for _ in range(max_iterations):
@@ -143,13 +146,14 @@ def lagrangian_bound(
         if timed:
             value = math.ceil(value - 1e-6)
         if value > best + 1e-9:
-            best, stall = value, 0
+            best, stall, since_best = value, 0, 0
         else:
             stall += 1
+            since_best += 1
             if stall >= 10:
                 theta, stall = theta / 2.0, 0
         history.append(best)
-        if not rows_on or (upper is not None and best >= upper - 1e-6):
+        if not rows_on or (upper is not None and best >= upper - 1e-6) or since_best >= patience:
             break
         if deadline is not None and deadline.expired():
             break

@@ -35,13 +35,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dpcopt.deadline import Deadline
 from dpcopt.graph import TimeExpandedGraph
 from dpcopt.scenario import Scenario
 
 __all__ = ["PairOptimum", "pair_optimum", "MAX_PAIR_STATES", "TOLERANCE"]
 
 TOLERANCE = 1e-9  # the contract's tolerance on distances
-MAX_PAIR_STATES = 60_000  # (nodes of k) x (nodes of l) at one step; above: the pair is skipped
+MAX_PAIR_STATES = 150_000  # (nodes of k) x (nodes of l) at one step; above: the pair is skipped
 _REACH = 2.0 * math.sqrt(2.0)  # the most two moves can change a relative position
 
 
@@ -133,6 +134,7 @@ def pair_optimum(
     l: int,
     *,
     max_states: int = MAX_PAIR_STATES,
+    deadline: Deadline | None = None,
 ) -> PairOptimum:
     """The exact optimum of agents ``k`` and ``l`` alone, under the pair's constraints.
 
@@ -145,6 +147,8 @@ def pair_optimum(
         Two distinct agents.
     max_states : int
         Skip the pair (``cost=None``) when one step has more joint states.
+    deadline : Deadline, optional
+        Checked at every step; when it runs out the pair is skipped (``cost=None``).
 
     Returns
     -------
@@ -184,6 +188,8 @@ def pair_optimum(
     a.closure(0, values, 0)
     b.closure(0, values, 1)
     for t in range(tau):
+        if deadline is not None and deadline.expired():
+            return PairOptimum(k, l, None, max(sizes))
         values = _step(values, a, b, t, r, motion)
         values = _constrain(values, a.positions(t + 1), b.positions(t + 1), r, pi[t + 1])
         a.closure(t + 1, values, 0)
@@ -211,6 +217,36 @@ def _constrain(values, pos_a, pos_b, r: float, pi: float) -> np.ndarray:
     return values
 
 
+_TABLES: dict[tuple, np.ndarray] = {}
+
+
+def _conflict_table(r: float, motion: bool, disp: np.ndarray) -> np.ndarray:
+    """``table[ex, ey, o1, o2]``: options ``o1``, ``o2`` conflict during a step ending at offset ``e``.
+
+    ``e`` (agent a minus agent b at the end of the step) is shifted by the
+    table's reach; conflicts depend only on ``e`` and the two displacements,
+    so they are computed once per rule (both agents share the move set).
+    """
+    key = (r, motion, disp.tobytes())
+    hit = _TABLES.get(key)
+    if hit is not None:
+        return hit
+    reach = int(math.ceil(r + _REACH))
+    g = np.arange(-reach, reach + 1)
+    e = np.stack(np.meshgrid(g, g, indexing="ij"), axis=-1).astype(float)  # (W, W, 2)
+    da, db = disp[:, None, :], disp[None, :, :]
+    q = da - db  # (O, O, 2)
+    if motion:
+        start = e[:, :, None, None, :] - q[None, None]
+        table = _segment_distance(start, np.broadcast_to(q, start.shape)) < r - TOLERANCE
+    else:  # steps: only a swap conflicts during a step (the ends are checked at the steps)
+        swap = (np.abs(da + db).sum(-1) == 0) & (np.abs(da).sum(-1) > 0)  # (O, O)
+        hit_e = np.abs(e[:, :, None, None, :] - da[None, None]).sum(-1) == 0  # (W, W, O, 1)
+        table = swap[None, None] & hit_e
+    _TABLES[key] = table
+    return table
+
+
 def _step(values: np.ndarray, a: _Agent, b: _Agent, t: int, r: float, motion: bool) -> np.ndarray:
     """Values at ``t + 1`` from values at ``t`` (steps 1 and 2 of the module docstring)."""
     padded = np.full((values.shape[0] + 1, values.shape[1] + 1), np.inf)
@@ -223,20 +259,18 @@ def _step(values: np.ndarray, a: _Agent, b: _Agent, t: int, r: float, motion: bo
     if r <= 0:
         return out
     # 2. exact over move pairs where a conflict during the step is possible
+    table = _conflict_table(r, motion, disp_a)
+    reach = (table.shape[0] - 1) // 2
     pos_a, pos_b = a.positions(t + 1), b.positions(t + 1)
-    rel = pos_a[:, None, :] - pos_b[None, :, :]
-    near_i, near_j = np.nonzero(np.linalg.norm(rel, axis=-1) < r + _REACH)
+    rel = (pos_a[:, None, :] - pos_b[None, :, :]).astype(np.int64)
+    inside = (np.abs(rel) <= reach).all(axis=-1)
+    near_i, near_j = np.nonzero(inside)
+    rel_end = rel[near_i, near_j] + reach
+    possible = table.any(axis=(2, 3))[rel_end[:, 0], rel_end[:, 1]]
+    near_i, near_j, rel_end = near_i[possible], near_j[possible], rel_end[possible]
     if len(near_i) == 0:
         return out
-    q = disp_a[:, None, :] - disp_b[None, :, :]  # (Oa, Ob, 2) relative displacement
-    rel_end = rel[near_i, near_j]  # (S, 2)
-    if motion:
-        start = rel_end[:, None, None, :] - q[None]
-        conflict = _segment_distance(start, np.broadcast_to(q, start.shape)) < r - TOLERANCE
-    else:  # steps: only a swap conflicts during a step (the ends are checked at the steps)
-        da, db = disp_a[None, :, None, :], disp_b[None, None, :, :]
-        swap = (np.abs(da + db).sum(-1) == 0) & (np.abs(da).sum(-1) > 0)
-        conflict = swap & (np.abs(rel_end[:, None, None, :] - da).sum(-1) == 0)
+    conflict = table[rel_end[:, 0], rel_end[:, 1]]  # (S, Oa, Ob)
     cand = padded[prev_a[:, near_i][:, None, :], prev_b[:, near_j][None, :, :]]  # (Oa, Ob, S)
     cand = cand + cost_a[:, None, None] + cost_b[None, :, None]
     cand = np.where(np.moveaxis(conflict, 0, -1), np.inf, cand)

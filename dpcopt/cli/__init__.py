@@ -25,6 +25,7 @@ COMMANDS = {
     "compare": "compare_cmd",
     "simulate": "simulate_cmd",
     "stability": "stability_cmd",
+    "bound": "bound_cmd",
 }
 
 

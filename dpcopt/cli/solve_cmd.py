@@ -51,6 +51,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
     )
     p.add_argument("--force", action="store_true", help="replace existing output files")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar on stderr")
+    p.add_argument(
+        "--verbose", action="store_true", help="the solver's raw log on stderr (milp, lp)"
+    )
     return p
 
 
@@ -103,6 +106,11 @@ def run(args: argparse.Namespace) -> int:
     if args.time_limit is not None:
         options["time_limit"] = args.time_limit
     options.setdefault("progress", not args.quiet and sys.stderr.isatty())
+    if args.verbose:
+        from dpcopt.solve import method_options
+
+        if "verbose" in method_options(args.method):  # milp, lp: the raw solver log
+            options["verbose"] = True
     result = solve(scenario, method=args.method, **options)
 
     if args.json:

@@ -51,6 +51,7 @@ def solve_dpc(
     horizon: int | None = None,
     max_extensions: int = 3,
     patience: int = 50,
+    bound: bool = True,
 ) -> Outcome:
     """Distributed path consensus (paper section 4.3, eqs. 21-25).
 
@@ -98,6 +99,10 @@ def solve_dpc(
     patience : int
         When the horizon is the planner's, move on to a longer one after this
         many iterations without a new lowest total violation.
+    bound : bool
+        Spend a bounded share of the time (:data:`dpcopt.bounds.DEFAULT_BOUND_SHARE`
+        of the limit, else twice DPC's own time and at least 1 s) on a
+        stronger lower bound (:func:`dpcopt.bounds.team_bound`) for a valid plan.
 
     Returns
     -------
@@ -155,7 +160,7 @@ def solve_dpc(
 
     bar = tqdm(desc="dpc", unit="it", file=sys.stderr, disable=not progress, leave=False)
     try:
-        return _run(
+        out = _run(
             scenario,
             settings,
             clock,
@@ -167,6 +172,16 @@ def solve_dpc(
         )
     finally:
         bar.close()
+    if bound and out.status == "feasible":
+        from dpcopt.bounds import DEFAULT_BOUND_SHARE, MIN_BOUND_TIME, with_team_bound
+
+        spent = clock.elapsed()
+        budget = max(MIN_BOUND_TIME, 2.0 * spent)
+        if time_limit is not None:
+            budget = min(budget, max(time_limit - spent, 0.0), DEFAULT_BOUND_SHARE * time_limit)
+        cost = float(sum(out.extra["agent_costs"]))
+        out = with_team_bound(scenario, out, plan_cost=cost, time_limit=budget)
+    return out
 
 
 def _run(

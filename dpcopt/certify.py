@@ -1,0 +1,148 @@
+"""Proved lower bounds on a scenario's optimum, from every bound the project has (orchestration).
+
+:func:`lower_bounds` runs the requested bounds at the scenario's horizon
+(:func:`dpcopt.graph.default_horizon` when it leaves it open) under one
+deadline and reports the best: the independent bound, the pairwise (WDG)
+bound and the Lagrangian bound of :mod:`dpcopt.bounds`, and the LP
+relaxation through :func:`dpcopt.solve` (method ``lp``). Behind
+``dpcopt bound``.
+
+Examples
+--------
+>>> from dpcopt.scenario import Agent, GridMap, Scenario
+>>> s = Scenario(grid=GridMap.from_rows(["@.@", "..."]), moves=4, cost="time",
+...     separation=1.0, separation_check="steps", horizon=5,
+...     agents=(Agent("a", (0, 1), (2, 1)), Agent("b", (2, 1), (0, 1))))
+>>> rep = lower_bounds(s, methods=("independent", "pairs"))
+>>> rep.lower_bound, rep.bound_source, rep.infeasible
+(7.0, 'pairs', False)
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+
+from dpcopt.bounds import BOUND_METHODS, endpoint_conflict, team_bound
+from dpcopt.deadline import Deadline
+from dpcopt.errors import OptionError
+from dpcopt.graph import default_horizon, time_expanded_graphs
+from dpcopt.independent import infeasibility_reason
+from dpcopt.scenario import Scenario
+
+__all__ = ["BoundReport", "lower_bounds", "METHODS"]
+
+METHODS = (*BOUND_METHODS, "lp")
+DEFAULT_METHODS = ("independent", "pairs", "lagrangian")  # lp on request: its model can be large
+
+
+@dataclass(frozen=True)
+class BoundReport:
+    """The best proved lower bound and every bound computed.
+
+    ``lower_bound`` is ``None`` when the scenario is proved infeasible
+    (``infeasible`` True, with the reason in ``message``).
+    """
+
+    lower_bound: float | None
+    bound_source: str | None
+    bounds: dict[str, float | None] = field(default_factory=dict)
+    solve_time: float = 0.0
+    horizon: int = 0
+    infeasible: bool = False
+    message: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.infeasible != (self.lower_bound is None):
+            raise ValueError("a report has a bound exactly when it is not infeasible")
+        if self.bound_source is not None and self.bound_source not in self.bounds:
+            raise ValueError(f"bound_source {self.bound_source!r} is not among the bounds")
+
+    def to_dict(self) -> dict:
+        d = {
+            "lower_bound": self.lower_bound,
+            "bound_source": self.bound_source,
+            "bounds": {k: _num(v) for k, v in self.bounds.items()},
+            "solve_time": round(self.solve_time, 6),
+            "horizon": self.horizon,
+            "status": "infeasible" if self.infeasible else "bounded",
+        }
+        if self.message:
+            d["message"] = self.message
+        return d
+
+    def to_json(self, indent: int | None = None) -> str:
+        return json.dumps(self.to_dict(), indent=indent)
+
+
+def _num(v: float | None) -> float | str | None:
+    return "inf" if v is not None and math.isinf(v) else v
+
+
+def lower_bounds(
+    scenario: Scenario,
+    *,
+    methods: tuple[str, ...] = DEFAULT_METHODS,
+    time_limit: float | None = None,
+) -> BoundReport:
+    """Every requested bound at the scenario's horizon, and the best of them.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    methods : tuple of str
+        Among :data:`METHODS` (``independent``, ``pairs``, ``lagrangian``, ``lp``).
+    time_limit : float, optional
+        Seconds for all of them (each stops with its best bound so far).
+
+    Returns
+    -------
+    BoundReport
+
+    Raises
+    ------
+    OptionError
+        An unknown method or a bad time limit.
+    """
+    methods = tuple(methods)
+    bad = [m for m in methods if m not in METHODS] or ([] if methods else [""])
+    if bad:
+        raise OptionError(f"expected some of {', '.join(METHODS)}", key="methods", value=bad[0])
+    if time_limit is not None and (
+        isinstance(time_limit, bool) or not isinstance(time_limit, (int, float)) or time_limit <= 0
+    ):
+        raise OptionError("expected seconds > 0", key="time_limit", value=time_limit)
+    deadline = Deadline(time_limit)
+    tau = default_horizon(scenario)
+    graphs = time_expanded_graphs(scenario, tau)
+    reason = infeasibility_reason(scenario, graphs) or endpoint_conflict(scenario, tau)
+    if reason is not None:
+        return BoundReport(None, None, {}, deadline.elapsed(), tau, True, reason)
+    share = 0.5 if "lp" in methods else 1.0
+    own = tuple(m for m in methods if m in BOUND_METHODS) or ("independent",)
+    team = team_bound(scenario, graphs, deadline=deadline, budget_share=share, methods=own)
+    bounds: dict[str, float | None] = {m: team.bounds.get(m) for m in own}
+    if "independent" not in methods:
+        bounds.pop("independent", None)
+    if "lp" in methods:
+        import dpcopt
+
+        left = deadline.remaining()
+        lp = dpcopt.solve(
+            scenario, method="lp", time_limit=None if left is None else max(left, 0.1)
+        )
+        if lp.status == "infeasible":
+            bounds["lp"] = math.inf
+        elif lp.bound_source == "lp" or lp.status == "optimal":
+            bounds["lp"] = lp.lower_bound
+    finite = {k: v for k, v in bounds.items() if v is not None}
+    if any(math.isinf(v) for v in finite.values()):
+        who = next(k for k, v in finite.items() if math.isinf(v))
+        message = f"proved infeasible at horizon {tau} by the {who} bound"
+        return BoundReport(None, None, bounds, deadline.elapsed(), tau, True, message)
+    if not finite:  # only independent was computed implicitly
+        finite = {"independent": team.bounds["independent"]}
+        bounds = {**bounds, **finite}
+    source = max(finite, key=lambda k: (finite[k], -list(finite).index(k)))
+    return BoundReport(float(finite[source]), source, bounds, deadline.elapsed(), tau)
