@@ -138,20 +138,46 @@ def pair_bounds(
     """``Delta_kl`` of every pair whose own paths conflict (most constrained first), and how many were skipped."""
     deltas: dict[tuple[int, int], float] = {}
     skipped = 0
+    timed = scenario.cost == "time"
     for k, l in conflicting_pairs(scenario, cells, graphs[0].horizon):
         if deadline is not None and deadline.expired():
             skipped += 1
             continue
-        out = pair_optimum(scenario, graphs, k, l, max_states=max_states, deadline=deadline)
-        if out.cost is None:
+        delta = _pair_delta(scenario, graphs, k, l, alone, deadline, max_states, timed)
+        if delta is None:
             skipped += 1
             continue
-        deltas[k, l] = (
-            max(out.cost - alone[k] - alone[l], 0.0) if math.isfinite(out.cost) else math.inf
-        )
-        if math.isinf(deltas[k, l]):
+        deltas[k, l] = delta
+        if math.isinf(delta):
             break  # no joint plan for this pair: nor for the team
     return deltas, skipped
+
+
+def _pair_delta(scenario, graphs, k, l, alone, deadline, max_states, timed) -> float | None:
+    """The pair's extra cost: exact within growing cost caps, else the last cap (a bound).
+
+    Caps double from a small slack; once they would cover every path of the
+    horizon, one uncapped DP settles it (and may prove the pair infeasible).
+    """
+    pair = (float(alone[k]), float(alone[l]))
+    slack = 2.0 if timed else 1.0
+    top = graphs[0].horizon * (1.0 if timed else math.sqrt(2.0))  # no path costs more
+    found: float | None = None
+    while slack < top:
+        out = pair_optimum(
+            scenario, graphs, k, l, max_states=max_states, deadline=deadline,
+            slack=slack, alone=pair,
+        )  # fmt: skip
+        if out.cost is None:  # too big or out of time: keep what is proved
+            return found
+        if out.exact:
+            return max(out.cost - pair[0] - pair[1], 0.0)
+        found = slack  # the extra exceeds it
+        slack *= 2.0
+    full = pair_optimum(scenario, graphs, k, l, max_states=max_states, deadline=deadline)
+    if full.cost is None:
+        return found
+    return max(full.cost - pair[0] - pair[1], 0.0) if math.isfinite(full.cost) else math.inf
 
 
 def team_bound(

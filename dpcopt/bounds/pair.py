@@ -54,6 +54,7 @@ class PairOptimum:
     l: int
     cost: float | None
     states: int
+    exact: bool = True  # False: ``cost`` is only a lower bound (the slack cap was reached)
 
     def __post_init__(self) -> None:
         if self.cost is not None and not (self.cost >= 0):
@@ -135,6 +136,8 @@ def pair_optimum(
     *,
     max_states: int = MAX_PAIR_STATES,
     deadline: Deadline | None = None,
+    slack: float | None = None,
+    alone: tuple[float, float] | None = None,
 ) -> PairOptimum:
     """The exact optimum of agents ``k`` and ``l`` alone, under the pair's constraints.
 
@@ -149,6 +152,14 @@ def pair_optimum(
         Skip the pair (``cost=None``) when one step has more joint states.
     deadline : Deadline, optional
         Checked at every step; when it runs out the pair is skipped (``cost=None``).
+    slack : float, optional
+        Search only plans in which each agent costs at most its optimum alone
+        (``alone``) plus ``slack``: far smaller graphs. They hold every pair
+        plan of extra ``<= slack``, so a result of extra ``<= slack`` is the
+        exact optimum; otherwise the optimum's extra exceeds ``slack`` and
+        ``alone + slack`` is returned as a bound (``exact=False``).
+    alone : (float, float), optional
+        The two agents' optima alone at this horizon (required with ``slack``).
 
     Returns
     -------
@@ -174,6 +185,11 @@ def pair_optimum(
     gk, gl = graphs[k], graphs[l]
     if gk.is_empty or gl.is_empty:
         return PairOptimum(k, l, math.inf, 0)
+    if slack is not None:
+        if alone is None:
+            raise ValueError("slack needs the agents' costs alone")
+        gk = _capped(gk, scenario.cost, alone[0] + slack)
+        gl = _capped(gl, scenario.cost, alone[1] + slack)
     a, b = _Agent(gk, scenario.cost), _Agent(gl, scenario.cost)
     tau = gk.horizon
     sizes = [a.size(t) * b.size(t) for t in range(tau + 1)]
@@ -200,7 +216,23 @@ def pair_optimum(
         end = values[len(a.nodes[tau]), len(b.nodes[tau])]
     else:
         end = values[a.index[tau, gk.goal], b.index[tau, gl.goal]]
+    if slack is not None and not (end <= alone[0] + alone[1] + slack + 1e-9):
+        return PairOptimum(k, l, alone[0] + alone[1] + slack, max(sizes), exact=False)
     return PairOptimum(k, l, float(end), max(sizes))
+
+
+def _capped(teg: TimeExpandedGraph, cost_rule: str, cap: float) -> TimeExpandedGraph:
+    """The nodes a path of cost ``<= cap`` can use (``time``: ``t + hops(v, goal) <= cap``)."""
+    graph = teg.graph
+    cap = cap + 1e-7
+    if cost_rule == "time":
+        hops = graph.hops_from(np.array([teg.goal]))[0]
+        t = np.arange(teg.horizon + 1)[:, None]
+        reach = teg.reach & (t + hops[None, :] <= cap)
+    else:
+        ends = graph.lengths_from(np.array([teg.start, teg.goal]))
+        reach = teg.reach & ((ends[0] + ends[1]) <= cap)[None, :]
+    return TimeExpandedGraph(graph, teg.horizon, teg.start, teg.goal, reach)
 
 
 def _constrain(values, pos_a, pos_b, r: float, pi: float) -> np.ndarray:

@@ -1,0 +1,182 @@
+"""Lower bounds (issue 12): strength, MAPF at 100 agents, and the exact MILP they speed up.
+
+    python benchmarks/bench_bounds.py --part strength        # examples + generated scenarios
+    python benchmarks/bench_bounds.py --part mapf --agents 100 --instances 1 2 3 4 5
+    python benchmarks/bench_bounds.py --part milp16 --seeds 0 1 2 3 4
+    python benchmarks/bench_bounds.py --part timelimit       # 32x32, 8 agents, chain, 20 s
+
+Parts:
+
+- ``strength``: on the constrained examples and generated constrained scenarios
+  (8x8 to 32x32, 3 to 8 agents, distance and time rules), the share of the gap
+  between the independent bound and the MILP optimum that the best bound of
+  :func:`dpcopt.certify.lower_bounds` closes (median over instances the MILP
+  proves; target >= 0.5).
+- ``mapf``: MovingAI random-32-32-10-random-N with the first A agents under the
+  MAPF conventions: every bound, its time (target <= 60 s), against the LP bound
+  when ``--lp`` is given, and the CBS-family reference (random-1, 100 agents: 2347).
+- ``milp16``: the 16x16, 4-agent formation of bench_milp.py (seeded maps): time to
+  optimal (target <= 30 s). Run the same command on the code before issue 12 for
+  the ratio.
+- ``timelimit``: milp and lp on a generated 32x32, 8-agent chain scenario with
+  ``time_limit=20``: wall time (target: the limit plus a few seconds).
+
+Times are wall seconds on a shared machine: expect noise.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import dpcopt
+from dpcopt.loading import load_scenario
+from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
+
+REPO = Path(__file__).resolve().parents[1]
+MOVINGAI = REPO.parent / "shared" / "benchmarks" / "movingai"
+CBS_REFERENCE = {(1, 100): 2347}  # best lower bound of a CBS-family solver after 60 s
+
+
+def generated(size: int, agents: int, cost: str, seed: int, topology: str = "chain") -> Scenario:
+    """A seeded constrained scenario: a column of agents crossing the map, linked and separated."""
+    rng = np.random.default_rng(seed)
+    free = rng.random((size, size)) >= 0.1
+    gap = max(1, (size - 2) // agents)
+    starts = [(0, min(size - 1, 1 + gap * i)) for i in range(agents)]
+    order = rng.permutation(agents) if seed % 2 else np.arange(agents)
+    goals = [(size - 1, starts[int(j)][1]) for j in order]
+    for x, y in starts + goals:
+        free[y, x] = True
+    if topology == "chain":
+        pairs = tuple((i, i + 1) for i in range(agents - 1))
+    else:
+        pairs = tuple((0, i) for i in range(1, agents))
+    return Scenario(
+        grid=GridMap(free),
+        agents=tuple(Agent(f"a{i}", s, g) for i, (s, g) in enumerate(zip(starts, goals))),
+        moves=8,
+        cost=cost,
+        separation=1.0,
+        communication=(CommunicationWindow(0, None, pairs, float(gap + 2)),),
+        name=f"gen-{size}-{agents}-{cost}-{seed}",
+    )
+
+
+def part_strength(args) -> None:
+    from dpcopt.certify import lower_bounds
+
+    cases = [load_scenario(p) for p in sorted((REPO / "examples" / "scenarios").glob("*.yaml"))]
+    for size, k in ((8, 3), (12, 4), (16, 4), (24, 6), (32, 8)):
+        for cost in ("distance", "time"):
+            for seed in args.seeds:
+                cases.append(generated(size, k, cost, seed))
+    closed = []
+    for s in cases:
+        rep = lower_bounds(s, time_limit=args.time_limit)
+        milp = dpcopt.solve(s, method="milp", time_limit=args.milp_limit)
+        indep = rep.bounds.get("independent")
+        note = ""
+        if milp.status == "optimal" and indep is not None and rep.lower_bound is not None:
+            if milp.cost > indep + 1e-6:
+                share = (rep.lower_bound - indep) / (milp.cost - indep)
+                closed.append(share)
+                note = f"closes {100 * share:.0f}% of the gap"
+            else:
+                note = "independent bound is optimal"
+        print(
+            f"{s.name or '?':32s} indep {indep}  best {rep.lower_bound} ({rep.bound_source}, "
+            f"{rep.solve_time:.2f}s)  milp {milp.status} {milp.cost} [{milp.solve_time:.1f}s]  {note}",
+            flush=True,
+        )
+    if closed:
+        print(f"median share of the gap closed: {statistics.median(closed):.2f} over {len(closed)}")
+
+
+def _mapf(instance: int, agents: int) -> Scenario:
+    from dpcopt.loading import scenario_from_mapping
+
+    scen = MOVINGAI / "scens" / f"random-32-32-10-random-{instance}.scen"
+    return scenario_from_mapping(
+        {
+            "map": {"file": str(MOVINGAI / "maps" / "random-32-32-10.map")},
+            "agents": {"scen": str(scen), "count": agents},
+        }
+    )
+
+
+def part_mapf(args) -> None:
+    from dpcopt.certify import lower_bounds
+
+    for i in args.instances:
+        s = _mapf(i, args.agents)
+        t = time.perf_counter()
+        rep = lower_bounds(s, time_limit=60.0)
+        wall = time.perf_counter() - t
+        ref = CBS_REFERENCE.get((i, args.agents))
+        extra = f"  CBS reference {ref}" if ref else ""
+        print(
+            f"random-{i} {args.agents} agents: best {rep.lower_bound} ({rep.bound_source}), "
+            f"bounds {rep.bounds}, {wall:.1f}s{extra}",
+            flush=True,
+        )
+        if args.lp:
+            lp = dpcopt.solve(s, method="lp", time_limit=args.lp_limit)
+            print(
+                f"  lp: {lp.status} bound {lp.lower_bound} ({lp.bound_source}) in {lp.solve_time:.1f}s"
+            )
+
+
+def part_milp16(args) -> None:
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    from bench_milp import formation, random_grid
+
+    times = []
+    for seed in args.seeds:
+        for mirror in (False, True):
+            s = formation(random_grid(16, 0.10, seed=seed), mirror)
+            r = dpcopt.solve(s, method="milp", time_limit=args.milp_limit)
+            times.append(r.solve_time)
+            print(
+                f"16x16 seed {seed} mirror {mirror}: {r.status} {r.cost} in {r.solve_time:.2f}s",
+                flush=True,
+            )
+    print(f"median {statistics.median(times):.2f}s over {len(times)}")
+
+
+def part_timelimit(args) -> None:
+    s = generated(32, 8, "distance", 0)
+    for method in ("milp", "lp"):
+        t = time.perf_counter()
+        r = dpcopt.solve(s, method=method, time_limit=20.0)
+        print(
+            f"{method}: {r.status} cost {r.cost} bound {r.lower_bound} wall {time.perf_counter() - t:.1f}s"
+        )
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--part", choices=("strength", "mapf", "milp16", "timelimit"), required=True)
+    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
+    p.add_argument("--instances", type=int, nargs="+", default=[1])
+    p.add_argument("--agents", type=int, default=100)
+    p.add_argument("--time-limit", type=float, default=30.0, help="seconds for the bounds")
+    p.add_argument("--milp-limit", type=float, default=60.0)
+    p.add_argument("--lp", action="store_true")
+    p.add_argument("--lp-limit", type=float, default=300.0)
+    args = p.parse_args()
+    {
+        "strength": part_strength,
+        "mapf": part_mapf,
+        "milp16": part_milp16,
+        "timelimit": part_timelimit,
+    }[args.part](args)
+
+
+if __name__ == "__main__":
+    main()
