@@ -72,7 +72,7 @@ def part_strength(args) -> None:
     from dpcopt.certify import lower_bounds
 
     cases = [load_scenario(p) for p in sorted((REPO / "examples" / "scenarios").glob("*.yaml"))]
-    for size, k in ((8, 3), (12, 4), (16, 4), (24, 6), (32, 8)):
+    for size, k in args.sizes:
         for cost in ("distance", "time"):
             for seed in args.seeds:
                 cases.append(generated(size, k, cost, seed))
@@ -167,6 +167,11 @@ def main() -> None:
     p.add_argument("--agents", type=int, default=100)
     p.add_argument("--time-limit", type=float, default=30.0, help="seconds for the bounds")
     p.add_argument("--milp-limit", type=float, default=60.0)
+    p.add_argument(
+        "--sizes", type=lambda t: tuple(int(x) for x in t.split("x")), nargs="+",
+        default=[(8, 3), (12, 4), (16, 4), (24, 6), (32, 8)],
+        help="generated scenarios as SIZExAGENTS (default: 8x3 12x4 16x4 24x6 32x8)",
+    )  # fmt: skip
     p.add_argument("--lp", action="store_true")
     p.add_argument("--lp-limit", type=float, default=300.0)
     args = p.parse_args()

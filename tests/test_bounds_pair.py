@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from scenarios_for_tests import random_scenario
@@ -39,11 +40,15 @@ def brute_pair(scenario: Scenario, k: int, l: int, horizon: int) -> float:
     from dpcopt.scenario import CommunicationWindow
 
     windows = tuple(
-        CommunicationWindow(w.first, w.last, tuple((0, 1) for a, b in w.pairs if {a, b} == {k, l}), w.distance)
+        CommunicationWindow(
+            w.first, w.last, tuple((0, 1) for a, b in w.pairs if {a, b} == {k, l}), w.distance
+        )
         for w in scenario.communication
     )
     pair = replace(
-        scenario, agents=(scenario.agents[k], scenario.agents[l]), communication=windows,
+        scenario,
+        agents=(scenario.agents[k], scenario.agents[l]),
+        communication=windows,
         horizon=horizon,
     )
     graphs = time_expanded_graphs(pair, horizon)
@@ -84,3 +89,22 @@ def test_skipped_pair_has_no_cost() -> None:
     graphs = time_expanded_graphs(s)
     out = pair_optimum(s, graphs, 0, 1, max_states=1)
     assert out.cost is None and out.states > 1
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10**6), slack=st.sampled_from([0.0, 0.5, 1.0, 2.0]))
+def test_capped_pair_is_exact_below_its_slack_and_a_bound_above(seed: int, slack: float) -> None:
+    s = random_scenario(seed, width=(3, 5), height=(2, 4), agents=(2, 2), ranges=(1.0, 1.5, 2.0))
+    assume(s is not None)
+    graphs = time_expanded_graphs(s)
+    assume(not any(g.is_empty for g in graphs))
+    from dpcopt.paths import cheapest_path
+
+    alone = tuple(cheapest_path(g, s.cost).cost for g in graphs)
+    full = pair_optimum(s, graphs, 0, 1).cost
+    capped = pair_optimum(s, graphs, 0, 1, slack=slack, alone=alone)
+    assert capped.cost <= full + 1e-9
+    if capped.exact:
+        assert capped.cost == pytest.approx(full, abs=1e-9)
+    else:
+        assert full > sum(alone) + slack - 1e-9

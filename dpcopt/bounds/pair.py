@@ -211,8 +211,10 @@ def pair_optimum(
         a.closure(t + 1, values, 0)
         b.closure(t + 1, values, 1)
         if not np.isfinite(values).any():
-            return PairOptimum(k, l, math.inf, max(sizes))
-    if scenario.cost == "time":
+            break
+    if not np.isfinite(values).any():
+        end = math.inf
+    elif scenario.cost == "time":
         end = values[len(a.nodes[tau]), len(b.nodes[tau])]
     else:
         end = values[a.index[tau, gk.goal], b.index[tau, gl.goal]]
