@@ -49,8 +49,8 @@ def generated(size: int, agents: int, cost: str, seed: int, topology: str = "cha
     free = rng.random((size, size)) >= 0.1
     gap = max(1, (size - 2) // agents)
     starts = [(0, min(size - 1, 1 + gap * i)) for i in range(agents)]
-    order = rng.permutation(agents) if seed % 2 else np.arange(agents)
-    goals = [(size - 1, starts[int(j)][1]) for j in order]
+    # odd seeds cross the column over (mirror image): the agents must pass each other
+    goals = [(size - 1, size - 1 - y if seed % 2 else y) for _, y in starts]
     for x, y in starts + goals:
         free[y, x] = True
     if topology == "chain":
@@ -63,7 +63,7 @@ def generated(size: int, agents: int, cost: str, seed: int, topology: str = "cha
         moves=8,
         cost=cost,
         separation=1.0,
-        communication=(CommunicationWindow(0, None, pairs, float(gap + 2)),),
+        communication=(CommunicationWindow(0, None, pairs, float(gap + 1)),),
         name=f"gen-{size}-{agents}-{cost}-{seed}",
     )
 

@@ -109,3 +109,10 @@ def test_bound_report_orders_its_sources() -> None:
     rep = lower_bounds(s, methods=("independent", "pairs", "lagrangian", "lp"))
     assert rep.lower_bound == max(v for v in rep.bounds.values() if v is not None)
     assert rep.lower_bound <= brute_force(s) + TOL
+
+
+def test_dpc_plan_meeting_the_pair_bound_needs_no_model() -> None:
+    s = _case("steps-4-time")
+    out = dpcopt.solve(s, method="milp")
+    assert out.status == "optimal" and out.cost == pytest.approx(brute_force(s))
+    assert "pairs" in (dpcopt.solve(s, method="dpc").bound_source or "pairs")

@@ -71,12 +71,13 @@ def _valid(scenario, result):
 )
 def test_dpc_reaches_the_hand_derived_optimum(name, scenario, optimum, horizon, update):
     r = dpcopt.solve(scenario, method="dpc", update=update)
-    assert r.status == "feasible", r.message
+    # the pair bound (dpcopt.bounds, DPC's bound=True) proves the hand-derived optimum
+    assert r.status == "optimal" and r.bound_source == "pairs", r.message
     valid, cost = _valid(scenario, r)
     assert valid
     assert cost == pytest.approx(optimum)
     assert r.cost == pytest.approx(optimum)
-    assert r.lower_bound < optimum
+    assert r.lower_bound == pytest.approx(optimum, abs=1e-6)  # the pair bound is tight here
     if horizon is not None:
         assert r.horizon == horizon
 
@@ -256,7 +257,7 @@ def test_horizon_option_must_agree_with_the_scenario():
     with pytest.raises(OptionError, match="fixes the horizon"):
         solve_dpc(PASSING.with_horizon(7), horizon=9)
     r = solve_dpc(BAY, horizon=9)
-    assert r.status == "feasible" and r.horizon == 9 and r.extra["horizons"] == [9]
+    assert r.status == "optimal" and r.horizon == 9 and r.extra["horizons"] == [9]
 
 
 def test_weight_scopes_on_the_coupled_corridor():
@@ -266,4 +267,4 @@ def test_weight_scopes_on_the_coupled_corridor():
         solve_dpc(COUPLED, weights="pair", max_iterations=60, max_extensions=0).status == "unknown"
     )
     for scope in ("step", "both"):
-        assert solve_dpc(COUPLED, weights=scope).status == "feasible"
+        assert solve_dpc(COUPLED, weights=scope).status == "optimal"  # by the pair bound

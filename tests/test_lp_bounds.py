@@ -40,7 +40,8 @@ def test_an_infeasible_relaxation_proves_infeasibility():
         communication=(CommunicationWindow(0, None, ((0, 1),), 2.0),),
     )
     r = dpcopt.solve(s, method="lp")
-    assert r.status == "infeasible" and "LP relaxation is infeasible" in r.message
+    # the cheap endpoint check proves it before any LP is built (issue 12)
+    assert r.status == "infeasible" and "beyond the communication distance" in r.message
     assert dpcopt.solve(s, method="milp").status == "infeasible"
 
 

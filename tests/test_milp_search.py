@@ -82,7 +82,8 @@ def test_a_tight_time_limit_gives_a_consistent_status_and_bound():
 
 
 def test_model_size_is_reported():
-    r = dpcopt.solve(_two_way_scenario(), method="milp")
+    # cold: with DPC's plan the pair bound alone proves it optimal, no model is built
+    r = dpcopt.solve(_two_way_scenario(), method="milp", warm_start=None)
     size = r.extra["model"]
     for key in ("variables", "constraints", "nonzeros", "build_time"):
         assert size[key] >= 0
