@@ -116,3 +116,31 @@ def test_dpc_plan_meeting_the_pair_bound_needs_no_model() -> None:
     out = dpcopt.solve(s, method="milp")
     assert out.status == "optimal" and out.cost == pytest.approx(brute_force(s))
     assert "pairs" in (dpcopt.solve(s, method="dpc").bound_source or "pairs")
+
+
+MOVINGAI_OPTIMA = [
+    ("random-32-32-10", "random-32-32-10-random-1", 10, 232),
+    ("random-32-32-10", "random-32-32-10-random-1", 20, 474),
+    ("empty-8-8", "empty-8-8-random-1", 8, 45),
+    ("empty-8-8", "empty-8-8-random-1", 16, 81),
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("map_name", "scen", "count", "optimum"), MOVINGAI_OPTIMA)
+def test_no_bound_exceeds_a_movingai_reference(map_name, scen, count, optimum) -> None:
+    from conftest import movingai_or_skip
+
+    from dpcopt.loading import scenario_from_mapping
+
+    root = movingai_or_skip()
+    s = scenario_from_mapping(
+        {
+            "map": {"file": str(root / "maps" / f"{map_name}.map")},
+            "agents": {"scen": str(root / "scens" / f"{scen}.scen"), "count": count},
+        }
+    )
+    rep = lower_bounds(s, time_limit=30.0)
+    assert not rep.infeasible
+    for source, value in rep.bounds.items():
+        assert value <= optimum + TOL, (source, value)
