@@ -116,7 +116,7 @@ def part_mapf(args) -> None:
     for i in args.instances:
         s = _mapf(i, args.agents)
         t = time.perf_counter()
-        rep = lower_bounds(s, time_limit=60.0)
+        rep = lower_bounds(s, time_limit=55.0)  # + loading and graphs: within 60 s
         wall = time.perf_counter() - t
         ref = CBS_REFERENCE.get((i, args.agents))
         extra = f"  CBS reference {ref}" if ref else ""

@@ -338,6 +338,8 @@ class Search:
         """What the models did, in words that agree with the status (no raw status alone)."""
         n = len(self.records)
         if not n:
+            if self.state == "optimal" and self.best_paths is not None:
+                return "the start plan meets the proved bound: no model needed"
             return None
         kinds: dict[str, int] = {}
         for r in self.records:
