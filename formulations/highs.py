@@ -213,6 +213,9 @@ def _run_highspy(
         sol.col_value = np.asarray(start, dtype=float)
         sol.value_valid = True
         h.setSolution(sol)
+    global _MIP_INTERRUPT
+    if _MIP_INTERRUPT is None:
+        _MIP_INTERRUPT = _mip_interrupt_type()
     watch = _Watch(deadline)
     for cb in (h.cbSimplexInterrupt, h.cbIpmInterrupt, h.cbMipInterrupt):
         cb.subscribe(watch.interrupt)
@@ -257,6 +260,15 @@ def _highs_lp(model: LinearModel, integral: bool, highspy):
     return lp
 
 
+def _mip_interrupt_type():
+    from highspy import cb
+
+    return cb.HighsCallbackType.kCallbackMipInterrupt
+
+
+_MIP_INTERRUPT = None  # set on first use (highspy is imported lazily)
+
+
 class _Watch:
     """Read by HiGHS's callbacks (solver thread): stop at the deadline; last bound and incumbent."""
 
@@ -267,6 +279,10 @@ class _Watch:
         self.dual = -math.inf
 
     def interrupt(self, event) -> None:
+        if int(event.callback_type) == int(
+            _MIP_INTERRUPT
+        ):  # also fires without a log: read the bounds
+            self.record(event)
         if self.stop or (self.deadline is not None and self.deadline.expired()):
             event.interrupt()
 
@@ -285,7 +301,7 @@ def _wait(h, watch: _Watch, deadline: Deadline | None, bar_on: bool, label: str)
 
     bar = tqdm(
         desc=label, file=sys.stderr, disable=not bar_on, leave=False,
-        bar_format="{desc}: {elapsed} {postfix}",
+        bar_format="{desc}: {elapsed}{postfix}",
     )  # fmt: skip
     thread = h.startSolve()
     try:
