@@ -39,7 +39,7 @@ INTERFACES = ("cvxpy", "highspy")
 _FEASIBLE = 2  # HiGHS kSolutionStatusFeasible
 _BANNER_DONE = False
 POLL = 0.1  # seconds between looks at the deadline while HiGHS runs in its thread
-GRACE = 2.0  # seconds HiGHS gets to honour an interrupt before it is abandoned
+GRACE = 1.5  # seconds HiGHS gets to honour an interrupt before it is abandoned
 
 
 @dataclass(frozen=True)

@@ -60,6 +60,7 @@ class Search:
         self.pair_cache: PairCache | None = None
         self.pair_bounds: dict[tuple[int, int], float] = {}
         self.dp_pairs: dict[str, int] = {}
+        self.last_build = 0.0  # seconds the last model took to build
 
     def offer(self, paths: np.ndarray) -> bool:
         """A start plan: kept as the incumbent if the project's validator accepts it."""
@@ -232,6 +233,11 @@ class Search:
             return math.inf
         return team_bound(len(extras), self.pair_bounds)
 
+    def _no_time_to_build(self) -> bool:
+        """Model building cannot be interrupted: do not start one the deadline cannot hold."""
+        left = self.deadline.remaining()
+        return left is not None and left < self.last_build
+
     def _dp_pair_bounds(self) -> float:
         """Each conflicting pair's exact extra cost by the pair DP, and the team bound they imply.
 
@@ -267,8 +273,12 @@ class Search:
             if len(allocations) > 1 and self.pair_cache is not None:
                 if self.pair_cache.rules_out(extra, self.deadline):
                     continue
+            if self._no_time_to_build():
+                self.state = "limit"
+                return True
             caps = self.alone + np.array(extra)
             model = build_model(self.scenario, self.tau, caps=caps, total=self.floor + level)
+            self.last_build = model.build_time
             run = self._solve(model, level, any_plan=True)
             if run.kind == "optimal" and run.x is not None:
                 # Lower levels are empty, so this plan costs exactly floor + level.
@@ -286,7 +296,7 @@ class Search:
         Returns the level covered (all plans up to it are absent), or ``None``
         when the search is over.
         """
-        if self.deadline.expired():
+        if self.deadline.expired() or self._no_time_to_build():
             self.state = "limit"
             return None
         top = max(level * 2.0, level + (1.0 if self.timed else 2.0))
@@ -297,6 +307,7 @@ class Search:
         model = build_model(self.scenario, self.tau, caps=caps)
         if model.binding:
             model = build_model(self.scenario, self.tau, caps=caps, total=self.floor + top)
+        self.last_build = model.build_time
         run = self._solve(model, top)  # without caps that bind, this is the full model
         if run.kind == "optimal" and run.x is not None:
             bound = run.bound if run.bound is not None else run.objective
