@@ -115,7 +115,8 @@ def solve_dpc(
     Examples
     --------
     Two agents swap ends of a corridor with a passing place (4 moves, MAPF
-    rules): one of them steps aside, two moves more than alone.
+    rules): one of them steps aside, two moves more than alone, and the pair bound
+    proves that optimal.
 
     >>> from dpcopt.scenario import Agent, GridMap, Scenario
     >>> s = Scenario(grid=GridMap.from_rows(["@@..@@", "......"]), moves=4, cost="time",
@@ -123,7 +124,7 @@ def solve_dpc(
     ...     agents=(Agent("a", (0, 1), (5, 1)), Agent("b", (5, 1), (0, 1))))
     >>> out = solve_dpc(s)
     >>> out.status, out.horizon, out.lower_bound, sorted(out.extra["agent_costs"])
-    ('feasible', 7, 10.0, [5.0, 7.0])
+    ('optimal', 7, 12.0, [5.0, 7.0])
     """
     settings = Settings(
         max_iterations=max_iterations,
