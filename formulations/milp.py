@@ -32,13 +32,15 @@ from typing import Any
 
 import numpy as np
 
+from dpcopt.bounds import endpoint_conflict
+from dpcopt.deadline import Deadline
 from dpcopt.errors import OptionError
 from dpcopt.graph import default_horizon, time_expanded_graphs
 from dpcopt.plan import Plan
 from dpcopt.result import Outcome, Result
 from dpcopt.scenario import Scenario
 from dpcopt.single import independent_paths, infeasibility_reason
-from formulations.search import Clock, Search
+from formulations.search import Search
 
 __all__ = ["solve_milp", "STRATEGIES"]
 
@@ -57,6 +59,7 @@ def solve_milp(
     horizon: int | None = None,
     strategy: str = "budget",
     interface: str = "auto",
+    verbose: bool = False,
 ) -> Outcome:
     """Solve the scenario exactly (or to ``mip_gap``) as a mixed-integer linear programme.
 
@@ -64,9 +67,14 @@ def solve_milp(
     ----------
     scenario : Scenario
     time_limit : float, optional
-        Seconds for the whole method (model building included).
+        Seconds for the whole method: the warm start, model building, every
+        model of the search (HiGHS gets only what remains, and a solve that
+        overruns, presolve included, is interrupted). At the limit the best
+        plan and bound so far come back as ``feasible`` or ``unknown``.
     progress : bool
-        HiGHS's log on stderr.
+        A one-line progress bar on stderr (bound, incumbent, gap, elapsed).
+    verbose : bool
+        HiGHS's raw log on stderr instead of the bar.
     mip_gap : float, optional
         Relative gap at which HiGHS stops (default 1e-7). A result whose gap
         is not closed is ``feasible``, never ``optimal``.
@@ -81,7 +89,8 @@ def solve_milp(
         Overrides the scenario's horizon (default: :func:`dpcopt.graph.default_horizon`).
     strategy : {"budget", "direct"}
     interface : {"auto", "cvxpy", "highspy"}
-        ``auto``: cvxpy, or highspy when there is a start to pass.
+        ``auto`` is highspy (interruptible, takes MIP starts); cvxpy is held
+        only by HiGHS's own time limit.
 
     Returns
     -------
@@ -90,16 +99,20 @@ def solve_milp(
         rows per block, build time), the solve time, and one record per model solved.
     """
     _check_options(mip_gap, horizon, strategy, interface)
-    clock = Clock(time_limit)
+    deadline = Deadline(time_limit)
     tau = default_horizon(scenario) if horizon is None else int(horizon)
     tegs = time_expanded_graphs(scenario, tau)
     reason = infeasibility_reason(scenario, tegs)
-    if reason is not None:
+    reason = reason or endpoint_conflict(scenario, tau)
+    if reason is not None:  # cheap proofs first: no model, no HiGHS
         return Outcome("infeasible", horizon=tau, message=reason, extra={"strategy": strategy})
     _, alone = independent_paths(scenario, tegs)
     start_plan, start_note = _warm_start_paths(scenario, warm_start, tau)
+    if "proved_infeasible" in start_note:  # the start's method proved it: no HiGHS needed
+        message = f"proved by {start_note['source']}: {start_note['proved_infeasible']}"
+        return Outcome("infeasible", horizon=tau, message=message, extra={"strategy": strategy})
     gap = DEFAULT_MIP_GAP if mip_gap is None else float(mip_gap)
-    search = Search(scenario, tau, alone, clock, gap, interface, progress)
+    search = Search(scenario, tau, alone, deadline, gap, interface, progress, verbose)
     extra_strategy = {"strategy": strategy}
     if start_plan is not None:
         accepted = search.offer(np.array(start_plan.array))
@@ -154,6 +167,9 @@ def _warm_start_paths(scenario: Scenario, warm_start: Any, tau: int) -> tuple[Pl
             f"{warm_start.method}_status": warm_start.status,
             f"{warm_start.method}_cost": warm_start.cost,
         }
+        if warm_start.status == "infeasible" and warm_start.horizon == tau:
+            # a proof at this very horizon (e.g. DPC's cheap checks): nothing for HiGHS to do
+            note["proved_infeasible"] = warm_start.message or "infeasible"
         if not warm_start.success:
             return None, {**note, "used": False}
     else:

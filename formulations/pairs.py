@@ -88,23 +88,26 @@ class PairCache:
         self.solved = 0
         self.solve_time = 0.0
 
-    def rules_out(self, extra: tuple[float, ...], time_left: float | None) -> bool:
+    def rules_out(self, extra: tuple[float, ...], deadline) -> bool:
         """True when some interacting pair cannot have the costs ``alone + extra``.
 
         Pairs that ruled out allocations before are tried first, and answers
-        already known (either way) before new models.
+        already known (either way) before new models. Each new model gets at
+        most :data:`PAIR_TIME_LIMIT` of what ``deadline`` leaves; none is
+        started once it has run out.
         """
         order = sorted(self.pairs, key=lambda p: -self.strikes[p])
         known = [p for p in order if self._key(p, extra) in self.known]
         for pair in known + [p for p in order if p not in known]:
-            left = None if time_left is None else min(time_left, PAIR_TIME_LIMIT)
+            left = deadline.remaining()
+            left = PAIR_TIME_LIMIT if left is None else min(left, PAIR_TIME_LIMIT)
             if self._feasible(pair[0], pair[1], extra[pair[0]], extra[pair[1]], left) is False:
                 self.strikes[pair] += 1
                 return True
         return False
 
     def pair_bound(
-        self, k: int, l: int, extras: tuple[np.ndarray, np.ndarray], top: float, clock
+        self, k: int, l: int, extras: tuple[np.ndarray, np.ndarray], top: float, deadline
     ) -> float:
         """A proved lower bound on ``e_k + e_l`` in every plan: the pair's own optimum.
 
@@ -116,7 +119,7 @@ class PairCache:
         level = levels.after(-1.0)
         while level is not None and level < top - 1e-9:
             for ek, el in levels.allocations(level):
-                left = clock.left()
+                left = deadline.remaining()
                 verdict = self._feasible(
                     k, l, ek, el, None if left is None else min(left, PAIR_TIME_LIMIT)
                 )
@@ -138,6 +141,7 @@ class PairCache:
             return self.known[key]
         if time_left is not None and time_left <= 0:
             return None
+        from dpcopt.deadline import Deadline
         from formulations.highs import run_highs
         from formulations.model import build_model
 
@@ -145,7 +149,7 @@ class PairCache:
         caps = np.array([self.alone[k] + ek, self.alone[l] + el])
         model = build_model(sub, self.tau, caps=caps, total=float(caps.sum()))
         run = run_highs(
-            model, integral=True, time_limit=time_left, mip_gap=1.0, interface="highspy"
+            model, integral=True, deadline=Deadline(time_left), mip_gap=1.0, interface="highspy"
         )
         self.solved += 1
         self.solve_time += run.solve_time

@@ -18,19 +18,20 @@ bound, and runs one of two strategies:
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 
 from dpcopt.graph import time_expanded_graphs
+from dpcopt.paths import cheapest_path
 from dpcopt.result import Outcome
 from formulations.highs import SolverRun, run_highs
 from formulations.levels import Levels, agent_extras
 from formulations.linear import LinearModel
 from formulations.model import build_model
 from formulations.pairs import MAX_PAIR_AGENTS, PairCache, interacting_pairs, team_bound
+from formulations.status import kind_of
 
-__all__ = ["Search", "Clock", "MAX_SPLIT", "MAX_SPLIT_LEVELS"]
+__all__ = ["Search", "MAX_SPLIT", "MAX_SPLIT_LEVELS"]
 
 MAX_SPLIT = 16  # allocations of one level solved one by one; more: one model for the level
 MAX_SPLIT_LEVELS = 6  # levels split into allocations before whole-level models take over
@@ -38,27 +39,14 @@ MAX_SPLIT_PAIRED = 400  # the same, when two-agent models prune the allocations 
 MAX_ENUMERATE = 20000  # allocations of one level worth listing at all
 
 
-class Clock:
-    """Seconds left of a method's time limit."""
-
-    def __init__(self, limit: float | None) -> None:
-        self.limit = limit
-        self.start = time.perf_counter()
-
-    def left(self) -> float | None:
-        return None if self.limit is None else self.limit - (time.perf_counter() - self.start)
-
-    def out(self) -> bool:
-        left = self.left()
-        return left is not None and left <= 0
-
-
 class Search:
     """State of one ``milp`` call: the best plan, the best proved bound, the models solved."""
 
-    def __init__(self, scenario, tau, alone, clock, gap, interface, progress) -> None:
-        self.scenario, self.tau, self.alone, self.clock = scenario, tau, alone, clock
-        self.gap, self.interface, self.progress = gap, interface, progress
+    def __init__(
+        self, scenario, tau, alone, deadline, gap, interface, progress, verbose=False
+    ) -> None:
+        self.scenario, self.tau, self.alone, self.deadline = scenario, tau, alone, deadline
+        self.gap, self.interface, self.progress, self.verbose = gap, interface, progress, verbose
         self.timed = scenario.cost == "time"
         self.floor = float(alone.sum())  # the independent bound: always proved
         self.lower = self.floor
@@ -71,6 +59,8 @@ class Search:
         self.raw = ""
         self.pair_cache: PairCache | None = None
         self.pair_bounds: dict[tuple[int, int], float] = {}
+        self.dp_pairs: dict[str, int] = {}
+        self.last_build = 0.0  # seconds the last model took to build
 
     def offer(self, paths: np.ndarray) -> bool:
         """A start plan: kept as the incumbent if the project's validator accepts it."""
@@ -103,19 +93,18 @@ class Search:
                 start_x = model.start_vector(self.best_paths)
             except ValueError:  # the incumbent lies outside this capped model
                 start_x = None
-        interface = self.interface
-        if interface == "auto":
-            # highspy for a start, and for the log (cvxpy's verbose output goes to stdout)
-            interface = "highspy" if start_x is not None or self.progress else "cvxpy"
-        left = self.clock.left()
+        # highspy unless cvxpy is asked for: it can be interrupted at the deadline
+        interface = "highspy" if self.interface == "auto" else self.interface
         run = run_highs(
             model,
             integral=True,
-            time_limit=None if left is None else max(left, 1e-3),
+            deadline=self.deadline,
             mip_gap=1.0 if any_plan else self.gap,
             start=start_x,
             interface=interface,
             progress=self.progress,
+            verbose=self.verbose,
+            label=f"milp {len(self.records) + 1}",
         )
         self.last_model, self.raw = model, run.raw_status
         self.solver_time += run.solve_time
@@ -167,6 +156,9 @@ class Search:
         return False
 
     def direct(self) -> None:
+        if self.deadline.expired():
+            self.state = "limit"
+            return
         model = build_model(self.scenario, self.tau)
         self._settle(self._solve(model, None), model, math.inf)
 
@@ -184,6 +176,15 @@ class Search:
             # Pair models rule allocations out cheaply: split far more before giving up.
             max_levels = math.inf
         level = levels.after(-1.0)  # 0: the independent bound itself
+        team = self._dp_pair_bounds()
+        if math.isinf(team):  # some pair has no joint plan: nor has the team (no HiGHS)
+            self.state = "infeasible"
+            return
+        if self.pair_bounds:
+            if self.pair_cache is not None:
+                max_split = MAX_SPLIT_PAIRED
+            if team > 1e-7:  # start at the strongest bound: lower levels are proved empty
+                level = levels.after(team - 1e-6)
         while level is not None:
             # Every plan costs at least floor + level: lower levels are settled.
             self.lower = max(self.lower, self._round(self.floor + level))
@@ -223,12 +224,42 @@ class Search:
         cache = self.pair_cache
         top = (self.best_cost - self.floor) if self.best_paths is not None else math.inf
         for k, l in cache.pairs:
-            if self.clock.out():
+            if self.deadline.expired():
                 break
-            self.pair_bounds[k, l] = cache.pair_bound(k, l, (extras[k], extras[l]), top, self.clock)
+            self.pair_bounds[k, l] = cache.pair_bound(
+                k, l, (extras[k], extras[l]), top, self.deadline
+            )
         if any(math.isinf(b) for b in self.pair_bounds.values()):
             return math.inf
         return team_bound(len(extras), self.pair_bounds)
+
+    def _no_time_to_build(self) -> bool:
+        """Model building cannot be interrupted: do not start one the deadline cannot hold."""
+        left = self.deadline.remaining()
+        return left is not None and left < self.last_build
+
+    def _dp_pair_bounds(self) -> float:
+        """Each conflicting pair's exact extra cost by the pair DP, and the team bound they imply.
+
+        Pairs whose own cheapest paths do not conflict have extra 0 exactly,
+        so this is every pair's optimum (skipped pairs bound nothing).
+        """
+        from dpcopt.bounds import pair_bounds
+
+        graphs = time_expanded_graphs(self.scenario, self.tau)
+        cells = np.stack(
+            [g.graph.cells[cheapest_path(g, self.scenario.cost).nodes] for g in graphs]
+        )
+        deltas, skipped = pair_bounds(
+            self.scenario, graphs, self.alone, cells, deadline=self.deadline
+        )
+        self.dp_pairs = {"computed": len(deltas), "skipped": skipped}
+        if any(math.isinf(d) for d in deltas.values()):
+            return math.inf
+        self.pair_bounds.update({p: d for p, d in deltas.items() if d > 1e-9})
+        team = team_bound(self.scenario.num_agents, self.pair_bounds)
+        self.lower = max(self.lower, self._round(self.floor + team))
+        return team
 
     def _meets_pairs(self, extra: tuple[float, ...]) -> bool:
         return all(extra[k] + extra[l] >= b - 1e-7 for (k, l), b in self.pair_bounds.items())
@@ -236,14 +267,18 @@ class Search:
     def _split(self, allocations: list[tuple[float, ...]], level: float) -> bool:
         """One model per allocation of ``level``; True when a plan (then optimal) is found."""
         for extra in allocations:
-            if self.clock.out():
+            if self.deadline.expired():
                 self.state = "limit"
                 return True
             if len(allocations) > 1 and self.pair_cache is not None:
-                if self.pair_cache.rules_out(extra, self.clock.left()):
+                if self.pair_cache.rules_out(extra, self.deadline):
                     continue
+            if self._no_time_to_build():
+                self.state = "limit"
+                return True
             caps = self.alone + np.array(extra)
             model = build_model(self.scenario, self.tau, caps=caps, total=self.floor + level)
+            self.last_build = model.build_time
             run = self._solve(model, level, any_plan=True)
             if run.kind == "optimal" and run.x is not None:
                 # Lower levels are empty, so this plan costs exactly floor + level.
@@ -261,6 +296,9 @@ class Search:
         Returns the level covered (all plans up to it are absent), or ``None``
         when the search is over.
         """
+        if self.deadline.expired() or self._no_time_to_build():
+            self.state = "limit"
+            return None
         top = max(level * 2.0, level + (1.0 if self.timed else 2.0))
         if self.best_paths is not None:
             top = min(top, self.best_cost - self.floor)
@@ -269,6 +307,7 @@ class Search:
         model = build_model(self.scenario, self.tau, caps=caps)
         if model.binding:
             model = build_model(self.scenario, self.tau, caps=caps, total=self.floor + top)
+        self.last_build = model.build_time
         run = self._solve(model, top)  # without caps that bind, this is the full model
         if run.kind == "optimal" and run.x is not None:
             bound = run.bound if run.bound is not None else run.objective
@@ -306,6 +345,32 @@ class Search:
             for k, a in enumerate(s.agents)
         ]
 
+    def _summary(self) -> str | None:
+        """What the models did, in words that agree with the status (no raw status alone)."""
+        n = len(self.records)
+        if not n:
+            if self.state == "optimal" and self.best_paths is not None:
+                return "the start plan meets the proved bound: no model needed"
+            return None
+        kinds: dict[str, int] = {}
+        for r in self.records:
+            kind = kind_of(r["raw_status"])
+            kinds[kind] = kinds.get(kind, 0) + 1
+        parts = []
+        if kinds.get("optimal"):
+            parts.append(f"{kinds['optimal']} with a plan")
+        if kinds.get("infeasible"):
+            what = "empty" if self.state != "infeasible" else "infeasible"
+            parts.append(f"{kinds['infeasible']} proved {what}")
+        if kinds.get("limit"):
+            parts.append(f"{kinds['limit']} stopped at the time limit")
+        if kinds.get("error"):
+            parts.append(f"{kinds['error']} with a solver error")
+        text = f"{_plural(n, 'model')} solved ({', '.join(parts)})"
+        if self.state == "optimal" and self.best_paths is not None:
+            text += "; no plan costs less than this one"
+        return text
+
     def outcome(self) -> Outcome:
         extra = {
             "independent_bound": self.floor,
@@ -320,12 +385,10 @@ class Search:
                 if self.pair_cache is not None
                 else {}
             ),
+            **({"pair_dp": self.dp_pairs} if self.dp_pairs else {}),
             **({"model": self.last_model.sizes()} if self.last_model is not None else {}),
         }
-        n = len(self.records)
-        message = (
-            f"{n} model{'s' if n != 1 else ''} solved, last HiGHS status {self.raw}" if n else None
-        )
+        message = self._summary()
         if self.state == "infeasible":
             return Outcome(
                 "infeasible", horizon=self.tau, message=_why_infeasible(message), extra=extra
@@ -340,6 +403,10 @@ class Search:
         )
         message = f"{note}; {message}" if message else note
         return Outcome(status, self.best_paths, lower, self.tau, message, extra)
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}{'s' if n != 1 else ''}"
 
 
 def _why_infeasible(raw: str | None) -> str:

@@ -37,8 +37,11 @@ def test_an_infeasible_relaxation_proves_infeasibility():
         horizon=3,
         communication=(CommunicationWindow(0, None, ((0, 1),), 2.0),),
     )
-    r = dpcopt.solve(s, method="lp", precheck=False)  # the LP's own proof, not the front door's
-    assert r.status == "infeasible" and "LP relaxation is infeasible" in r.message
+    r = dpcopt.solve(
+        s, method="lp", precheck=False
+    )  # the method's own checks, not the front door's
+    # its cheap endpoint check proves it before any LP is built
+    assert r.status == "infeasible" and "beyond the communication distance" in r.message
     assert dpcopt.solve(s, method="milp", precheck=False).status == "infeasible"
 
 

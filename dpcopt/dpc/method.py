@@ -63,6 +63,7 @@ def solve_dpc(
     delay: Any = 0,
     max_rounds: int = 500,
     backend: str = "simulated",
+    bound: bool = True,
 ) -> Outcome:
     """Distributed path consensus (paper section 4.3, eqs. 21-25).
 
@@ -138,6 +139,10 @@ def solve_dpc(
         ``{rounds: weight}``, drawn from ``seed``); the most rounds; and
         ``"simulated"`` (in-process, deterministic) or ``"processes"`` (one
         OS process per agent).
+    bound : bool
+        Spend a bounded share of the time (:data:`dpcopt.bounds.DEFAULT_BOUND_SHARE`
+        of the limit, else twice DPC's own time and at least 1 s) on a
+        stronger lower bound (:func:`dpcopt.bounds.team_bound`) for a valid plan.
 
     Returns
     -------
@@ -150,7 +155,8 @@ def solve_dpc(
     Examples
     --------
     Two agents swap ends of a corridor with a passing place (4 moves, MAPF
-    rules): one of them steps aside, two moves more than alone.
+    rules): one of them steps aside, two moves more than alone, and the pair bound
+    proves that optimal.
 
     >>> from dpcopt.scenario import Agent, GridMap, Scenario
     >>> s = Scenario(grid=GridMap.from_rows(["@@..@@", "......"]), moves=4, cost="time",
@@ -158,7 +164,7 @@ def solve_dpc(
     ...     agents=(Agent("a", (0, 1), (5, 1)), Agent("b", (5, 1), (0, 1))))
     >>> out = solve_dpc(s)
     >>> out.status, out.horizon, out.lower_bound, sorted(out.extra["agent_costs"])
-    ('feasible', 7, 10.0, [5.0, 7.0])
+    ('optimal', 7, 12.0, [5.0, 7.0])
     """
     settings = Settings(
         max_iterations=max_iterations,
@@ -222,7 +228,7 @@ def solve_dpc(
 
     bar = tqdm(desc="dpc", unit="it", file=sys.stderr, disable=not progress, leave=False)
     try:
-        return _run(
+        out = _run(
             scenario,
             settings,
             deadline,
@@ -234,6 +240,16 @@ def solve_dpc(
         )
     finally:
         bar.close()
+    if bound and out.status == "feasible":
+        from dpcopt.bounds import DEFAULT_BOUND_SHARE, MIN_BOUND_TIME, with_team_bound
+
+        spent = deadline.elapsed()
+        budget = max(MIN_BOUND_TIME, 2.0 * spent)
+        if time_limit is not None:
+            budget = min(budget, max(time_limit - spent, 0.0), DEFAULT_BOUND_SHARE * time_limit)
+        cost = float(sum(out.extra["agent_costs"]))
+        out = with_team_bound(scenario, out, plan_cost=cost, time_limit=budget)
+    return out
 
 
 def _run(
