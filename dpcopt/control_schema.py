@@ -412,10 +412,26 @@ def read_control(
         A load-time check: relations with a defaulted duration are left for
         later, when a plan may set it.
 
+    Returns
+    -------
+    Values
+        Every key of :data:`CONTROL` (sub-sections as nested :class:`Values`),
+        defaults filled in; ``given`` holds the keys ``raw`` set.
+
     Raises
     ------
     ScenarioError
         Names the file, the key (``control.reference.circle.radius``) and the value.
+
+    Examples
+    --------
+    >>> v = read_control(None)
+    >>> v["step"], v["duration"], v["r"], v["R"], v["topology"]
+    (0.01, 350.0, 1.0, 3.0, 'complete')
+    >>> read_control({"r": 2, "R": 1}, file="s.yaml")
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.ScenarioError: s.yaml: control.r: expected r < R = 1 (got 2.0)
     """
     if raw is not None and not isinstance(raw, Mapping):
         raise ScenarioError("expected a mapping", file=file, key="control", value=raw)
@@ -439,10 +455,34 @@ def check_control_section(
 ) -> None:
     """The load-time check of a scenario's ``control:`` section (every command runs it).
 
+    :func:`read_control` with ``checking=True``, its result dropped: relations
+    with a defaulted duration are left for ``simulate``, when a plan may set it.
+
+    Parameters
+    ----------
+    mapping : Any
+        The section as parsed (None: nothing to check).
+    file : str, optional
+        Named in errors.
+    agents : sequence of str, optional
+        The scenario's agents (None: agent names are not checked).
+    separation : float, default 0.0
+        ``constraints.separation`` (cells), the default of ``r`` with ``cell_size``.
+    base : str or Path, optional
+        The scenario's folder: ``topology.file`` must exist there (None: not checked).
+
     Raises
     ------
     ScenarioError
         For the first unknown key or bad value, naming file, key and value.
+
+    Examples
+    --------
+    >>> check_control_section({"gamma": 3}, file="s.yaml", agents=("a", "b"))
+    >>> check_control_section({"leader": "c"}, file="s.yaml", agents=("a", "b"))
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.ScenarioError: s.yaml: control.leader: unknown agent (expected one of a, b) (got 'c')
     """
     read_control(mapping, file=file, agents=agents, separation=separation, base=base, checking=True)
 
@@ -450,14 +490,52 @@ def check_control_section(
 def check_config_values(values: Mapping[str, Any]) -> Values:
     """Check and complete the :data:`CONFIG_ATTRIBUTES` of a config built in code.
 
-    ``None`` takes the documented default. Raises ``TypeError`` /
-    ``ValueError`` naming the attribute (``r: expected r < R = 1 (got 2.0)``).
+    ``None`` takes the documented default.
+
+    Parameters
+    ----------
+    values : Mapping of str to Any
+        Attribute values; only the names in :data:`CONFIG_ATTRIBUTES` are
+        read, and a missing one counts as None.
+
+    Returns
+    -------
+    Values
+        Every name in :data:`CONFIG_ATTRIBUTES`, checked and converted (or
+        defaulted); ``given`` holds those that were not None.
+
+    Raises
+    ------
+    TypeError or ValueError
+        Naming the attribute (``r: expected r < R = 1 (got 2.0)``).
+
+    Examples
+    --------
+    >>> v = check_config_values({"gamma": 3})
+    >>> v["gamma"], v["R"], v["record_every"], v["settle_time"]
+    (3.0, 3.0, 10, None)
+    >>> check_config_values({"r": 2.0, "R": 1.0})
+    Traceback (most recent call last):
+    ...
+    ValueError: r: expected r < R = 1 (got 2.0)
     """
     given = {k: values.get(k) for k in CONFIG_ATTRIBUTES}
     return check_code(CONTROL, given)
 
 
 def markdown_table() -> str:
-    """The key table of ``docs/control.md``, generated from :data:`CONTROL`."""
+    """The key table of ``docs/control.md``, generated from :data:`CONTROL`.
+
+    Returns
+    -------
+    str
+        A Markdown table (header, rule, one row per key; sub-section keys as
+        ``plan.speed``), ending in a newline.
+
+    Examples
+    --------
+    >>> markdown_table().splitlines()[2]
+    '| `dimension` | 2 or 3 | `2` | In 3-D the start cells are at depth 0. |'
+    """
     head = ["| key | value | default | meaning |", "|---|---|---|---|"]
     return "\n".join(head + markdown_rows(CONTROL)) + "\n"
