@@ -34,6 +34,37 @@ def pack(position: np.ndarray, velocity: np.ndarray, estimate: np.ndarray) -> np
     """Stack ``eta``, ``V``, ``eta_hat`` (each ``(K, d)``) into a new ``(3, K, d)`` state.
 
     The state's order is ``(eta, eta_hat, V)`` (see the module docstring).
+
+    Parameters
+    ----------
+    position : numpy.ndarray
+        True positions ``eta``, shape ``(K, d)`` (m).
+    velocity : numpy.ndarray
+        Velocities ``V``, shape ``(K, d)`` (m/s).
+    estimate : numpy.ndarray
+        Estimated positions ``eta_hat``, shape ``(K, d)`` (m).
+
+    Returns
+    -------
+    numpy.ndarray
+        A new float array of shape ``(3, K, d)``: ``[eta, eta_hat, V]``
+        (indices :data:`POSITION`, :data:`ESTIMATE`, :data:`VELOCITY`).
+
+    Raises
+    ------
+    ValueError
+        When the three arrays differ in shape or are not two-dimensional.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> S = pack(np.zeros((1, 2)), np.ones((1, 2)), np.full((1, 2), 2.0))
+    >>> S[ESTIMATE].tolist(), S[VELOCITY].tolist()
+    ([[2.0, 2.0]], [[1.0, 1.0]])
+    >>> pack(np.zeros(2), np.zeros(2), np.zeros(2))
+    Traceback (most recent call last):
+    ...
+    ValueError: expected three (K, d) arrays of one shape, got [(2,)]
     """
     shapes = {np.shape(position), np.shape(velocity), np.shape(estimate)}
     if len(shapes) != 1 or len(np.shape(position)) != 2:
@@ -42,7 +73,27 @@ def pack(position: np.ndarray, velocity: np.ndarray, estimate: np.ndarray) -> np
 
 
 def double_integrator(state: np.ndarray, thrust: np.ndarray) -> np.ndarray:
-    """``(d eta/dt, dV/dt) = (V, T)`` of eq. (5), as a ``(2, K, d)`` array."""
+    """``(d eta/dt, dV/dt) = (V, T)`` of eq. (5), as a ``(2, K, d)`` array.
+
+    Parameters
+    ----------
+    state : numpy.ndarray
+        The ``(3, K, d)`` state (see :func:`pack`); only ``state[VELOCITY]`` is read.
+    thrust : numpy.ndarray
+        The thrust (acceleration) ``T``, shape ``(K, d)`` (m/s^2).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``[V, T]``, shape ``(2, K, d)``: the rates of position and velocity.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> S = pack(np.zeros((1, 2)), np.ones((1, 2)), np.zeros((1, 2)))
+    >>> double_integrator(S, np.array([[0.0, -1.0]])).tolist()
+    [[[1.0, 1.0]], [[0.0, -1.0]]]
+    """
     return np.stack([state[VELOCITY], thrust])
 
 
@@ -59,6 +110,23 @@ def linear_closed_loop(
 
     so ``dx/dt = A x + c`` with ``c = (0, 0, (L + B) eta_d)``. ``B =
     diag(pinning)`` ties the pinned agents (the leader) to their reference.
+
+    Parameters
+    ----------
+    laplacian : numpy.ndarray
+        The graph Laplacian ``L``, shape ``(K, K)``.
+    pinning : numpy.ndarray
+        The pinning gains ``b_k``, shape ``(K,)`` (``B = diag(pinning)``).
+    gamma : float
+        The velocity gain of eq. (19).
+    l0 : float
+        The estimator gain of eq. (13).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``A``, shape ``(3K, 3K)``, acting on ``(eta, eta_hat, V)`` of one
+        coordinate.
 
     Examples
     --------

@@ -41,6 +41,32 @@ def estimator_rate(
 
     ``sum_l a_kl [(eta_hat_l - eta_hat_k) - (eta_l - eta_k)] = -(L e)_k``
     with ``e = eta_hat - eta``, so one matrix product does it.
+
+    Parameters
+    ----------
+    velocity : numpy.ndarray
+        Velocities ``V``, shape ``(K, d)`` (m/s).
+    estimate : numpy.ndarray
+        Estimated positions ``eta_hat``, shape ``(K, d)`` (m).
+    position : numpy.ndarray
+        True positions ``eta``, shape ``(K, d)`` (m).
+    laplacian : numpy.ndarray
+        The Laplacian ``L`` of the communication graph, shape ``(K, K)``.
+    l0 : float
+        The estimator gain.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``V - l0 L (eta_hat - eta)``, shape ``(K, d)`` (m/s).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> L = np.array([[1.0, -1.0], [-1.0, 1.0]])
+    >>> estimator_rate(np.zeros((2, 1)), np.array([[1.0], [0.0]]), np.zeros((2, 1)), L,
+    ...                l0=2.0).tolist()
+    [[-2.0], [2.0]]
     """
     return velocity - l0 * (laplacian @ (estimate - position))
 
@@ -48,8 +74,25 @@ def estimator_rate(
 def left_null_vector(laplacian: np.ndarray, *, tol: float = 1e-9) -> np.ndarray:
     """``w >= 0`` with ``w^T L = 0`` and ``sum(w) = 1``.
 
-    Raises ``ValueError`` when the zero eigenvalue is not simple, i.e. the
-    graph has no directed spanning tree and no common offset exists.
+    Parameters
+    ----------
+    laplacian : numpy.ndarray
+        The Laplacian ``L``, shape ``(K, K)``.
+    tol : float, default 1e-9
+        Relative tolerance of the null space (``rcond`` of
+        :func:`scipy.linalg.null_space`); entries of ``w`` below it in absolute
+        value are set to 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``w``, shape ``(K,)``, summing to 1.
+
+    Raises
+    ------
+    ValueError
+        When the zero eigenvalue is not simple, i.e. the graph has no directed
+        spanning tree and no common offset exists.
 
     Examples
     --------
@@ -71,7 +114,33 @@ def left_null_vector(laplacian: np.ndarray, *, tol: float = 1e-9) -> np.ndarray:
 
 
 def estimation_offset(laplacian: np.ndarray, initial_error: np.ndarray) -> np.ndarray:
-    """The common limit ``w^T e(0)`` (``(d,)``) of every agent's estimation error."""
+    """The common limit ``w^T e(0)`` (``(d,)``) of every agent's estimation error.
+
+    Parameters
+    ----------
+    laplacian : numpy.ndarray
+        The Laplacian ``L``, shape ``(K, K)``; its graph must have a directed
+        spanning tree.
+    initial_error : numpy.ndarray
+        ``e(0) = eta_hat(0) - eta(0)``, shape ``(K, d)`` (m).
+
+    Returns
+    -------
+    numpy.ndarray
+        The offset every ``e_k(t)`` tends to, shape ``(d,)`` (m).
+
+    Raises
+    ------
+    ValueError
+        From :func:`left_null_vector`, when no directed spanning tree exists.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> L = np.array([[1.0, -1.0], [-1.0, 1.0]])
+    >>> estimation_offset(L, np.array([[3.0, 0.0], [-1.0, 2.0]])).round(12).tolist()
+    [1.0, 1.0]
+    """
     return left_null_vector(laplacian) @ np.asarray(initial_error, dtype=float)
 
 
@@ -79,6 +148,22 @@ def estimation_error(
     laplacian: np.ndarray, initial_error: np.ndarray, t: float, *, l0: float
 ) -> np.ndarray:
     """Closed form ``e(t) = expm(-l0 L t) e(0)`` of eq. (15), ``(K, d)``.
+
+    Parameters
+    ----------
+    laplacian : numpy.ndarray
+        The Laplacian ``L``, shape ``(K, K)`` (fixed over ``[0, t]``).
+    initial_error : numpy.ndarray
+        ``e(0) = eta_hat(0) - eta(0)``, shape ``(K, d)`` (m).
+    t : float
+        Time (s).
+    l0 : float
+        The estimator gain.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``e(t)``, shape ``(K, d)`` (m).
 
     Examples
     --------

@@ -37,7 +37,28 @@ __all__ = ["linear_input", "saturate", "gamma_threshold"]
 
 
 def linear_input(laplacian: np.ndarray, pinning: np.ndarray, z: np.ndarray) -> np.ndarray:
-    """``-(L + diag(b)) z`` for the combined error ``z`` (``(K, d)``)."""
+    """``-(L + diag(b)) z`` for the combined error ``z`` (``(K, d)``).
+
+    Parameters
+    ----------
+    laplacian : numpy.ndarray
+        The Laplacian ``L``, shape ``(K, K)``.
+    pinning : numpy.ndarray
+        The pinning gains ``b``, shape ``(K,)``.
+    z : numpy.ndarray
+        ``(eta_hat - eta_d) + gamma (V - v_d)``, shape ``(K, d)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        The linear part of the thrust, shape ``(K, d)`` (m/s^2).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> linear_input(np.zeros((1, 1)), np.array([2.0]), np.array([[1.0, -1.0]])).tolist()
+    [[-2.0, 2.0]]
+    """
     return -(np.asarray(laplacian) @ z) - np.asarray(pinning)[:, None] * z
 
 
@@ -46,6 +67,19 @@ def saturate(thrust: np.ndarray, limit: float | None) -> np.ndarray:
 
     Saturation voids the no-collision guarantee: near the barrier the
     potential's push is capped like any other.
+
+    Parameters
+    ----------
+    thrust : numpy.ndarray
+        The thrusts ``T_k``, shape ``(K, d)`` (m/s^2).
+    limit : float or None
+        The largest norm allowed (m/s^2); None: no saturation.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``thrust`` itself when ``limit`` is None, else a new ``(K, d)`` array
+        whose rows have norm ``<= limit``.
 
     Examples
     --------
@@ -68,7 +102,28 @@ def gamma_threshold(matrix: np.ndarray, *, tol: float = 1e-9) -> float:
     at ``beta = 0``); 0 when they are all real. ``M`` is the Laplacian ``L``
     (pure consensus) or ``L + B`` (a pinned leader), which is why the zeros and
     real parts are found here with a tolerance, not over the SCCs of a topology.
-    Returns ``inf`` when some nonzero ``mu`` has ``Re mu >= 0`` (no gamma works).
+
+    Parameters
+    ----------
+    matrix : numpy.ndarray
+        ``M``, shape ``(K, K)``.
+    tol : float, default 1e-9
+        Eigenvalues with ``|mu|`` (and imaginary parts with ``|Im mu|``) below
+        ``tol * max(1, max |mu|)`` count as zero.
+
+    Returns
+    -------
+    float
+        ``gamma*``: 0 when every nonzero ``mu`` is real (and negative);
+        ``inf`` when some nonzero ``mu`` has ``Re mu >= 0`` (no gamma works).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> gamma_threshold(np.array([[1.0, -1.0], [-1.0, 1.0]]))
+    0.0
+    >>> gamma_threshold(np.array([[-1.0]]))
+    inf
     """
     mu = -np.linalg.eigvals(np.asarray(matrix, dtype=float))
     scale = max(1.0, float(np.max(np.abs(mu)))) if mu.size else 1.0

@@ -20,5 +20,23 @@ __all__ = ["cells_to_metres"]
 
 
 def cells_to_metres(cells: np.ndarray, cell_size: float) -> np.ndarray:
-    """Cell ``(x, y)`` -> the centre of the cell in metres: ``((x + 0.5) c, (y + 0.5) c)``."""
+    """Cell ``(x, y)`` -> the centre of the cell in metres: ``((x + 0.5) c, (y + 0.5) c)``.
+
+    Parameters
+    ----------
+    cells : array_like
+        Integer cell coordinates, any shape (typically ``(n, 2)``).
+    cell_size : float
+        Metres per cell ``c``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Float array of the same shape: the cell centres (m).
+
+    Examples
+    --------
+    >>> cells_to_metres([3, 4], 1.0).tolist()
+    [3.5, 4.5]
+    """
     return (np.asarray(cells, dtype=float) + 0.5) * float(cell_size)
