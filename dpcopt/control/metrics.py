@@ -42,6 +42,21 @@ _CHUNK = 256
 def approach_time(t: np.ndarray, error: np.ndarray, tolerance: float) -> float | None:
     """First ``t[i]`` from which ``error[i:] <= tolerance`` throughout.
 
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times (s), shape ``(n,)``, increasing.
+    error : numpy.ndarray
+        An error per sample (m), shape ``(n,)`` (e.g. ``max_k ||e_k||``).
+    tolerance : float
+        The error at or below which the team counts as arrived (m).
+
+    Returns
+    -------
+    float or None
+        That time (``t[0]`` when the error never exceeds the tolerance);
+        None when the last sample is above it.
+
     Examples
     --------
     >>> import numpy as np
@@ -59,7 +74,26 @@ def approach_time(t: np.ndarray, error: np.ndarray, tolerance: float) -> float |
 def pair_distance_range(position: np.ndarray) -> tuple[float, float, float, float]:
     """``(min, max)`` over samples and pairs, and the nearest-neighbour ``(min, max)``.
 
-    ``position`` is ``(n, K, d)``, ``K >= 2``; computed in chunks of samples.
+    Computed in chunks of samples.
+
+    Parameters
+    ----------
+    position : numpy.ndarray
+        True positions (m), shape ``(n, K, d)``, ``K >= 2``.
+
+    Returns
+    -------
+    tuple of float
+        ``(min, max, nn_min, nn_max)`` (m): the smallest and largest distance
+        between two agents over all samples, and the smallest and largest
+        distance from an agent to its nearest neighbour.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> p = np.array([[[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]]])
+    >>> pair_distance_range(p)
+    (1.0, 3.0, 1.0, 2.0)
     """
     n, k, _ = position.shape
     lo = nn_lo = math.inf
@@ -115,7 +149,24 @@ def _estimation(result: SimulationResult) -> dict[str, Any]:
 
 
 def run_metrics(result: SimulationResult) -> dict[str, Any]:
-    """Everything ``dpcopt simulate --json`` reports (JSON-ready with :func:`jsonable`)."""
+    """Everything ``dpcopt simulate --json`` reports (JSON-ready with :func:`jsonable`).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A finished run (see the module docstring for each quantity's definition).
+
+    Returns
+    -------
+    dict of str to Any
+        Keys include ``tracking_error`` (per agent ``[t, e_x, e_y(, e_z)]``
+        rows at ``tracking_times``), ``approach_time``, ``min_distance``
+        (None for one agent), ``breaches``, ``min_obstacle_clearance`` (None
+        without obstacles), the estimation quantities (``gamma_threshold``
+        and the predicted offset only for a fixed :class:`Topology`), and the
+        run's counters (``steps``, ``evaluations``, ``wall_time``, ...);
+        floats may be ``inf``.
+    """
     cfg = result.config
     t = result.t
     err = result.tracking_error()

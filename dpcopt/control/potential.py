@@ -44,6 +44,26 @@ def _check_radii(R: float, r: float) -> None:
 def potential(x: np.ndarray, *, R: float, r: float) -> np.ndarray:
     """``V_kl`` of eq. (17) for separation vectors ``x`` (last axis: coordinates).
 
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Separation vectors (m), shape ``(..., d)``.
+    R : float
+        Detection radius (m): the potential is 0 for ``||x|| >= R``.
+    r : float
+        Safe distance (m), ``0 < r < R``: the potential is infinite at and
+        inside it.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``V`` (dimensionless), shape ``x.shape[:-1]``; ``inf`` where ``||x|| <= r``.
+
+    Raises
+    ------
+    ValueError
+        Unless ``0 < r < R``.
+
     Examples
     --------
     >>> import numpy as np
@@ -62,6 +82,21 @@ def gradient_factor(s: np.ndarray, R2: float, r2: float) -> np.ndarray:
     Valid for ``s > r2``; ``min(s - R2, 0)`` makes it exactly 0 for ``s >= R2``
     without a mask. ``g <= 0``: the force ``-g x`` pushes the two apart.
 
+    Parameters
+    ----------
+    s : numpy.ndarray
+        Squared separations ``||x||^2`` (m^2), any shape.
+    R2 : float
+        ``R^2``, the squared detection radius (m^2).
+    r2 : float
+        ``r^2``, the squared safe distance (m^2), ``< R2``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``g(s) = 4 (R2 - r2) min(s - R2, 0) / (s - r2)^3``, same shape as ``s``
+        (meaningless for ``s <= r2``).
+
     Examples
     --------
     >>> import numpy as np
@@ -75,7 +110,25 @@ def gradient_factor(s: np.ndarray, R2: float, r2: float) -> np.ndarray:
 def potential_gradient(x: np.ndarray, *, R: float, r: float) -> np.ndarray:
     """``dV_kl / d eta_hat_k`` of eq. (18) for separation vectors ``x``.
 
-    ``nan`` where ``||x|| <= r`` (inside the barrier).
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Separation vectors (m), shape ``(..., d)``.
+    R : float
+        Detection radius (m).
+    r : float
+        Safe distance (m), ``0 < r < R``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``g(||x||^2) x``, same shape as ``x``; 0 where ``||x|| >= R``, ``nan``
+        where ``||x|| <= r`` (inside the barrier).
+
+    Raises
+    ------
+    ValueError
+        Unless ``0 < r < R``.
 
     Examples
     --------
@@ -156,6 +209,32 @@ class Obstacles:
         """From ``(centre, radius)`` and ``(lo, hi)`` with 2 or ``dimension`` coordinates.
 
         A 2-coordinate obstacle in 3-D extends through every depth.
+
+        Parameters
+        ----------
+        dimension : int
+            ``d``, 2 or 3.
+        circles : sequence of (centre, radius), default ()
+            Round obstacles: a centre of 2 or ``d`` coordinates (m) and a radius (m).
+        boxes : sequence of (lo, hi), default ()
+            Axis-aligned boxes: opposite corners of 2 or ``d`` coordinates (m).
+
+        Returns
+        -------
+        Obstacles
+            The obstacles, round ones first.
+
+        Raises
+        ------
+        ValueError
+            From construction: a non-positive radius, a box with ``hi < lo``,
+            or coordinates that are not finite.
+
+        Examples
+        --------
+        >>> o = Obstacles.build(3, circles=[((0.0, 0.0), 1.0)])
+        >>> o.axes.tolist(), len(o), o.dimension
+        ([[1.0, 1.0, 0.0]], 1, 3)
         """
         d = int(dimension)
         centres, radii, axes, lo, hi = [], [], [], [], []
@@ -192,7 +271,27 @@ class Obstacles:
         return self.num_round + self.num_boxes
 
     def vectors(self, points: np.ndarray) -> np.ndarray:
-        """``(K, M, d)``: from each obstacle's nearest point to each point (0 inside a box)."""
+        """``(K, M, d)``: from each obstacle's nearest point to each point (0 inside a box).
+
+        Parameters
+        ----------
+        points : numpy.ndarray
+            Positions (m), shape ``(K, d)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape ``(K, M, d)`` with ``M = len(self)``, round obstacles first:
+            ``p - proj(p)``, the ``x`` of the obstacle potential (only the
+            ``axes`` coordinates of a round obstacle count).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> o = Obstacles.build(2, circles=[((0.0, 0.0), 1.0)], boxes=[((3.0, -1.0), (4.0, 1.0))])
+        >>> o.vectors(np.array([[2.0, 0.0]])).tolist()
+        [[[1.0, 0.0], [-1.0, 0.0]]]
+        """
         p = np.asarray(points, dtype=float)[:, None, :]
         dv = (p - self.centres[None]) * self.axes[None]
         dist = np.sqrt(np.sum(dv * dv, axis=-1, keepdims=True))
@@ -201,7 +300,25 @@ class Obstacles:
         return np.concatenate([round_x, box_x], axis=1)
 
     def clearance(self, points: np.ndarray) -> np.ndarray:
-        """``(K, M)`` signed distance from each point to each obstacle (< 0 inside)."""
+        """``(K, M)`` signed distance from each point to each obstacle (< 0 inside).
+
+        Parameters
+        ----------
+        points : numpy.ndarray
+            Positions (m), shape ``(K, d)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape ``(K, M)`` (m), round obstacles first: the distance to the
+            surface outside, minus the depth inside.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> Obstacles.build(2, circles=[((0.0, 0.0), 2.0)]).clearance(np.array([[0.5, 0.0]])).tolist()
+        [[-1.5]]
+        """
         p = np.asarray(points, dtype=float)[:, None, :]
         dv = (p - self.centres[None]) * self.axes[None]
         round_c = np.sqrt(np.sum(dv * dv, axis=-1)) - self.radii[None]
