@@ -49,6 +49,18 @@ _MISSING = object()
 class ConfigError(ValueError):
     """An invariant of :class:`ControlConfig` broken: names the attribute.
 
+    A :class:`ValueError`, so code that catches those catches this too.
+
+    Parameters
+    ----------
+    attribute : str
+        The attribute of :class:`ControlConfig` at fault; kept as ``attribute``.
+    reason : str
+        What was expected; kept as ``reason``.
+    value : Any, optional
+        The offending value, shown in the message; kept as ``value``
+        (``has_value`` says whether one was given).
+
     Examples
     --------
     >>> str(ConfigError("leader", "expected an agent index", 5))
@@ -125,6 +137,30 @@ class ControlConfig:
         Free-form provenance (cell size, reference description...), reported.
     source : str or None
         The scenario file, for messages.
+
+    Raises
+    ------
+    TypeError or ValueError
+        (:class:`ConfigError` for most invariants) naming the attribute: a
+        wrong shape, a value out of bounds, a topology whose agents differ
+        from ``names``, or (with ``avoidance``) agents that start within ``r``
+        of each other or within ``obstacle_r`` of an obstacle.
+
+    Examples
+    --------
+    >>> from dpcopt.control.references import Desired, PiecewiseLinearReference
+    >>> from dpcopt.formation.topology import Topology
+    >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+    >>> cfg = ControlConfig(names=("a", "b"), position=[[0, 0], [0, 3]],
+    ...     desired=Desired(ref, [[0, 0], [0, 3]]), topology=Topology.complete(("a", "b")),
+    ...     gamma=3.0, duration=2.0, step=0.05)
+    >>> cfg.num_steps, cfg.record_every, cfg.obstacle_r, cfg.feedforward.tolist()
+    (40, 2, 1.0, [True, False])
+    >>> ControlConfig(names=("a", "b"), position=[[0, 0], [0, 0.5]],
+    ...     desired=Desired(ref, [[0, 0], [0, 3]]), topology=Topology.complete(("a", "b")))
+    Traceback (most recent call last):
+    ...
+    dpcopt.control.config.ConfigError: position: agents a and b start 0.5 m apart, expected more than r = 1 (got ['a', 'b'])
     """
 
     names: tuple[str, ...]
@@ -268,7 +304,28 @@ class ControlConfig:
         return int(round(self.duration / self.step))
 
     def describe(self) -> dict[str, Any]:
-        """Every parameter of the run, JSON-ready (for reports)."""
+        """Every parameter of the run, JSON-ready (for reports).
+
+        Returns
+        -------
+        dict of str to Any
+            Agents, leader (by name), dimension, the scalar attributes of
+            :data:`~dpcopt.control_schema.CONFIG_ATTRIBUTES`, pinning,
+            feedforward, the initial state (``initial_estimate_error`` as
+            ``estimate - position``), offsets, the topology (adjacency, schedule
+            or range), the obstacles, and then ``parameters``.
+
+        Examples
+        --------
+        >>> from dpcopt.control.references import Desired, PiecewiseLinearReference
+        >>> from dpcopt.formation.topology import Topology
+        >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+        >>> cfg = ControlConfig(names=("a",), position=[[1, 0]], desired=Desired(ref, [[0, 0]]),
+        ...     topology=Topology.complete(("a",)))
+        >>> d = cfg.describe()
+        >>> d["leader"], d["topology"], d["obstacles"]
+        ('a', {'adjacency': [[0.0]]}, {'round': [], 'boxes': []})
+        """
         spec = self.topology
         if isinstance(spec, RangeTopology):
             topo: Any = {

@@ -31,11 +31,45 @@ __all__ = ["Reference", "CircleReference", "PiecewiseLinearReference", "Desired"
 
 
 class Reference(Protocol):
-    """Anything with ``at(t) -> (position, velocity, acceleration)``."""
+    """Anything with ``at(t) -> (position, velocity, acceleration)``.
+
+    A :class:`typing.Protocol`: not instantiated, only implemented (by
+    :class:`CircleReference` and :class:`PiecewiseLinearReference`).
+
+    Parameters
+    ----------
+    *args, **kwargs
+        Unused: a protocol class cannot be instantiated.
+
+    Attributes
+    ----------
+    dimension : int
+        ``d``, the number of coordinates (2 or 3).
+
+    Examples
+    --------
+    >>> c = CircleReference(centre=(0.0, 0.0), radius=1.0, period=1.0)
+    >>> isinstance(c.dimension, int), len(c.at(0.0))
+    (True, 3)
+    """
 
     dimension: int
 
-    def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+    def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position (m), velocity (m/s) and acceleration (m/s^2) at time ``t`` (s).
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(position, velocity, acceleration)``, each ``(d,)`` (or
+            ``(K, d)`` for one path per agent).
+        """
+        ...
 
 
 @dataclass(frozen=True)
@@ -50,8 +84,22 @@ class CircleReference:
         > 0, metres.
     period : float
         > 0, seconds per lap.
-    phase : float
+    phase : float, default 0.0
         Angle at ``t = 0``, radians (0: on the +x side of the centre).
+    clockwise : bool, default False
+        Travel clockwise (seen from +z) instead of counter-clockwise.
+
+    Raises
+    ------
+    ValueError
+        A centre without 2 or 3 finite coordinates, or a radius or period that
+        is not a finite number > 0.
+
+    Examples
+    --------
+    >>> c = CircleReference(centre=(1.0, 0.0, -5.0), radius=2.0, period=10.0, clockwise=True)
+    >>> c.dimension, round(c.speed, 6), c.at(0.0)[0].tolist()
+    (3, 1.256637, [3.0, 0.0, -5.0])
     """
 
     centre: tuple[float, ...]
@@ -79,6 +127,25 @@ class CircleReference:
         return 2.0 * math.pi * self.radius / self.period
 
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position (m), velocity (m/s) and acceleration (m/s^2) at time ``t``, each ``(d,)``.
+
+        Parameters
+        ----------
+        t : float
+            Time (s); any real (the circle repeats every ``period``).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(position, velocity, acceleration)``; in 3-D the depth
+            coordinate is the centre's, with zero velocity and acceleration.
+
+        Examples
+        --------
+        >>> c = CircleReference(centre=(0.0, 0.0), radius=1.0, period=4.0)
+        >>> [(v.round(6) + 0.0).tolist() for v in c.at(0.0)]
+        [[1.0, 0.0], [0.0, 1.570796], [-2.467401, 0.0]]
+        """
         w = (-1.0 if self.clockwise else 1.0) * 2.0 * math.pi / self.period
         a = w * t + self.phase
         c, s, rho = math.cos(a), math.sin(a), self.radius
@@ -98,10 +165,23 @@ class PiecewiseLinearReference:
     times : (n,) array
         Strictly increasing, ``times[0] = 0``.
     points : (n, d) or (K, n, d) array
-        One path, or one path per agent (all with the same times).
+        One path, or one path per agent (all with the same times), metres;
+        ``d`` is 2 or 3.
 
     The acceleration is 0 (it is a sum of impulses at the corners, which no
     vehicle can follow; the feedback absorbs them).
+
+    Raises
+    ------
+    ValueError
+        Times not strictly increasing from 0, points of the wrong shape, or
+        points that are not finite.
+
+    Examples
+    --------
+    >>> ref = PiecewiseLinearReference([0.0, 2.0], [[0.0, 0.0], [2.0, 0.0]])
+    >>> ref.at(1.0)[0].tolist(), ref.end_time
+    ([1.0, 0.0], 2.0)
     """
 
     times: np.ndarray
@@ -129,7 +209,30 @@ class PiecewiseLinearReference:
     def waypoints(
         cls, points: Sequence[Sequence[float]], *, speed: float
     ) -> PiecewiseLinearReference:
-        """Visit ``points`` in order at constant ``speed`` (repeated points are merged)."""
+        """Visit ``points`` in order at constant ``speed`` (repeated points are merged).
+
+        Parameters
+        ----------
+        points : sequence of sequence of float
+            The waypoints (m), ``(n, d)``; the first is held at ``t = 0``.
+        speed : float
+            Speed along the polyline (m/s), finite and > 0.
+
+        Returns
+        -------
+        PiecewiseLinearReference
+            Reaching each point after its distance along the path divided by ``speed``.
+
+        Raises
+        ------
+        ValueError
+            No points, or a speed that is not a finite number > 0.
+
+        Examples
+        --------
+        >>> PiecewiseLinearReference.waypoints([(0, 0), (0, 0), (3, 4)], speed=2.0).times.tolist()
+        [0.0, 2.5]
+        """
         p = np.array(points, dtype=float)
         if p.ndim != 2 or len(p) < 1:
             raise ValueError("expected a list of points")
@@ -142,7 +245,30 @@ class PiecewiseLinearReference:
 
     @classmethod
     def uniform(cls, points: np.ndarray, *, step_time: float) -> PiecewiseLinearReference:
-        """Point ``i`` at ``i * step_time`` (a plan: ``(K, tau + 1, d)`` or ``(tau + 1, d)``)."""
+        """Point ``i`` at ``i * step_time`` (a plan: ``(K, tau + 1, d)`` or ``(tau + 1, d)``).
+
+        Parameters
+        ----------
+        points : numpy.ndarray
+            Positions (m), ``(n, d)`` or ``(K, n, d)``.
+        step_time : float
+            Seconds between consecutive points, finite and > 0.
+
+        Returns
+        -------
+        PiecewiseLinearReference
+            With ``times = [0, step_time, 2 step_time, ...]``.
+
+        Raises
+        ------
+        ValueError
+            A step time that is not a finite number > 0 (or bad points).
+
+        Examples
+        --------
+        >>> PiecewiseLinearReference.uniform([[0, 0], [1, 0]], step_time=0.5).at(0.25)[0].tolist()
+        [0.5, 0.0]
+        """
         if not (step_time > 0 and math.isfinite(step_time)):
             raise ValueError(f"expected step_time > 0, got {step_time!r}")
         n = np.shape(points)[-2]
@@ -157,6 +283,26 @@ class PiecewiseLinearReference:
         return float(self.times[-1])
 
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position (m), velocity (m/s) and (zero) acceleration at time ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time (s); before 0 the first segment is extrapolated backwards,
+            after :attr:`end_time` the last point is held at zero velocity.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(position, velocity, acceleration)``, each ``(d,)`` for one path
+            or ``(K, d)`` for one per agent.
+
+        Examples
+        --------
+        >>> ref = PiecewiseLinearReference([0.0, 1.0], [[0.0, 0.0], [1.0, 1.0]])
+        >>> [v.tolist() for v in ref.at(0.5)]
+        [[0.5, 0.5], [1.0, 1.0], [0.0, 0.0]]
+        """
         times = self.times
         i = int(np.searchsorted(times, t, side="right")) - 1
         if i < 0:
@@ -177,7 +323,19 @@ class Desired:
         One trajectory (formation mode) or one per agent (``points`` of shape
         ``(K, n, d)``: agents tracking their own planned paths).
     offsets : (K, d) array
-        Formation offsets (zeros when every agent tracks its own path).
+        Formation offsets (m) (zeros when every agent tracks its own path).
+
+    Raises
+    ------
+    ValueError
+        Offsets that are not ``(K, reference.dimension)``.
+
+    Examples
+    --------
+    >>> ref = PiecewiseLinearReference.waypoints([(1.0, 1.0)], speed=1.0)
+    >>> d = Desired(ref, [[0.0, 0.0], [-2.0, 0.0]])
+    >>> d.num_agents, d.at(0.0)[0].tolist()
+    (2, [[1.0, 1.0], [-1.0, 1.0]])
     """
 
     reference: Reference
@@ -197,6 +355,25 @@ class Desired:
         return int(self.offsets.shape[0])
 
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Position ``(K, d)``; velocity and acceleration ``(d,)`` or ``(K, d)``."""
+        """Position ``(K, d)``; velocity and acceleration ``(d,)`` or ``(K, d)``.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(eta_d, v_d, a_d)``: the desired positions (m, ``(K, d)``) and
+            the reference's velocity (m/s) and acceleration (m/s^2), shared by
+            every agent (``(d,)``) or per agent (``(K, d)``).
+
+        Examples
+        --------
+        >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0), (2.0, 0.0)], speed=1.0)
+        >>> [v.tolist() for v in Desired(ref, [[0.0, 1.0]]).at(1.0)]
+        [[[1.0, 1.0]], [1.0, 0.0], [0.0, 0.0]]
+        """
         p, v, a = self.reference.at(t)
         return self.offsets + p, v, a

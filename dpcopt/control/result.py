@@ -54,6 +54,22 @@ class SimulationResult:
         barrier, neighbour-list rebuilds, topology changes.
     wall_time : float
         Seconds spent integrating.
+
+    Raises
+    ------
+    ValueError
+        A trajectory array whose shape is not ``(len(t), len(names), config.dimension)``.
+
+    Examples
+    --------
+    >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference, simulate
+    >>> from dpcopt.formation.topology import Topology
+    >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+    >>> run = simulate(ControlConfig(names=("a", "b"), position=[[2, 0], [0, 3]],
+    ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")),
+    ...     duration=1.0, step=0.1))
+    >>> run.num_agents, run.dimension, run.position.shape, run.steps
+    (2, 2, (11, 2, 2), 10)
     """
 
     names: tuple[str, ...]
@@ -103,21 +119,100 @@ class SimulationResult:
         return int(self.position.shape[2])
 
     def tracking_error(self) -> np.ndarray:
-        """``e_k(t) = eta_kd(t) - eta_k(t)``: desired (reference + offset) minus true position."""
+        """``e_k(t) = eta_kd(t) - eta_k(t)``: desired (reference + offset) minus true position.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape ``(n, K, d)`` (m), at the recorded times.
+
+        Examples
+        --------
+        >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference, simulate
+        >>> from dpcopt.formation.topology import Topology
+        >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+        >>> run = simulate(ControlConfig(names=("a", "b"), position=[[2, 0], [0, 3]],
+        ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")),
+        ...     duration=1.0, step=0.1))
+        >>> run.tracking_error()[0].tolist()
+        [[-2.0, 0.0], [0.0, -1.0]]
+        """
         return self.desired - self.position
 
     def estimation_error(self) -> np.ndarray:
-        """``eta_hat_k(t) - eta_k(t)``."""
+        """``eta_hat_k(t) - eta_k(t)``, the estimation error.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape ``(n, K, d)`` (m), at the recorded times.
+
+        Examples
+        --------
+        >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference, simulate
+        >>> from dpcopt.formation.topology import Topology
+        >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+        >>> run = simulate(ControlConfig(names=("a", "b"), position=[[2, 0], [0, 3]],
+        ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")),
+        ...     duration=1.0, step=0.1))
+        >>> float(abs(run.estimation_error()).max()) < 1e-12  # estimates start exact
+        True
+        """
         return self.estimate - self.position
 
     def index_at(self, time: float) -> int:
-        """Index of the recorded time closest to ``time``."""
+        """Index of the recorded time closest to ``time``.
+
+        Parameters
+        ----------
+        time : float
+            A time (s); outside the run it gives the first or last index.
+
+        Returns
+        -------
+        int
+            ``argmin |t - time|`` (the first on a tie).
+
+        Examples
+        --------
+        >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference, simulate
+        >>> from dpcopt.formation.topology import Topology
+        >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+        >>> run = simulate(ControlConfig(names=("a", "b"), position=[[2, 0], [0, 3]],
+        ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")),
+        ...     duration=1.0, step=0.1))
+        >>> run.index_at(0.42), run.index_at(99.0)
+        (4, 10)
+        """
         return int(np.argmin(np.abs(self.t - time)))
 
     def plot(self, *, ax=None, **kw):
         """:func:`dpcopt.plotting.plot_simulation` of this run (paths, space-time, errors).
 
-        Returns the :class:`dpcopt.plotting.Panels` of the figure.
+        Parameters
+        ----------
+        ax : sequence of matplotlib.axes.Axes, optional
+            Passed on to :func:`~dpcopt.plotting.plot_simulation`; None: a new figure.
+        **kw
+            Passed on to :func:`~dpcopt.plotting.plot_simulation`, which takes
+            no other keyword today (so any raises ``TypeError``).
+
+        Returns
+        -------
+        dpcopt.plotting.Panels
+            The panels of the figure.
+
+        Examples
+        --------
+        >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference, simulate
+        >>> from dpcopt.formation.topology import Topology
+        >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+        >>> run = simulate(ControlConfig(names=("a", "b"), position=[[2, 0], [0, 3]],
+        ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")),
+        ...     duration=1.0, step=0.1))
+        >>> import matplotlib.pyplot as plt
+        >>> panels = run.plot()
+        >>> plt.close(panels.figure)
         """
         from dpcopt.plotting.simulation import plot_simulation
 

@@ -91,6 +91,8 @@ def simulate(
     Parameters
     ----------
     config : ControlConfig
+        The problem: team, initial state, desired trajectories, gains, step
+        and duration.
     progress : callable, optional
         Called with the number of steps done since the previous call (about
         200 times per run), e.g. ``tqdm.update``.
@@ -98,6 +100,21 @@ def simulate(
     Returns
     -------
     SimulationResult
+        The trajectories at the recorded steps (every ``record_every``-th,
+        the tracking times and the last), the separation and obstacle
+        monitors of every step, and integration statistics.
+
+    Examples
+    --------
+    >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference
+    >>> from dpcopt.formation.topology import Topology
+    >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+    >>> cfg = ControlConfig(names=("a",), position=[[1.0, 0.0]], desired=Desired(ref, [[0, 0]]),
+    ...     topology=Topology.complete(("a",)), duration=1.0, step=0.1, record_every=5)
+    >>> done = []
+    >>> run = simulate(cfg, progress=done.append)
+    >>> run.t.tolist(), run.evaluations, sum(done)
+    ([0.0, 0.5, 1.0], 41, 10)
     """
     loop = ClosedLoop(config)
     h, n = config.step, config.num_steps
