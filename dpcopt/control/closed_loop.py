@@ -19,7 +19,36 @@ __all__ = ["ClosedLoop"]
 
 
 class ClosedLoop:
-    """Eq. (5) driven by eq. (19), with the estimator of eq. (13)."""
+    """Eq. (5) driven by eq. (19), with the estimator of eq. (13).
+
+    Call :meth:`begin_step` before the first :meth:`rate` (it sets the
+    topology's matrices) and ``lists.rebuild`` (the neighbour lists), as
+    :func:`~dpcopt.control.simulate.simulate` does.
+
+    Parameters
+    ----------
+    config : ControlConfig
+        The problem; its gains, radii, obstacles, topology and desired
+        trajectories are read once here.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference
+    >>> from dpcopt.control.dynamics import pack
+    >>> from dpcopt.formation.topology import Topology
+    >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+    >>> cfg = ControlConfig(names=("a", "b"), position=[[1, 0], [0, 2]],
+    ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")))
+    >>> loop = ClosedLoop(cfg)
+    >>> S = pack(cfg.position, cfg.velocity, cfg.estimate)
+    >>> loop.begin_step(0.0, S)
+    True
+    >>> loop.lists.rebuild(S[0], S[1])
+    >>> rate, ok = loop.rate(0.0, S)
+    >>> rate.shape, ok, loop.evaluations
+    ((3, 2, 2), True, 1)
+    """
 
     def __init__(self, config: ControlConfig) -> None:
         c = config
@@ -53,7 +82,36 @@ class ClosedLoop:
 
     # -- per step ------------------------------------------------------------
     def begin_step(self, t: float, state: np.ndarray) -> bool:
-        """Set the topology held during the step starting at ``t``; True if it changed."""
+        """Set the topology held during the step starting at ``t``; True if it changed.
+
+        Parameters
+        ----------
+        t : float
+            The step's start time (s).
+        state : numpy.ndarray
+            The ``(3, K, d)`` state at ``t``; a range topology reads the true
+            positions ``state[0]``.
+
+        Returns
+        -------
+        bool
+            True when the matrices changed (always on the first call), so the
+            caller re-evaluates the rate at ``t``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference
+        >>> from dpcopt.control.dynamics import pack
+        >>> from dpcopt.formation.topology import Topology
+        >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+        >>> cfg = ControlConfig(names=("a", "b"), position=[[1, 0], [0, 2]],
+        ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")))
+        >>> loop = ClosedLoop(cfg)
+        >>> S = pack(cfg.position, cfg.velocity, cfg.estimate)
+        >>> loop.begin_step(0.0, S), loop.begin_step(0.5, S)
+        (True, False)
+        """
         m, e = self.links.matrices(t, state[0])
         if m is self.M:
             return False
@@ -68,7 +126,38 @@ class ClosedLoop:
         return True
 
     def ensure_lists(self, state: np.ndarray, rate: np.ndarray, h: float) -> None:
-        """Keep the neighbour lists complete for a step of length ``h`` from ``state``."""
+        """Keep the neighbour lists complete for a step of length ``h`` from ``state``.
+
+        Parameters
+        ----------
+        state : numpy.ndarray
+            The ``(3, K, d)`` state; positions and estimates (``state[:2]``)
+            are what the lists cover.
+        rate : numpy.ndarray
+            ``dS/dt`` at ``state``, ``(3, K, d)``: its largest speed (of
+            ``rate[:2]``) and acceleration (``rate[2]``) bound how far an agent
+            can move in the step.
+        h : float
+            The step length (s).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference
+        >>> from dpcopt.control.dynamics import pack
+        >>> from dpcopt.formation.topology import Topology
+        >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+        >>> cfg = ControlConfig(names=("a", "b"), position=[[1, 0], [0, 2]],
+        ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")))
+        >>> loop = ClosedLoop(cfg)
+        >>> S = pack(cfg.position, cfg.velocity, cfg.estimate)
+        >>> loop.begin_step(0.0, S)
+        True
+        >>> loop.lists.rebuild(S[0], S[1])
+        >>> loop.ensure_lists(S, loop.rate(0.0, S)[0], 0.01)
+        >>> loop.lists.rebuilds
+        1
+        """
         self.lists.ensure(state[:2], float(np.abs(rate[:2]).max()), float(np.abs(rate[2]).max()), h)
 
     def _target(self, t: float) -> np.ndarray:
@@ -88,7 +177,42 @@ class ClosedLoop:
 
     # -- right-hand side -------------------------------------------------------
     def rate(self, t: float, state: np.ndarray) -> tuple[np.ndarray, bool]:
-        """``dS/dt`` and whether every evaluated pair was outside its barrier."""
+        """``dS/dt`` and whether every evaluated pair was outside its barrier.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+        state : numpy.ndarray
+            The ``(3, K, d)`` state ``(eta, eta_hat, V)``.
+
+        Returns
+        -------
+        rate : numpy.ndarray
+            ``(d eta/dt, d eta_hat/dt, dV/dt)``, ``(3, K, d)``; ``dV/dt`` is
+            the thrust after avoidance and saturation.
+        ok : bool
+            False when some listed pair (estimates) or agent-obstacle pair is
+            at or inside its barrier (``r`` or ``obstacle_r``).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference
+        >>> from dpcopt.control.dynamics import pack
+        >>> from dpcopt.formation.topology import Topology
+        >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+        >>> cfg = ControlConfig(names=("a", "b"), position=[[1, 0], [0, 2]],
+        ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")))
+        >>> loop = ClosedLoop(cfg)
+        >>> S = pack(cfg.position, cfg.velocity, cfg.estimate)
+        >>> loop.begin_step(0.0, S)
+        True
+        >>> loop.lists.rebuild(S[0], S[1])
+        >>> rate, ok = loop.rate(0.0, S)
+        >>> rate[0].tolist(), rate[2].tolist()  # -(L + B) z = [[-2, 0], [1, 0]], plus the push apart
+        ([[0.0, 0.0], [0.0, 0.0]], [[0.0, -4.0], [-1.0, 4.0]])
+        """
         self.evaluations += 1
         k, d = self.k, self.d
         out = np.empty_like(state)
@@ -150,12 +274,68 @@ class ClosedLoop:
 
     # -- monitors (true positions) ------------------------------------------------
     def pair_distances2(self, eta: np.ndarray) -> np.ndarray:
-        """Squared true distances of the candidate pairs (all pairs within R are among them)."""
+        """Squared true distances of the candidate pairs (all pairs within R are among them).
+
+        Parameters
+        ----------
+        eta : numpy.ndarray
+            True positions (m), ``(K, d)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``||eta_i - eta_j||^2`` (m^2) for the listed pairs ``(lists.i,
+            lists.j)``, ``(P,)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference
+        >>> from dpcopt.control.dynamics import pack
+        >>> from dpcopt.formation.topology import Topology
+        >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+        >>> cfg = ControlConfig(names=("a", "b"), position=[[1, 0], [0, 2]],
+        ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")))
+        >>> loop = ClosedLoop(cfg)
+        >>> S = pack(cfg.position, cfg.velocity, cfg.estimate)
+        >>> loop.lists.rebuild(S[0], S[1])
+        >>> loop.pair_distances2(S[0]).tolist()
+        [5.0]
+        """
         x = self.lists.pairs @ eta
         return np.einsum("pd,pd->p", x, x)
 
     def obstacle_clearance(self, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(agent, obstacle, clearance)`` of the candidate agent-obstacle pairs."""
+        """``(agent, obstacle, clearance)`` of the candidate agent-obstacle pairs.
+
+        Parameters
+        ----------
+        eta : numpy.ndarray
+            True positions (m), ``(K, d)``.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(agent, obstacle, clearance)``, each ``(P,)``: agent index,
+            obstacle index (round ones first, as in
+            :class:`~dpcopt.control.potential.Obstacles`) and signed clearance
+            (m, < 0 inside), round pairs first.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference
+        >>> from dpcopt.control.dynamics import pack
+        >>> from dpcopt.formation.topology import Topology
+        >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+        >>> cfg = ControlConfig(names=("a", "b"), position=[[1, 0], [0, 2]],
+        ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")))
+        >>> loop = ClosedLoop(cfg)
+        >>> S = pack(cfg.position, cfg.velocity, cfg.estimate)
+        >>> loop.lists.rebuild(S[0], S[1])
+        >>> [a.tolist() for a in loop.obstacle_clearance(S[0])]  # no obstacles
+        [[], [], []]
+        """
         nb = self.lists
         agents = np.concatenate([nb.round_agent, nb.box_agent])
         index = np.concatenate([nb.round_index, nb.box_index])
