@@ -56,7 +56,40 @@ def _incidence(rows: int, k: int, cols: list[np.ndarray], signs: list[float]):
 
 
 class NeighbourLists:
-    """Candidate pairs within ``radius + skin``; internal to the simulator (mutable)."""
+    """Candidate pairs within ``radius + skin``; internal to the simulator (mutable).
+
+    Built empty-handed at construction (every agent at the origin; that build
+    is not counted in ``rebuilds``): call :meth:`rebuild` with the real
+    positions before use.
+
+    Parameters
+    ----------
+    num_agents : int
+        ``K``.
+    pair_radius : float
+        ``R`` (m): agent pairs farther apart never interact.
+    obstacle_radius : float
+        ``obstacle_R`` (m), the same for agent-obstacle pairs.
+    skin : float
+        The margin (m) added to both radii; larger means fewer rebuilds and
+        longer lists.
+    obstacles : Obstacles
+        The static obstacles (its dimension is the lists' ``d``).
+    pair_scale : float, default 1.0
+        A factor carried by ``pairs_t`` (the simulator passes the
+        potential's ``4 (R^2 - r^2)``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dpcopt.control.potential import Obstacles
+    >>> nb = NeighbourLists(3, pair_radius=2.0, obstacle_radius=1.0, skin=0.5,
+    ...                     obstacles=Obstacles.build(2, circles=[((5.0, 0.0), 1.0)]))
+    >>> p = np.array([[0.0, 0.0], [1.0, 0.0], [6.0, 1.5]])
+    >>> nb.rebuild(p, p)
+    >>> nb.i.tolist(), nb.j.tolist(), nb.round_agent.tolist(), nb.has_boxes, nb.rebuilds
+    ([0], [1], [2], False, 1)
+    """
 
     def __init__(
         self,
@@ -82,11 +115,54 @@ class NeighbourLists:
         self.rebuilds = 0
 
     def rebuild(self, position: np.ndarray, estimate: np.ndarray) -> None:
-        """Recompute both candidate lists around the given true and estimated positions."""
+        """Recompute both candidate lists around the given true and estimated positions.
+
+        A pair (or agent-obstacle pair) is listed when it is within the cut-off
+        in either the true or the estimated positions.
+
+        Parameters
+        ----------
+        position : numpy.ndarray
+            True positions (m), ``(K, d)``.
+        estimate : numpy.ndarray
+            Estimated positions (m), ``(K, d)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from dpcopt.control.potential import Obstacles
+        >>> nb = NeighbourLists(3, pair_radius=2.0, obstacle_radius=1.0, skin=0.5,
+        ...                     obstacles=Obstacles.build(2, circles=[((5.0, 0.0), 1.0)]))
+        >>> p = np.array([[0.0, 0.0], [1.0, 0.0], [6.0, 1.5]])
+        >>> far = p + [[0.0, 0.0], [9.0, 0.0], [0.0, 9.0]]
+        >>> nb.rebuild(far, p)  # still close in the estimates
+        >>> nb.i.tolist(), nb.round_agent.tolist()
+        ([0], [2])
+        """
         self.rebuild_pairs(position, estimate)
         self.rebuild_obstacles(position, estimate)
 
     def rebuild_pairs(self, position: np.ndarray, estimate: np.ndarray) -> None:
+        """Recompute the agent-pair list (``i``, ``j``, ``pairs``, ``pairs_t``); counts a rebuild.
+
+        Parameters
+        ----------
+        position : numpy.ndarray
+            True positions (m), ``(K, d)``.
+        estimate : numpy.ndarray
+            Estimated positions (m), ``(K, d)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from dpcopt.control.potential import Obstacles
+        >>> nb = NeighbourLists(3, pair_radius=2.0, obstacle_radius=1.0, skin=0.5,
+        ...                     obstacles=Obstacles.build(2, circles=[((5.0, 0.0), 1.0)]))
+        >>> p = np.array([[0.0, 0.0], [1.0, 0.0], [6.0, 1.5]])
+        >>> nb.rebuild_pairs(p, p)
+        >>> (nb.pairs @ p).tolist(), nb.rebuilds
+        ([[-1.0, 0.0]], 1)
+        """
         k = self.k
         self.reference = np.stack([position, estimate]).astype(float)
         self.rebuilds += 1
@@ -103,6 +179,26 @@ class NeighbourLists:
         _, self.pairs_t = _incidence(len(i), k, [i, j], [self.pair_scale, -self.pair_scale])
 
     def rebuild_obstacles(self, position: np.ndarray, estimate: np.ndarray) -> None:
+        """Recompute the agent-obstacle lists (round and box); not counted in ``rebuilds``.
+
+        Parameters
+        ----------
+        position : numpy.ndarray
+            True positions (m), ``(K, d)``.
+        estimate : numpy.ndarray
+            Estimated positions (m), ``(K, d)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from dpcopt.control.potential import Obstacles
+        >>> nb = NeighbourLists(3, pair_radius=2.0, obstacle_radius=1.0, skin=0.5,
+        ...                     obstacles=Obstacles.build(2, circles=[((5.0, 0.0), 1.0)]))
+        >>> p = np.array([[0.0, 0.0], [1.0, 0.0], [6.0, 1.5]])
+        >>> nb.rebuild_obstacles(p, p)
+        >>> nb.round_agent.tolist(), nb.round_index.tolist(), nb.rebuilds
+        ([2], [0], 0)
+        """
         k = self.k
         self.obstacle_reference = np.stack([position, estimate]).astype(float)
         obs = self.obstacles
@@ -127,10 +223,32 @@ class NeighbourLists:
     def ensure(self, state: np.ndarray, speed: float, accel: float, h: float) -> None:
         """Rebuild a list when the next step of length ``h`` could leave it incomplete.
 
-        ``state`` is ``(2, K, d)``: true and estimated positions at the start
-        of the step; ``speed`` and ``accel`` bound their rates and the
-        thrust (largest component). ``2 (h |v| + h^2 |a|)``, doubled for the
-        pairs, bounds how far an RK4 stage of the step can move.
+        ``2 (h |v| + h^2 |a|)``, doubled for the pairs, bounds how far an RK4
+        stage of the step can move.
+
+        Parameters
+        ----------
+        state : numpy.ndarray
+            ``(2, K, d)``: true and estimated positions (m) at the start of the step.
+        speed : float
+            A bound on the largest component of their rates (m/s).
+        accel : float
+            A bound on the largest component of the thrust (m/s^2).
+        h : float
+            The step length (s).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from dpcopt.control.potential import Obstacles
+        >>> nb = NeighbourLists(3, pair_radius=2.0, obstacle_radius=1.0, skin=0.5,
+        ...                     obstacles=Obstacles.build(2, circles=[((5.0, 0.0), 1.0)]))
+        >>> p = np.array([[0.0, 0.0], [1.0, 0.0], [6.0, 1.5]])
+        >>> nb.rebuild(p, p)
+        >>> nb.ensure(np.stack([p, p]), 0.0, 0.0, 0.01)  # nothing moved: no rebuild
+        >>> nb.ensure(np.stack([p, p]) + [[[0, 0], [0, 0], [0, 0.6]]], 0.0, 0.0, 0.01)
+        >>> nb.rebuilds
+        2
         """
         d = self.d
         n = 2 * self.k
@@ -151,7 +269,32 @@ class NeighbourLists:
 
 
 def obstacle_clearance_pairs(lists: NeighbourLists, position: np.ndarray) -> np.ndarray:
-    """True clearance of the candidate agent-obstacle pairs (for the monitors)."""
+    """True clearance of the candidate agent-obstacle pairs (for the monitors).
+
+    Parameters
+    ----------
+    lists : NeighbourLists
+        The current lists.
+    position : numpy.ndarray
+        True positions (m), ``(K, d)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Signed clearance (m, < 0 inside) of each listed pair, round ones
+        first (``lists.round_agent``, then ``lists.box_agent``), ``(P,)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dpcopt.control.potential import Obstacles
+    >>> nb = NeighbourLists(3, pair_radius=2.0, obstacle_radius=1.0, skin=0.5,
+    ...                     obstacles=Obstacles.build(2, circles=[((5.0, 0.0), 1.0)]))
+    >>> p = np.array([[0.0, 0.0], [1.0, 0.0], [6.0, 1.5]])
+    >>> nb.rebuild(p, p)
+    >>> obstacle_clearance_pairs(nb, p).round(3).tolist()
+    [0.803]
+    """
     out = []
     if lists.has_round:
         dv = (position[lists.round_agent] - lists.round_centre) * lists.round_axes

@@ -65,6 +65,20 @@ def grid_boxes(
 ) -> list[tuple[tuple[float, float], tuple[float, float]]]:
     """Blocked cells as few axis-aligned boxes (metres): row runs, stacked when equal.
 
+    Parameters
+    ----------
+    grid : GridMap
+        The map; cell ``(x, y)`` covers ``[x c, (x + 1) c] x [y c, (y + 1) c]``.
+    cell_size : float
+        Metres per cell ``c``.
+
+    Returns
+    -------
+    list of ((float, float), (float, float))
+        ``(lo, hi)`` corners of boxes covering exactly the blocked cells:
+        each maximal horizontal run of blocked cells, merged with the runs of
+        the same columns in the rows below; sorted by ``lo`` (``y``, then ``x``).
+
     Examples
     --------
     >>> grid_boxes(GridMap.from_rows(["@@.", "@@.", "..@"]), 1.0)
@@ -187,11 +201,35 @@ def config_from_scenario(
         From :func:`dpcopt.plan_io.read_plan` (a :class:`dpcopt.plan.Plan`): the leader (and, with
         ``plan.followers: paths``, every agent) tracks its planned path.
 
+    Returns
+    -------
+    ControlConfig
+        In metres and seconds: cell centres as positions, the reference (the
+        plan, ``control.reference``, or holding the leader's start), offsets,
+        the topology, the obstacles (with the map's blocked cells unless
+        ``map_obstacles: false``); ``parameters`` records the cell size, the
+        source, the reference and the plan.
+
     Raises
     ------
     InputError
         A bad key or value, or a start inside a barrier or an obstacle:
         names the file, the key (``control.initial.position``) and the value.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(6, 6), agents=(Agent("l", (1, 1), (4, 4)),
+    ...     Agent("f", (3, 1), (4, 2))), control={"duration": 5, "r": 0.5})
+    >>> plan = {"l": [[1, 1], [2, 1]], "f": [[3, 1], [4, 1]]}
+    >>> cfg = config_from_scenario(s, plan=plan)
+    >>> cfg.desired.at(1.0)[0].tolist(), cfg.parameters["reference"], cfg.duration
+    ([[2.5, 1.5], [4.5, 1.5]], 'plan', 5.0)
+    >>> config_from_scenario(Scenario(grid=GridMap.empty(6, 6), agents=s.agents,
+    ...     control={"r": 3.0}))
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.InputError: control.initial.position: agents l and f start 2 m apart, expected more than r = 3 (got ['l', 'f'])
     """
     file = scenario.source
     names = scenario.agent_names
