@@ -166,6 +166,17 @@ def run_metrics(result: SimulationResult) -> dict[str, Any]:
         and the predicted offset only for a fixed :class:`Topology`), and the
         run's counters (``steps``, ``evaluations``, ``wall_time``, ...);
         floats may be ``inf``.
+
+    Examples
+    --------
+    >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference, simulate
+    >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+    >>> run = simulate(ControlConfig(names=("a", "b"), position=[[2, 0], [0, 3]],
+    ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")),
+    ...     duration=1.0, step=0.1))
+    >>> m = run_metrics(run)
+    >>> m["approach_time"], m["tracking_error"]["a"], m["steps"], m["gamma_threshold"]
+    (None, [[0.0, -2.0, 0.0]], 10, 0.0)
     """
     cfg = result.config
     t = result.t

@@ -68,6 +68,11 @@ class Reference(Protocol):
         tuple of numpy.ndarray
             ``(position, velocity, acceleration)``, each ``(d,)`` (or
             ``(K, d)`` for one path per agent).
+
+        Examples
+        --------
+        >>> [v.tolist() for v in PiecewiseLinearReference.waypoints([(1, 2)], speed=1.0).at(3.0)]
+        [[1.0, 2.0], [0.0, 0.0], [0.0, 0.0]]
         """
         ...
 
