@@ -88,6 +88,13 @@ class LaplacianSpectrum:
         Indices into ``blocks`` of the SCCs that contribute a zero (see ``num_zero``).
     pinned : bool
         True for the spectrum of ``L + B``.
+
+    Examples
+    --------
+    >>> from dpcopt.formation.topology import Topology
+    >>> s = laplacian_spectrum(Topology.complete(("a", "b")))
+    >>> s.num_zero, s.nonzero.tolist(), s.scale, s.has_spanning_tree
+    (1, [(-2+0j)], 1.0, True)
     """
 
     nonzero: np.ndarray
@@ -119,6 +126,23 @@ def _scc_blocks(adjacency: np.ndarray) -> tuple[tuple[np.ndarray, ...], tuple[in
 def check_pinning(pinning: Any, k: int) -> np.ndarray:
     """``K`` finite pinning gains ``b_k >= 0`` as a float array (bad input: InputError).
 
+    Parameters
+    ----------
+    pinning : array_like
+        The gains, any shape with ``K`` entries (flattened).
+    k : int
+        ``K``, the number of agents.
+
+    Returns
+    -------
+    numpy.ndarray
+        The gains, float, shape ``(K,)``.
+
+    Raises
+    ------
+    InputError
+        Not numbers, not ``K`` of them, not finite, or negative (key ``pinning``).
+
     Examples
     --------
     >>> check_pinning([1, 0], 2).tolist()
@@ -136,6 +160,23 @@ def check_pinning(pinning: Any, k: int) -> np.ndarray:
 def loop_matrix(topology: Topology, pinning: Any = None) -> np.ndarray:
     """``M = L`` (consensus loop, ``pinning`` None) or ``L + diag(pinning)`` (pinned loop).
 
+    Parameters
+    ----------
+    topology : Topology
+        The graph (``L`` from its weighted adjacency).
+    pinning : array_like or None, default None
+        ``K`` gains ``b_k >= 0``; None: the consensus loop.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``M``, shape ``(K, K)`` (a new array).
+
+    Raises
+    ------
+    InputError
+        Bad pinning gains (see :func:`check_pinning`).
+
     Examples
     --------
     >>> from dpcopt.formation.topology import Topology
@@ -150,6 +191,27 @@ def loop_matrix(topology: Topology, pinning: Any = None) -> np.ndarray:
 
 def laplacian_spectrum(topology: Topology, *, pinning: Any = None) -> LaplacianSpectrum:
     """The eigenvalues of ``-L`` (or of ``-(L + B)`` with ``pinning``), block by block over the SCCs.
+
+    Parameters
+    ----------
+    topology : Topology
+        The graph.
+    pinning : array_like or None, default None
+        ``K`` gains ``b_k >= 0`` (the pinned loop); None: the consensus loop.
+
+    Returns
+    -------
+    LaplacianSpectrum
+        The structural zeros counted (``num_zero``), the other eigenvalues
+        listed (``nonzero``, with ``Re < 0``).
+
+    Raises
+    ------
+    InputError
+        Bad pinning gains.
+    ArithmeticError
+        When a source block's smallest eigenvalue is not numerically 0 (a
+        numerical failure, not a user error).
 
     Examples
     --------
@@ -200,6 +262,22 @@ def laplacian_spectrum(topology: Topology, *, pinning: Any = None) -> LaplacianS
 def closed_loop_matrix(topology: Topology, gamma: float, *, beta: float = 0.0) -> np.ndarray:
     """``Gamma = [[0, I], [-L, -gamma L - beta I]]``, shape ``(2K, 2K)``.
 
+    The consensus loop only (``M = L``; no pinning).
+
+    Parameters
+    ----------
+    topology : Topology
+        The graph.
+    gamma : float
+        The velocity gain.
+    beta : float, default 0.0
+        The damping ``beta`` (0 in the paper).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``Gamma``, shape ``(2K, 2K)``, acting on ``[x; v]`` of one coordinate.
+
     Examples
     --------
     >>> from dpcopt.formation.topology import Topology
@@ -213,6 +291,23 @@ def closed_loop_matrix(topology: Topology, gamma: float, *, beta: float = 0.0) -
 
 def sigma_pairs(mu: np.ndarray, gamma: float, *, beta: float = 0.0) -> np.ndarray:
     """The two eigenvalues of Gamma per ``mu``: array of shape ``(2, len(mu))``.
+
+    ``sigma = ((gamma mu - beta) +/- sqrt((gamma mu - beta)^2 + 4 mu)) / 2``
+    (principal square root).
+
+    Parameters
+    ----------
+    mu : numpy.ndarray
+        Eigenvalues of ``-M``, shape ``(n,)``.
+    gamma : float
+        The velocity gain.
+    beta : float, default 0.0
+        The damping.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex, shape ``(2, n)``: row 0 the ``+`` root, row 1 the ``-`` root.
 
     Examples
     --------
@@ -233,7 +328,35 @@ def _zero_mode_sigmas(num_zero: int, beta: float) -> np.ndarray:
 def max_real_nonzero(
     spectrum: LaplacianSpectrum, gamma: float, *, beta: float = 0.0
 ) -> float | None:
-    """Largest real part of Gamma's eigenvalues other than the structural zeros (None if none)."""
+    """Largest real part of Gamma's eigenvalues other than the structural zeros (None if none).
+
+    Each ``mu = 0`` gives Gamma the eigenvalues ``{0, -beta}``: the 0 is
+    structural and left out, ``-beta`` counts when ``beta > 0``.
+
+    Parameters
+    ----------
+    spectrum : LaplacianSpectrum
+        From :func:`laplacian_spectrum`.
+    gamma : float
+        The velocity gain.
+    beta : float, default 0.0
+        The damping.
+
+    Returns
+    -------
+    float or None
+        ``max Re sigma``; negative means stable (apart from the structural
+        zeros); None when there is no such eigenvalue (one agent, ``beta = 0``).
+
+    Examples
+    --------
+    >>> from dpcopt.formation.topology import Topology
+    >>> s = laplacian_spectrum(Topology.complete(("a", "b")))
+    >>> max_real_nonzero(s, 1.0), max_real_nonzero(s, 0.0)
+    (-1.0, 0.0)
+    >>> max_real_nonzero(laplacian_spectrum(Topology.complete(("a",))), 1.0) is None
+    True
+    """
     values = np.concatenate(
         [
             sigma_pairs(spectrum.nonzero, gamma, beta=beta).ravel(),
@@ -248,6 +371,17 @@ def max_real_nonzero(
 
 def paper_threshold(mu: np.ndarray) -> float:
     """The paper's zeta, read as ``sqrt(2 / -Re mu)``, largest over complex ``mu`` (0 if none).
+
+    Parameters
+    ----------
+    mu : numpy.ndarray
+        Nonzero eigenvalues of ``-M``; only those with a nonzero imaginary
+        part count.
+
+    Returns
+    -------
+    float
+        ``max sqrt(2 / -Re mu)`` over the complex ``mu``; 0.0 when all are real.
 
     Examples
     --------
@@ -271,6 +405,19 @@ def exact_threshold(mu: np.ndarray, *, beta: float = 0.0) -> float:
     ``|b| / (|mu| sqrt(alpha))``. With ``beta = 0`` stability also needs
     ``gamma > 0``, so the threshold is a strict bound; with ``beta > 0`` and
     threshold 0, ``gamma = 0`` is stable.
+
+    Parameters
+    ----------
+    mu : numpy.ndarray
+        Nonzero eigenvalues of ``-M`` (``Re mu < 0``).
+    beta : float, default 0.0
+        The damping.
+
+    Returns
+    -------
+    float
+        The largest root over ``mu`` (0.0 for an empty ``mu`` or when every
+        ``C >= 0``, e.g. all ``mu`` real).
 
     Examples
     --------
@@ -297,6 +444,20 @@ def hurwitz_stable(mu: np.ndarray, gamma: float, *, beta: float = 0.0) -> bool:
 
     The complex Hurwitz test of ``s^2 + (p - i gamma b) s + (alpha - i b)``:
     ``p = beta + gamma alpha > 0`` and ``alpha p^2 + p gamma b^2 - b^2 > 0``.
+
+    Parameters
+    ----------
+    mu : numpy.ndarray
+        Nonzero eigenvalues of ``-M``.
+    gamma : float
+        The velocity gain.
+    beta : float, default 0.0
+        The damping.
+
+    Returns
+    -------
+    bool
+        True when the test holds for every ``mu`` (so also for an empty ``mu``).
 
     Examples
     --------
@@ -368,6 +529,36 @@ def numeric_threshold(
     ``pinning`` given: when some agent hears no pinned agent). The bracket
     is found by doubling, so no closed form enters.
 
+    Parameters
+    ----------
+    topology : Topology
+        The graph.
+    beta : float, default 0.0
+        The damping, a finite number ``>= 0``.
+    pinning : array_like or None, default None
+        ``K`` gains ``b_k >= 0`` (the pinned loop); None: the consensus loop.
+    method : {"auto", "gamma-matrix", "sigma-formula"}, default "auto"
+        How the largest real part is computed (see above).
+    rtol : float, default 1e-10
+        Relative width of the final bisection bracket.
+    spectrum : LaplacianSpectrum or None, default None
+        The spectrum of the same loop, when already computed; None: computed here.
+
+    Returns
+    -------
+    threshold : float or None
+        The smallest stabilizing gain (the bracket's midpoint; 0.0 when
+        ``gamma = 0`` is already stable); None without a spanning tree.
+    method : str
+        The method used (``"auto"`` resolved).
+
+    Raises
+    ------
+    InputError
+        A bad ``beta``, ``method`` or ``pinning``.
+    ArithmeticError
+        When no stabilizing gain is found below ``2^200 / sqrt(scale)``.
+
     Examples
     --------
     >>> from dpcopt.formation.topology import Topology
@@ -421,6 +612,20 @@ def max_real_curve(mu: np.ndarray, gammas: np.ndarray, *, beta: float = 0.0) -> 
     ``mu`` are the eigenvalues of ``-M`` with the structural zeros exactly 0
     (as in :attr:`dpcopt.formation.stability.StabilityReport.mu`). NaN where
     there is no such eigenvalue.
+
+    Parameters
+    ----------
+    mu : numpy.ndarray
+        Eigenvalues of ``-M``, the structural zeros exactly 0.
+    gammas : numpy.ndarray
+        Gains, shape ``(n,)``.
+    beta : float, default 0.0
+        The damping; with ``beta > 0`` each zero contributes ``-beta``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(n,)``: ``max Re sigma`` at each gain (NaN where none).
 
     Examples
     --------
