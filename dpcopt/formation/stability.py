@@ -113,6 +113,20 @@ class PinnedLoopReport:
         The loop's eigenvalues, sorted by decreasing real part.
     mu : ndarray of complex, shape (K,)
         The eigenvalues of ``-(L + B)``, sorted by decreasing real part.
+
+    Raises
+    ------
+    ValueError
+        When ``eigenvalues`` is not ``(2K,)`` or ``mu`` not ``(K,)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dpcopt.formation.topology import Topology
+    >>> cycle = Topology(("a", "b", "c", "d"), np.roll(np.eye(4), 1, axis=1))
+    >>> p = analyze(cycle, gamma=0.6, pinning=[1, 0, 0, 0]).pinned
+    >>> p.pinned_agents, p.reached, p.stable, p.eigenvalues.shape
+    (('a',), True, True, (8,))
     """
 
     pinning: np.ndarray
@@ -137,7 +151,21 @@ class PinnedLoopReport:
             raise ValueError(f"expected {2 * pin.size} eigenvalues and {pin.size} mu")
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready: the ``pinned`` object of ``dpcopt stability --json``."""
+        """JSON-ready: the ``pinned`` object of ``dpcopt stability --json``.
+
+        Returns
+        -------
+        dict of str to Any
+            ``loop`` (``"L + B"``), every field (arrays as lists), complex
+            numbers as ``[re, im]`` pairs.
+
+        Examples
+        --------
+        >>> from dpcopt.formation.topology import Topology
+        >>> d = analyze(Topology.complete(("a", "b")), gamma=1.0, pinning=[1, 0]).pinned.to_dict()
+        >>> d["loop"], d["pinned_agents"], d["reached"], d["gamma_exact"]
+        ('L + B', ['a'], True, 0.0)
+        """
         return {
             "loop": "L + B",
             "pinning": self.pinning.tolist(),
@@ -190,6 +218,18 @@ class StabilityReport:
         The eigenvalues of ``-L`` (zeros exact), sorted by decreasing real part.
     pinned : PinnedLoopReport or None
         The pinned loop, when pinning gains were given.
+
+    Raises
+    ------
+    ValueError
+        When ``eigenvalues`` is not ``(2K,)``, or ``pinned`` has not ``K`` gains.
+
+    Examples
+    --------
+    >>> from dpcopt.formation.topology import Topology
+    >>> r = analyze(Topology.complete(("a", "b", "c")))
+    >>> r.gamma, r.gamma_given, r.roots, r.mu.real.tolist()
+    (1.0, False, ('a', 'b', 'c'), [0.0, -3.0, -3.0])
     """
 
     agents: tuple[str, ...]
@@ -221,6 +261,13 @@ class StabilityReport:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: the keys of ``dpcopt stability --json``.
 
+        Returns
+        -------
+        dict of str to Any
+            ``switching`` (False), every field (arrays as lists, complex
+            numbers as ``[re, im]`` pairs), ``num_agents``, and ``pinned``
+            (:meth:`PinnedLoopReport.to_dict`, or None).
+
         Examples
         --------
         >>> from dpcopt.formation.topology import Topology
@@ -249,7 +296,29 @@ class StabilityReport:
         }
 
     def plot(self, *, ax: Any = None, **kw: Any) -> Any:
-        """:func:`dpcopt.plotting.plot_stability` of this report (eigenvalues; decay vs gain)."""
+        """:func:`dpcopt.plotting.plot_stability` of this report (eigenvalues; decay vs gain).
+
+        Parameters
+        ----------
+        ax : sequence of two matplotlib.axes.Axes, optional
+            Where to draw; None: a new pyplot figure.
+        **kw
+            Passed on to :func:`~dpcopt.plotting.plot_stability` (``points``).
+
+        Returns
+        -------
+        dpcopt.plotting.Panels
+            The panels ``eigenvalues`` and ``gain``.
+
+        Examples
+        --------
+        >>> import matplotlib.pyplot as plt
+        >>> from dpcopt.formation.topology import Topology
+        >>> panels = analyze(Topology.complete(("a", "b")), gamma=1.0).plot(points=20)
+        >>> panels.names
+        ('eigenvalues', 'gain')
+        >>> plt.close(panels.figure)
+        """
         from dpcopt.plotting.formation import plot_stability
 
         return plot_stability(self, ax=ax, **kw)
@@ -262,7 +331,30 @@ def _sorted(values: np.ndarray) -> np.ndarray:
 def closed_loop_eigenvalues(
     spectrum: LaplacianSpectrum, gamma: float, *, beta: float = 0.0
 ) -> np.ndarray:
-    """All ``2K`` eigenvalues of Gamma: two sigmas per nonzero ``mu``, ``{0, -beta}`` per zero."""
+    """All ``2K`` eigenvalues of Gamma: two sigmas per nonzero ``mu``, ``{0, -beta}`` per zero.
+
+    Parameters
+    ----------
+    spectrum : LaplacianSpectrum
+        From :func:`~dpcopt.formation.spectrum.laplacian_spectrum`.
+    gamma : float
+        The velocity gain.
+    beta : float, default 0.0
+        The damping.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex, shape ``(2K,)``, sorted by decreasing real part (then
+        decreasing imaginary part).
+
+    Examples
+    --------
+    >>> from dpcopt.formation.spectrum import laplacian_spectrum
+    >>> from dpcopt.formation.topology import Topology
+    >>> closed_loop_eigenvalues(laplacian_spectrum(Topology.complete(("a", "b"))), 1.0).tolist()
+    [0j, 0j, (-1+1j), (-1-1j)]
+    """
     zeros = np.tile(np.array([0.0, 0.0 - beta], dtype=complex), spectrum.num_zero) + 0.0
     return _sorted(np.concatenate([sigma_pairs(spectrum.nonzero, gamma, beta=beta).ravel(), zeros]))
 
@@ -273,6 +365,16 @@ def default_gain(*thresholds: float | None) -> float:
     Twice the largest exact threshold (of the consensus and, when pinned, the
     pinned loop), comfortably stable; 1 when they are 0 (every positive gain
     works) or undefined (no spanning tree).
+
+    Parameters
+    ----------
+    *thresholds : float or None
+        Exact thresholds; None ones are ignored.
+
+    Returns
+    -------
+    float
+        ``2 max(thresholds)``, or 1.0 when that maximum is 0 or there is none.
 
     Examples
     --------
@@ -315,6 +417,8 @@ def analyze(
     ------
     InputError
         A negative or non-finite gain, or pinning gains of the wrong shape.
+    TypeError
+        When ``topology`` is not a :class:`Topology`.
 
     Examples
     --------
