@@ -40,6 +40,25 @@ class SwitchingStabilityReport:
 
     ``stable`` is True when every mode is stable: necessary for stability
     under arbitrary switching, not sufficient (:data:`SWITCHING_NOTE`).
+
+    Attributes
+    ----------
+    windows : tuple of (float, float, StabilityReport)
+        ``(from, to, report)`` per mode, in schedule order (``to`` may be ``inf``).
+    union : StabilityReport
+        The report of the union graph at the same gain.
+    note : str, default SWITCHING_NOTE
+        What the per-mode verdict does and does not prove.
+
+    Examples
+    --------
+    >>> from dpcopt.formation.topology import SwitchingTopology, Topology
+    >>> names = ("a", "b")
+    >>> s = SwitchingTopology(names, ((0, 4, Topology(names, [[0, 1], [0, 0]])),
+    ...                               (5, 9, Topology(names, [[0, 0], [1, 0]]))))
+    >>> r = analyze_switching(s, gamma=1.0)
+    >>> len(r.modes), r.spanning_tree, r.gamma_exact, r.pinned_gamma_exact
+    (2, True, 0.0, None)
     """
 
     windows: tuple[tuple[float, float, StabilityReport], ...]
@@ -71,13 +90,57 @@ class SwitchingStabilityReport:
         return _max_or_none([m.pinned.gamma_exact for m in self.modes])  # type: ignore[union-attr]
 
     def plot(self, *, ax: Any = None, **kw: Any) -> Any:
-        """:func:`dpcopt.plotting.plot_stability` of every mode and the union graph."""
+        """:func:`dpcopt.plotting.plot_stability` of every mode and the union graph.
+
+        Parameters
+        ----------
+        ax : sequence of two matplotlib.axes.Axes, optional
+            Where to draw; None: a new pyplot figure.
+        **kw
+            Passed on to :func:`~dpcopt.plotting.plot_stability` (``points``).
+
+        Returns
+        -------
+        dpcopt.plotting.Panels
+            The panels ``eigenvalues`` and ``gain``.
+
+        Examples
+        --------
+        >>> import matplotlib.pyplot as plt
+        >>> from dpcopt.formation.topology import SwitchingTopology, Topology
+        >>> names = ("a", "b")
+        >>> s = SwitchingTopology(names, ((0, 4, Topology(names, [[0, 1], [0, 0]])),
+        ...                               (5, 9, Topology(names, [[0, 0], [1, 0]]))))
+        >>> panels = analyze_switching(s, gamma=1.0).plot(points=20)
+        >>> plt.close(panels.figure)
+        """
         from dpcopt.plotting.formation import plot_stability
 
         return plot_stability(self, ax=ax, **kw)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready; the thresholds are maxima over the modes, the eigenvalues per mode."""
+        """JSON-ready; the thresholds are maxima over the modes, the eigenvalues per mode.
+
+        Returns
+        -------
+        dict of str to Any
+            ``switching`` (True), ``note``, the first mode's ``gamma`` and
+            ``beta``, the thresholds as maxima over the modes (None if some
+            mode has none), ``modes`` (each mode's
+            :meth:`~dpcopt.formation.stability.StabilityReport.to_dict` with
+            ``from`` / ``to``, ``to`` None for "until the end"), ``union``, and
+            a ``pinned`` summary (or None).
+
+        Examples
+        --------
+        >>> from dpcopt.formation.topology import SwitchingTopology, Topology
+        >>> names = ("a", "b")
+        >>> s = SwitchingTopology(names, ((0, 4, Topology(names, [[0, 1], [0, 0]])),
+        ...                               (5, 9, Topology(names, [[0, 0], [1, 0]]))))
+        >>> d = analyze_switching(s, gamma=1.0).to_dict()
+        >>> d["switching"], [(m["from"], m["to"]) for m in d["modes"]], d["stable"]
+        (True, [(0, 4), (5, 9)], True)
+        """
         first = self.modes[0]
         reals = [m.max_real_nonzero for m in self.modes if m.max_real_nonzero is not None]
         return {
@@ -129,6 +192,32 @@ def analyze_switching(
 
     Without ``gamma`` every mode is evaluated at :func:`default_gain` of the
     largest exact threshold over the modes (and loops, with ``pinning``).
+
+    Parameters
+    ----------
+    switching : SwitchingTopology
+        The schedule of modes.
+    gamma : float or None, default None
+        The common gain; None: chosen as above (``gamma_given`` False in
+        every report).
+    beta : float, default 0.0
+        The damping, as in :func:`~dpcopt.formation.stability.analyze`.
+    pinning : array_like or None, default None
+        ``K`` pinning gains: each report then describes the pinned loop too.
+    numeric : {"auto", "gamma-matrix", "sigma-formula"}, default "auto"
+        Method of ``gamma_numeric``.
+
+    Returns
+    -------
+    SwitchingStabilityReport
+        One report per window and one for the union graph.
+
+    Raises
+    ------
+    TypeError
+        When ``switching`` is not a :class:`SwitchingTopology`.
+    InputError
+        A bad gain, damping or pinning (from :func:`analyze`).
 
     Examples
     --------

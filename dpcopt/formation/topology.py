@@ -125,10 +125,43 @@ class Topology:
         return len(self.agents)
 
     def index_of(self, name: str) -> int:
+        """The index ``k`` of agent ``name`` (its row and column of ``adjacency``).
+
+        Parameters
+        ----------
+        name : str
+            An agent's name.
+
+        Returns
+        -------
+        int
+            Its position in ``agents``.
+
+        Raises
+        ------
+        ValueError
+            When there is no such agent.
+
+        Examples
+        --------
+        >>> Topology.complete(("a", "b")).index_of("b")
+        1
+        """
         return self.agents.index(name)
 
     def laplacian(self) -> np.ndarray:
-        """``L = diag(A 1) - A`` (row sums zero), a new writable array."""
+        """``L = diag(A 1) - A`` (row sums zero), a new writable array.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``L``, float, shape ``(K, K)``.
+
+        Examples
+        --------
+        >>> Topology(("a", "b"), [[0, 2], [0, 0]]).laplacian().tolist()
+        [[2.0, -2.0], [0.0, 0.0]]
+        """
         a = self.adjacency
         return np.diag(a.sum(axis=1)) - a
 
@@ -139,6 +172,16 @@ class Topology:
         agent that uses it), so a directed spanning tree of the topology is a
         spanning arborescence of this graph, rooted at an agent whose
         information reaches everyone.
+
+        Returns
+        -------
+        networkx.DiGraph
+            Nodes: the agent names; edges ``l -> k`` for ``a_kl > 0``.
+
+        Examples
+        --------
+        >>> list(Topology(("a", "b"), [[0, 0], [3, 0]]).to_networkx().edges(data="weight"))
+        [('a', 'b', 3.0)]
         """
         g = nx.DiGraph()
         g.add_nodes_from(self.agents)
@@ -154,6 +197,16 @@ class Topology:
 
         The roots are the members of the unique source strongly connected
         component of the information-flow graph, when there is exactly one.
+
+        Returns
+        -------
+        tuple of str
+            Those agents, in the order of ``agents``.
+
+        Examples
+        --------
+        >>> Topology(("a", "b", "c"), [[0, 1, 0], [1, 0, 0], [0, 1, 0]]).spanning_tree_roots()
+        ('a', 'b')
         """
         g = self.to_networkx()
         cond = nx.condensation(g)
@@ -164,10 +217,33 @@ class Topology:
         return tuple(a for a in self.agents if a in members)
 
     def has_spanning_tree(self) -> bool:
-        """True when some agent's information reaches every agent (a directed spanning tree)."""
+        """True when some agent's information reaches every agent (a directed spanning tree).
+
+        Returns
+        -------
+        bool
+            ``bool(spanning_tree_roots())``.
+
+        Examples
+        --------
+        >>> Topology(("a", "b", "c"), [[0, 0, 0], [1, 0, 0], [1, 0, 0]]).has_spanning_tree()
+        True
+        """
         return bool(self.spanning_tree_roots())
 
     def is_symmetric(self) -> bool:
+        """True when ``a_kl = a_lk`` for every pair (an undirected graph).
+
+        Returns
+        -------
+        bool
+            Whether ``adjacency`` equals its transpose exactly.
+
+        Examples
+        --------
+        >>> Topology.complete(("a", "b")).is_symmetric(), Topology(("a", "b"), [[0, 1], [0, 0]]).is_symmetric()
+        (True, False)
+        """
         return bool(np.array_equal(self.adjacency, self.adjacency.T))
 
     @classmethod
@@ -229,6 +305,22 @@ class SwitchingTopology:
     continuous time between steps) and the last one stays active after its
     ``to`` (as :meth:`dpcopt.scenario.Scenario.communication_limits` does).
 
+    Parameters
+    ----------
+    agents : tuple of str
+        Unique, non-empty names, the same (and in the same order) as every
+        window's topology.
+    windows : tuple of (from, to, Topology)
+        At least one window; ``from`` finite, ``to >= from`` (``inf``
+        allowed), each ``from`` after the previous ``to``. Stored with the
+        times as floats.
+
+    Raises
+    ------
+    InputError
+        No windows, a malformed window, bad or overlapping times, or a
+        topology over other agents (key ``schedule[i]...``).
+
     Examples
     --------
     >>> a, b = Topology.complete(("x", "y")), Topology(("x", "y"), [[0, 1], [0, 0]])
@@ -274,7 +366,35 @@ class SwitchingTopology:
         return tuple(w[2] for w in self.windows)
 
     def at(self, t: float) -> Topology:
-        """The topology in force at time ``t``."""
+        """The topology in force at time ``t``.
+
+        Parameters
+        ----------
+        t : float
+            A time, in the windows' unit; not before the first window's ``from``.
+
+        Returns
+        -------
+        Topology
+            That of the last window starting at or before ``t`` (the same
+            object as in ``windows``).
+
+        Raises
+        ------
+        ValueError
+            When ``t`` is before the first window.
+
+        Examples
+        --------
+        >>> a = Topology.complete(("x", "y"))
+        >>> s = SwitchingTopology(("x", "y"), ((2, 3, a),))
+        >>> s.at(10) is a
+        True
+        >>> s.at(1)
+        Traceback (most recent call last):
+        ...
+        ValueError: time 1 is before the first window, which starts at 2.0
+        """
         if t < self.windows[0][0]:
             raise ValueError(
                 f"time {t} is before the first window, which starts at {self.windows[0][0]}"
@@ -287,7 +407,19 @@ class SwitchingTopology:
         return current
 
     def union(self) -> Topology:
-        """The union graph: an edge wherever some mode has one, with its largest weight."""
+        """The union graph: an edge wherever some mode has one, with its largest weight.
+
+        Returns
+        -------
+        Topology
+            Over the same agents; ``a_kl`` the largest over the windows.
+
+        Examples
+        --------
+        >>> a, b = Topology(("x", "y"), [[0, 2], [0, 0]]), Topology(("x", "y"), [[0, 1], [1, 0]])
+        >>> SwitchingTopology(("x", "y"), ((0, 1, a), (2, 3, b))).union().adjacency.tolist()
+        [[0.0, 2.0], [1.0, 0.0]]
+        """
         a = np.max(np.stack([w[2].adjacency for w in self.windows]), axis=0)
         return Topology(self.agents, a)
 
@@ -310,6 +442,23 @@ def topology_from_scenario(scenario: Any, t: int = 0) -> Topology:
     talk to whom, so it gives the complete graph. With constraints, only the
     constrained pairs are links: they are the ones the plan keeps in range.
     Past the end of a schedule the last window stays active.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (its agents and ``communication`` windows).
+    t : int, default 0
+        The plan step, ``>= 0``.
+
+    Returns
+    -------
+    Topology
+        Over ``scenario.agent_names``, weights 0 or 1.
+
+    Raises
+    ------
+    InputError
+        When ``t`` is not an integer ``>= 0`` (key ``t``).
 
     Examples
     --------
@@ -334,6 +483,26 @@ def switching_topology_from_scenario(scenario: Any) -> SwitchingTopology:
 
     A scenario without a schedule gives one window ``[0, horizon]`` (``inf``
     when the horizon is left to the planner).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (its agents, ``horizon`` and ``communication`` windows).
+
+    Returns
+    -------
+    SwitchingTopology
+        Times in plan steps; each window's pairs as an undirected unit-weight
+        :class:`Topology`, an open-ended window ending at the horizon (or ``inf``).
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(2, 1), agents=(Agent("a", (0, 0), (0, 0)),
+    ...     Agent("b", (1, 0), (1, 0))))
+    >>> w = switching_topology_from_scenario(s).windows
+    >>> [(t0, t1, t.adjacency.tolist()) for t0, t1, t in w]
+    [(0.0, inf, [[0.0, 1.0], [1.0, 0.0]])]
     """
     names = scenario.agent_names
     end = math.inf if scenario.horizon is None else float(scenario.horizon)
