@@ -77,6 +77,28 @@ def weight_matrix(value: Any, d: int, *, name: str, definite: bool) -> np.ndarra
 
     Checked symmetric and positive definite (``definite``) or semidefinite.
 
+    Parameters
+    ----------
+    value : None, float, array_like of shape (d,) or (d, d)
+        The weight as given.
+    d : int
+        The dimension.
+    name : str
+        Its name (``"Q"`` or ``"F"``), the key of errors.
+    definite : bool
+        Require positive definite (else semidefinite).
+
+    Returns
+    -------
+    numpy.ndarray
+        The symmetrized matrix ``(m + m.T) / 2``, shape ``(d, d)``.
+
+    Raises
+    ------
+    InputError
+        A wrong shape, a non-finite or non-symmetric matrix, or one that is not
+        positive (semi)definite.
+
     Examples
     --------
     >>> weight_matrix(2.0, 2, name="Q", definite=True).tolist()
@@ -158,6 +180,32 @@ def lq_cost(
     rule: Rule = "linear",
 ) -> float:
     """J of eq. (11) over ``[t[0], t[-1]]`` from samples ``(n, K, d)`` of ``e_k`` and ``T_k``.
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times (s), ``(n,)``, ``n >= 2``, finite and strictly increasing.
+    error : array_like
+        ``e_k`` at the samples (m), ``(n, K, d)``.
+    control : array_like
+        ``T_k`` at the samples (m/s^2), the shape of ``error``.
+    Q : None, float or array_like, default None
+        The error weight (see :func:`weight_matrix`; semidefinite); None: ``I``.
+    F : None, float or array_like, default None
+        The thrust weight (semidefinite); None: ``I``.
+    rule : {"linear", "trapezoid", "simpson"}, default "linear"
+        The quadrature (see the module docstring).
+
+    Returns
+    -------
+    float
+        ``J``, summed over the agents.
+
+    Raises
+    ------
+    InputError
+        Bad samples or weights, an unknown rule, or ``"simpson"`` on a
+        non-uniform grid or an odd number of intervals.
 
     Examples
     --------
@@ -306,6 +354,35 @@ def lq_optimal(
     (Riccati): the RK4 steps, aligned with the samples, are doubled until two
     successive values of J* agree to ``rtol``.
 
+    Parameters
+    ----------
+    t : array_like
+        Sample times (s), ``(n,)``, ``n >= 2``, finite and strictly increasing.
+    error : array_like
+        The simulated ``e_k`` (m), ``(n, K, d)``.
+    control : array_like
+        The simulated ``T_k`` (m/s^2), the shape of ``error``.
+    Q : None, float or array_like, default None
+        The error weight (semidefinite); None: ``I``.
+    F : None, float or array_like, default None
+        The thrust weight (positive definite); None: ``I``.
+    method : {"riccati", "opti"}, default "riccati"
+        How J* is computed (see the module docstring).
+    rtol : float, default 1e-9
+        The Riccati sweep's tolerance, in ``[1e-15, 1)``; unused by ``"opti"``.
+
+    Returns
+    -------
+    float
+        ``J*``, summed over the agents.
+
+    Raises
+    ------
+    InputError
+        Bad samples, weights, ``method`` or ``rtol``.
+    ArithmeticError
+        When the Riccati sweep does not settle with 256 RK4 steps per sample.
+
     Examples
     --------
     >>> import numpy as np
@@ -334,6 +411,26 @@ def lq_summary(sim: Any, *, Q: Any = None, F: Any = None) -> dict[str, float | N
     ``sim`` has ``t`` ``(n,)`` and ``estimate`` (eta_hat), ``desired``
     (eta_kd(t)) and ``control`` (the applied T_k), each ``(n, K, d)``.
     ``lq_ratio`` is None when J* is 0 and J is not (1 when both are).
+
+    Parameters
+    ----------
+    sim : SimulationResult or alike
+        Anything with those four arrays.
+    Q : None, float or array_like, default None
+        The error weight; None: ``I``.
+    F : None, float or array_like, default None
+        The thrust weight (positive definite); None: ``I``.
+
+    Returns
+    -------
+    dict of str to float or None
+        ``lq_cost`` (J, rule ``"linear"``), ``lq_optimal`` (J*, Riccati),
+        ``lq_ratio`` and ``lq_horizon`` (s).
+
+    Raises
+    ------
+    InputError
+        Bad arrays or weights (see :func:`lq_cost` and :func:`lq_optimal`).
 
     Examples
     --------

@@ -89,6 +89,26 @@ def topology_from_mapping(
 ) -> Topology | SwitchingTopology:
     """Build a topology from the parsed file contents (see the module docstring).
 
+    Parameters
+    ----------
+    data : Mapping
+        ``agents`` and exactly one of ``edges`` or ``schedule``; no other keys.
+    file : str or None, default None
+        The file the data came from, named in errors.
+
+    Returns
+    -------
+    Topology or SwitchingTopology
+        A :class:`Topology` for ``edges``, a :class:`SwitchingTopology` for
+        ``schedule`` (times as given, ``to`` finite).
+
+    Raises
+    ------
+    InputError
+        An unknown or missing key, an unknown agent, a self-loop, a duplicate
+        edge, a weight that is not a finite number > 0, or bad window times;
+        naming the file, the key (``schedule[1].edges[0][2]``) and the value.
+
     Examples
     --------
     >>> topology_from_mapping({"agents": ["a", "b"], "edges": [["b", "a", 2]]}).adjacency.tolist()
@@ -156,5 +176,29 @@ def load_topology(path: str | Path) -> Topology | SwitchingTopology:
     """Read a topology file: JSON when it ends in ``.json``, YAML otherwise.
 
     Syntax errors name the file and line; bad values the file, key and value.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
+    Returns
+    -------
+    Topology or SwitchingTopology
+        As :func:`topology_from_mapping` builds it.
+
+    Raises
+    ------
+    InputError
+        An unreadable file, a syntax error, or a bad value.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "topology.json")
+    >>> with open(path, "w") as f:
+    ...     _ = f.write('{"agents": ["a", "b"], "edges": [["b", "a"]]}')
+    >>> load_topology(path).adjacency.tolist()
+    [[0.0, 0.0], [1.0, 0.0]]
     """
     return topology_from_mapping(read_structured(path), file=str(path))
