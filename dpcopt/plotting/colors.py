@@ -14,7 +14,23 @@ __all__ = ["agent_colors"]
 
 
 def agent_colors(k: int) -> list[Any]:
-    """``k`` distinct RGBA colours: tab10 up to 10 agents, tab20 up to 20, then turbo."""
+    """``k`` distinct RGBA colours: tab10 up to 10 agents, tab20 up to 20, then turbo.
+
+    Parameters
+    ----------
+    k : int
+        The number of agents.
+
+    Returns
+    -------
+    list of tuple
+        ``k`` RGBA tuples (floats in ``[0, 1]``); agent ``i`` gets entry ``i``.
+
+    Examples
+    --------
+    >>> agent_colors(2)[0] == agent_colors(5)[0], len(agent_colors(0))
+    (True, 0)
+    """
     import matplotlib as mpl
 
     if k <= 10:

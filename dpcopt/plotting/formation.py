@@ -111,7 +111,31 @@ def _thresholds(reports: Any) -> dict[str, float | None]:
 
 
 def plot_eigenvalues(reports: Any, *, ax: Any = None) -> Any:
-    """Each loop's eigenvalues (Gamma's) in the complex plane, at the report's gain."""
+    """Each loop's eigenvalues (Gamma's) in the complex plane, at the report's gain.
+
+    Parameters
+    ----------
+    reports : StabilityReport, SwitchingStabilityReport or sequence of (label, report)
+        What to draw: one scatter per loop (consensus, and pinned when the
+        report has one) of each report.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; None: a new pyplot figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on (``Re sigma`` against ``Im sigma``).
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from dpcopt.formation import Topology, analyze
+    >>> r = analyze(Topology.complete(("a", "b", "c")), gamma=1.0, pinning=[1, 0, 0])
+    >>> ax = plot_eigenvalues([("complete", r)])
+    >>> len(ax.collections), ax.get_xlabel()
+    (2, 'Re sigma')
+    >>> plt.close(ax.figure)
+    """
     ax = new_axes(ax, figsize=(5.5, 4.6))
     for i, loop in enumerate(_loops(reports)):
         eig = loop.eigenvalues
@@ -134,7 +158,36 @@ def plot_eigenvalues(reports: Any, *, ax: Any = None) -> Any:
 
 
 def plot_gain_curve(reports: Any, *, ax: Any = None, points: int = 400) -> Any:
-    """Largest non-structural real part against the gain, per loop, with the thresholds marked."""
+    """Largest non-structural real part against the gain, per loop, with the thresholds marked.
+
+    A loop that can never converge (no spanning tree; an agent that hears no
+    pinned agent) is drawn dashed.
+
+    Parameters
+    ----------
+    reports : StabilityReport, SwitchingStabilityReport or sequence of (label, report)
+        What to draw; the thresholds marked are the largest over the reports.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; None: a new pyplot figure.
+    points : int, default 400
+        Gains on the curve, evenly spaced from 0 to 1.6 times the largest
+        threshold or gain.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from dpcopt.formation import Topology, analyze
+    >>> r = analyze(Topology.complete(("a", "b", "c")), gamma=1.0, pinning=[1, 0, 0])
+    >>> ax = plot_gain_curve(r, points=10)
+    >>> len(ax.lines[0].get_xdata())
+    10
+    >>> plt.close(ax.figure)
+    """
     ax = new_axes(ax, figsize=(5.5, 4.6))
     loops = _loops(reports)
     thresholds = _thresholds(reports)
@@ -177,13 +230,28 @@ def plot_stability(reports: Any, *, ax: Any = None, points: int = 400) -> Panels
         the thresholds marked are the largest over them.
     ax : two matplotlib Axes, optional
         None: a new pyplot figure.
-    points : int
+    points : int, default 400
         Gains on the curve.
 
     Returns
     -------
     Panels
         Named ``eigenvalues`` and ``gain``.
+
+    Raises
+    ------
+    ValueError
+        An empty sequence of reports, or ``ax`` that is not two axes.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from dpcopt.formation import Topology, analyze
+    >>> r = analyze(Topology.complete(("a", "b", "c")), gamma=1.0, pinning=[1, 0, 0])
+    >>> fig, axes = plt.subplots(1, 2)
+    >>> plot_stability(r, ax=list(axes), points=10)["gain"] is axes[1]
+    True
+    >>> plt.close(fig)
     """
     names = ("eigenvalues", "gain")
 

@@ -24,6 +24,38 @@ class SimulationResult(Protocol):
 
     A protocol, not an import: that class imports this module for ``.plot()``,
     and an import back would close a cycle.
+
+    Parameters
+    ----------
+    *args, **kwargs
+        Unused: a protocol class cannot be instantiated.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Recorded times (s), ``(n,)``.
+    position : numpy.ndarray
+        True positions (m), ``(n, K, d)``.
+    desired : numpy.ndarray
+        Desired positions (m), ``(n, K, d)``.
+    names : tuple of str
+        The agents.
+    config : Any
+        Its ``leader`` (index) and ``obstacles``
+        (:class:`~dpcopt.control.potential.Obstacles`) are read.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference, simulate
+    >>> from dpcopt.control.potential import Obstacles
+    >>> from dpcopt.formation.topology import Topology
+    >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+    >>> run = simulate(ControlConfig(names=("a", "b"), position=[[2, 0], [0, 3]],
+    ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")),
+    ...     obstacles=Obstacles.build(2, circles=[((5.0, 5.0), 1.0)]), duration=1.0, step=0.1))
+    >>> run.num_agents, run.dimension, run.tracking_error().shape  # what the figures read
+    (2, 2, (11, 2, 2))
     """
 
     t: np.ndarray
@@ -38,7 +70,15 @@ class SimulationResult(Protocol):
     @property
     def dimension(self) -> int: ...
 
-    def tracking_error(self) -> np.ndarray: ...
+    def tracking_error(self) -> np.ndarray:
+        """``desired - position``, ``(n, K, d)`` (m).
+
+        Returns
+        -------
+        numpy.ndarray
+            The tracking error at the recorded times.
+        """
+        ...
 
 
 __all__ = [
@@ -55,7 +95,35 @@ AXIS_NAMES = ("x", "y", "z")
 
 
 def plot_obstacles(result: SimulationResult, *, ax: Any = None) -> Any:
-    """Discs and boxes of the run's obstacles (their x-y footprint); returns the Axes."""
+    """Discs and boxes of the run's obstacles (their x-y footprint); returns the Axes.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run; only ``config.obstacles`` is read.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; None: a new pyplot figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on (one grey patch per obstacle).
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference, simulate
+    >>> from dpcopt.control.potential import Obstacles
+    >>> from dpcopt.formation.topology import Topology
+    >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+    >>> run = simulate(ControlConfig(names=("a", "b"), position=[[2, 0], [0, 3]],
+    ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")),
+    ...     obstacles=Obstacles.build(2, circles=[((5.0, 5.0), 1.0)]), duration=1.0, step=0.1))
+    >>> ax = plot_obstacles(run)
+    >>> len(ax.patches)
+    1
+    >>> plt.close(ax.figure)
+    """
     from matplotlib.patches import Circle, Rectangle
 
     ax = new_axes(ax)
@@ -70,7 +138,37 @@ def plot_obstacles(result: SimulationResult, *, ax: Any = None) -> Any:
 
 
 def plot_trajectories(result: SimulationResult, *, ax: Any = None) -> Any:
-    """True paths in the x-y plane, the leader's desired path dashed, obstacles grey."""
+    """True paths in the x-y plane, the leader's desired path dashed, obstacles grey.
+
+    Circles mark the starts, squares the ends; the aspect ratio is equal.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; None: a new pyplot figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference, simulate
+    >>> from dpcopt.control.potential import Obstacles
+    >>> from dpcopt.formation.topology import Topology
+    >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+    >>> run = simulate(ControlConfig(names=("a", "b"), position=[[2, 0], [0, 3]],
+    ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")),
+    ...     obstacles=Obstacles.build(2, circles=[((5.0, 5.0), 1.0)]), duration=1.0, step=0.1))
+    >>> ax = plot_trajectories(run)
+    >>> [t.get_text() for t in ax.get_legend().get_texts()]
+    ['reference', 'a', 'b']
+    >>> plt.close(ax.figure)
+    """
     ax = new_axes(ax)
     cols = agent_colors(result.num_agents)
     lead = result.config.leader
@@ -97,7 +195,35 @@ def plot_trajectories(result: SimulationResult, *, ax: Any = None) -> Any:
 
 
 def plot_space_time(result: SimulationResult, *, ax: Any = None) -> Any:
-    """Paths in (x, y, t) on a 3-D axes (a new one when ``ax`` is None)."""
+    """Paths in (x, y, t) on a 3-D axes (a new one when ``ax`` is None).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    ax : mpl_toolkits.mplot3d.axes3d.Axes3D, optional
+        A 3-D axes to draw on; None: a new pyplot figure.
+
+    Returns
+    -------
+    Axes3D
+        The axes drawn on (the leader's desired path dashed).
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference, simulate
+    >>> from dpcopt.control.potential import Obstacles
+    >>> from dpcopt.formation.topology import Topology
+    >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+    >>> run = simulate(ControlConfig(names=("a", "b"), position=[[2, 0], [0, 3]],
+    ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")),
+    ...     obstacles=Obstacles.build(2, circles=[((5.0, 5.0), 1.0)]), duration=1.0, step=0.1))
+    >>> ax = plot_space_time(run)
+    >>> ax.get_zlabel()
+    't (s)'
+    >>> plt.close(ax.figure)
+    """
     ax = new_axes(ax, projection="3d")
     cols = agent_colors(result.num_agents)
     lead = result.config.leader
@@ -115,7 +241,46 @@ def plot_space_time(result: SimulationResult, *, ax: Any = None) -> Any:
 
 
 def plot_tracking_error(result: SimulationResult, *, ax: Any = None, axis: int = 0) -> Any:
-    """``e_k = desired - true position`` along ``axis`` (0: x, 1: y, 2: z) against time."""
+    """``e_k = desired - true position`` along ``axis`` (0: x, 1: y, 2: z) against time.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; None: a new pyplot figure.
+    axis : int, default 0
+        The coordinate, ``0 <= axis < d``.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on (one line per agent).
+
+    Raises
+    ------
+    ValueError
+        When ``axis`` is not a coordinate of the run.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference, simulate
+    >>> from dpcopt.control.potential import Obstacles
+    >>> from dpcopt.formation.topology import Topology
+    >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+    >>> run = simulate(ControlConfig(names=("a", "b"), position=[[2, 0], [0, 3]],
+    ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")),
+    ...     obstacles=Obstacles.build(2, circles=[((5.0, 5.0), 1.0)]), duration=1.0, step=0.1))
+    >>> ax = plot_tracking_error(run, axis=1)
+    >>> ax.get_ylabel()
+    'tracking error y (m)'
+    >>> plt.close(ax.figure)
+    >>> plot_tracking_error(run, axis=2)
+    Traceback (most recent call last):
+    ...
+    ValueError: expected an axis in 0..1, got 2
+    """
     if not 0 <= axis < result.dimension:
         raise ValueError(f"expected an axis in 0..{result.dimension - 1}, got {axis}")
     ax = new_axes(ax, figsize=(6.4, 4.0))
@@ -134,9 +299,38 @@ def plot_tracking_error(result: SimulationResult, *, ax: Any = None, axis: int =
 def plot_simulation(result: SimulationResult, *, ax: Any = None) -> Panels:
     """Trajectories, space-time view and tracking error per axis on one figure.
 
-    ``ax``: None (a new pyplot figure) or ``2 + d`` axes, the second one 3-D.
-    Returns :class:`~dpcopt.plotting.Panels` named ``trajectories``,
-    ``space_time``, ``error_x``, ``error_y`` (and ``error_z``).
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    ax : sequence of matplotlib.axes.Axes, optional
+        None (a new pyplot figure) or ``2 + d`` axes, the second one 3-D.
+
+    Returns
+    -------
+    Panels
+        Named ``trajectories``, ``space_time``, ``error_x``, ``error_y``
+        (and ``error_z``).
+
+    Raises
+    ------
+    ValueError
+        When ``ax`` holds another number of axes.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference, simulate
+    >>> from dpcopt.control.potential import Obstacles
+    >>> from dpcopt.formation.topology import Topology
+    >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+    >>> run = simulate(ControlConfig(names=("a", "b"), position=[[2, 0], [0, 3]],
+    ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")),
+    ...     obstacles=Obstacles.build(2, circles=[((5.0, 5.0), 1.0)]), duration=1.0, step=0.1))
+    >>> panels = plot_simulation(run)
+    >>> panels.names
+    ('trajectories', 'space_time', 'error_x', 'error_y')
+    >>> plt.close(panels.figure)
     """
     d = result.dimension
     names = ("trajectories", "space_time", *(f"error_{AXIS_NAMES[a]}" for a in range(d)))
