@@ -117,6 +117,27 @@ def animate_plan(
         Default: the scenario's title.
     progress : bool
         Show a progress bar on stderr.
+
+    Returns
+    -------
+    Path
+        ``path``, written.
+
+    Raises
+    ------
+    ValueError
+        ``substeps`` or ``fps`` below 1, or a missing or malformed plan.
+
+    Examples
+    --------
+    The module's example writes a GIF; the options are checked before any drawing:
+
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(2, 1), agents=(Agent("a", (0, 0), (1, 0)),))
+    >>> animate_plan(s, {"a": [(0, 0), (1, 0)]}, "a.gif", fps=0)
+    Traceback (most recent call last):
+    ...
+    ValueError: expected substeps >= 1 and fps >= 1, got 4, 0
     """
     from matplotlib.patches import Circle
 
@@ -186,7 +207,9 @@ def animate_simulation(
     Parameters
     ----------
     result : SimulationResult
+        The run (positions, the leader's desired path, obstacles).
     path : str or Path
+        The GIF to write.
     frames : int
         At most this many frames, evenly spread over the recorded samples.
     fps : int
@@ -194,8 +217,31 @@ def animate_simulation(
     trail : float
         Seconds of past path drawn behind each agent.
     dpi : int
+        Resolution of the frames (the figure is 5.5 x 5.5 inches).
     progress : bool
         Show a progress bar on stderr.
+
+    Returns
+    -------
+    Path
+        ``path``, written.
+
+    Raises
+    ------
+    ValueError
+        ``frames`` or ``fps`` below 1.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference, simulate
+    >>> from dpcopt.formation.topology import Topology
+    >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+    >>> run = simulate(ControlConfig(names=("a",), position=[[2, 0]], desired=Desired(ref, [[0, 0]]),
+    ...     topology=Topology.complete(("a",)), duration=1.0, step=0.1))
+    >>> out = animate_simulation(run, os.path.join(tempfile.mkdtemp(), "run.gif"), frames=3, dpi=30)
+    >>> out.name
+    'run.gif'
     """
     if frames < 1 or fps < 1:
         raise ValueError(f"expected frames >= 1 and fps >= 1, got {frames}, {fps}")

@@ -40,6 +40,18 @@ def plot_gaps(comparison: Any, *, ax: Any = None, **kw: Any) -> Any:
     -------
     matplotlib.axes.Axes
         The y-axis starts at 0; the legend sits outside the axes, so it hides no marker.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from dpcopt.compare import Comparison, ComparisonRow
+    >>> rows = (ComparisonRow("milp", "optimal", 10.0, 10.0, 0.0, 0.0, 0.5, 6),
+    ...         ComparisonRow("dpc", "feasible", 12.0, None, None, 0.2, 0.1, 6))
+    >>> c = Comparison("demo", 6, rows, best_bound=10.0, best_bound_method="milp")
+    >>> ax = plot_gaps(c, color="0.6")
+    >>> [t.get_text() for t in ax.get_xticklabels()], float(ax.get_ylim()[0])
+    (['milp', 'dpc'], 0.0)
+    >>> plt.close(ax.figure)
     """
     c = comparison
     if ax is None:

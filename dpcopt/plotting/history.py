@@ -49,7 +49,20 @@ def plot_history(history: Sequence[Mapping[str, Any]], *, ax: Any = None) -> Pan
     Raises
     ------
     ValueError
-        An empty history.
+        An empty history, or ``ax`` that is not three axes.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> history = [
+    ...     {"iteration": 0, "phase": "repair", "horizon": 4, "cost": 9.0, "violation": 2.0,
+    ...      "violated_pairs": 1, "max_weight": 1.0},
+    ...     {"iteration": 1, "phase": "improve", "horizon": 5, "cost": 10.0, "violation": 0.0,
+    ...      "violated_pairs": 0, "max_weight": 2.0}]
+    >>> panels = plot_history(history)
+    >>> panels.names, panels["cost"].get_title()
+    (('cost', 'violation', 'max_weight'), 'DPC convergence')
+    >>> plt.close(panels.figure)
     """
     if not history:
         raise ValueError("history is empty: nothing to plot")

@@ -35,12 +35,25 @@ def plot_map(scenario: Scenario, *, ax: Any = None) -> Any:
     Parameters
     ----------
     scenario : Scenario
+        Its grid is drawn (minor grid lines up to 40 cells a side).
     ax : matplotlib Axes, optional
         Where to draw; None: a new pyplot figure.
 
     Returns
     -------
     matplotlib Axes
+        The axes, ``y`` growing downwards (row order), equal aspect.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.from_rows(["...", ".@.", "..."]), agents=(Agent("a", (0, 0), (2, 2)),
+    ...     Agent("b", (2, 0), (0, 2))))
+    >>> ax = plot_map(s)
+    >>> [float(v) for v in (*ax.get_xlim(), *ax.get_ylim())]
+    [-0.5, 2.5, 2.5, -0.5]
+    >>> plt.close(ax.figure)
     """
     ax = new_axes(ax)
     g = scenario.grid
@@ -69,6 +82,16 @@ def plot_map(scenario: Scenario, *, ax: Any = None) -> Any:
 def plan_title(scenario: Scenario) -> str:
     """``"name: 8x8 map, 4 agents"`` (no article: "a 8x8 map" reads wrong).
 
+    Parameters
+    ----------
+    scenario : Scenario
+        Its name (left out when empty), grid size and number of agents.
+
+    Returns
+    -------
+    str
+        ``"[name: ]WxH map, K agent[s]"``.
+
     Examples
     --------
     >>> from dpcopt.scenario import Agent, GridMap, Scenario
@@ -85,7 +108,31 @@ def plan_title(scenario: Scenario) -> str:
 def plot_scenario(scenario: Scenario, *, ax: Any = None, labels: bool | None = None) -> Any:
     """Map, starts (circles), goals (stars) and communication pairs at step 0 (dashed).
 
-    ``labels``: name the agents (default: when there are at most 12). Returns the Axes.
+    Parameters
+    ----------
+    scenario : Scenario
+        The map, the agents' starts and goals, and the communication pairs
+        active at step 0.
+    ax : matplotlib Axes, optional
+        Where to draw; None: a new pyplot figure.
+    labels : bool or None, default None
+        Name the agents at their starts; None: when there are at most 12.
+
+    Returns
+    -------
+    matplotlib Axes
+        The axes, titled with :func:`plan_title`.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.from_rows(["...", ".@.", "..."]), agents=(Agent("a", (0, 0), (2, 2)),
+    ...     Agent("b", (2, 0), (0, 2))))
+    >>> ax = plot_scenario(s)
+    >>> ax.get_title(), [t.get_text() for t in ax.texts]
+    ('3x3 map, 2 agents', ['a', 'b'])
+    >>> plt.close(ax.figure)
     """
     ax = plot_map(scenario, ax=ax)
     k = scenario.num_agents
@@ -139,6 +186,22 @@ def plot_plan(
     ------
     ValueError
         The plan is missing (an infeasible result) or has the wrong shape.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.from_rows(["...", ".@.", "..."]), agents=(Agent("a", (0, 0), (2, 2)),
+    ...     Agent("b", (2, 0), (0, 2))))
+    >>> plan = {"a": [(0, 0), (1, 0), (2, 0)], "b": [(2, 0), (2, 1), (2, 2)]}
+    >>> ax = plot_plan(s, plan, title="two agents")
+    >>> ax.get_title(), len(ax.lines)
+    ('two agents', 2)
+    >>> plt.close(ax.figure)
+    >>> plot_plan(s, {"a": [(0, 0)]})
+    Traceback (most recent call last):
+    ...
+    ValueError: the plan has no path for agent(s) b
     """
     ax = plot_scenario(scenario, ax=ax)
     arr = plan_cells(scenario, plan)

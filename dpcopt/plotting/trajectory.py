@@ -51,6 +51,22 @@ def plot_trajectory(
     Returns
     -------
     matplotlib.axes.Axes
+        The axes drawn on, one line per agent labelled ``"<name> (refined)"``.
+
+    Raises
+    ------
+    ValueError
+        A result without a trajectory, or a trajectory of the wrong shape.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),))
+    >>> ax = plot_trajectory(s, {"a": [(0.0, 0.0), (0.9, 0.1), (2.0, 0.0)]}, markers=False)
+    >>> ax.lines[0].get_label(), ax.lines[0].get_xdata().tolist()
+    ('a (refined)', [0.0, 0.9, 2.0])
+    >>> plt.close(ax.figure)
     """
     from dpcopt.plotting.colors import agent_colors
 
