@@ -77,6 +77,17 @@ class SimulationResult(Protocol):
         -------
         numpy.ndarray
             The tracking error at the recorded times.
+
+        Examples
+        --------
+        >>> from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference, simulate
+        >>> from dpcopt.formation.topology import Topology
+        >>> ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+        >>> run = simulate(ControlConfig(names=("a",), position=[[2, 0]],
+        ...     desired=Desired(ref, [[0, 0]]), topology=Topology.complete(("a",)),
+        ...     duration=1.0, step=0.1))
+        >>> run.tracking_error()[0].tolist()
+        [[-2.0, 0.0]]
         """
         ...
 
