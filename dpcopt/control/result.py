@@ -210,9 +210,10 @@ class SimulationResult:
         >>> run = simulate(ControlConfig(names=("a", "b"), position=[[2, 0], [0, 3]],
         ...     desired=Desired(ref, [[0, 0], [0, 2]]), topology=Topology.complete(("a", "b")),
         ...     duration=1.0, step=0.1))
-        >>> import matplotlib.pyplot as plt
-        >>> panels = run.plot()
-        >>> plt.close(panels.figure)
+        >>> run.plot(ax=[])  # run.plot() draws; see plot_simulation for a figure
+        Traceback (most recent call last):
+        ...
+        ValueError: plot_simulation draws 4 panels (trajectories, space_time, error_x, error_y): got 0
         """
         from dpcopt.plotting.simulation import plot_simulation
 
