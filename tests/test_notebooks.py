@@ -15,6 +15,7 @@ it back).
 
 from __future__ import annotations
 
+import json
 import os
 import re
 
@@ -84,6 +85,11 @@ def test_notebook_runs_in_a_kernel_and_shows_its_figures(path, monkeypatch):
     assert figures, f"{path.name} makes no figure"
     blank = [i for i in figures if not has_png(nb.cells[i])]
     assert not blank, f"{path.name}: figure cells {blank} show no image/png"
+    # outputs are committed: they must not carry this machine's paths
+    leaked = [
+        i for i, cell in enumerate(nb.cells) if str(REPO) in json.dumps(cell.get("outputs", []))
+    ]
+    assert not leaked, f"{path.name}: cells {leaked} print an absolute path of this checkout"
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)

@@ -17,3 +17,18 @@ constraints:
   communication:
     distance: 3.0
     pairs: all
+# Formation control (docs/control.md): `dpcopt simulate crossing-8x8.yaml
+# --plan plan.json` has every vehicle track its own planned path in metres
+# (10 m cells, one plan step every 5 s), listening to one neighbour on a
+# directed ring. The plan keeps them a cell (10 m) apart; the avoidance
+# potential guards a 4 m safe distance.
+control:
+  cell_size: 10.0
+  leader: a
+  plan: {speed: 2.0, followers: paths}
+  pinning: 1.0          # every agent is pinned to its own path
+  gamma: 2.0
+  r: 4.0
+  R: 7.0
+  topology:             # [k, l]: k uses l's information
+    edges: [[b, a], [c, b], [d, c], [a, d]]
