@@ -25,6 +25,9 @@ COMMANDS = {
     "compare": "compare_cmd",
     "simulate": "simulate_cmd",
     "stability": "stability_cmd",
+    "bench": "bench_cmd",
+    "report": "report_cmd",
+    "generate": "generate_cmd",
 }
 
 

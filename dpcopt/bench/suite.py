@@ -1,0 +1,345 @@
+"""Read a suite file (SUITE.md) into tasks: every mistake is bad input before any task runs.
+
+A suite names scenario sources (``files``, ``movingai``, ``generate``) and
+methods; a task is one (scenario, method label, seed). A method without a
+``seed`` option is deterministic and runs once per scenario, with the first
+seed. Everything the suite names is loaded here, on the client, so that a bad
+suite exits 2 in one line (file, key, value) and the tasks carry their
+scenarios as values (:mod:`dpcopt.bench.payload`).
+
+Extensions of SUITE.md: ``hard_limit`` (seconds after which a running task is
+stopped and recorded ``timeout``; default ``2 * time_limit + 10``) and the peer
+method labels of :mod:`dpcopt.bench.peers` (``cbs``, ``external``).
+"""
+
+from __future__ import annotations
+
+import glob
+import hashlib
+import json
+import math
+import os
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from dpcopt.bench.payload import scenario_to_mapping
+from dpcopt.errors import InputError
+from dpcopt.loading import load_scenario, read_structured, scenario_from_mapping
+from dpcopt.movingai import read_scen
+
+__all__ = ["MethodSpec", "ScenarioSpec", "Suite", "Task", "load_suite", "suite_from_mapping"]
+
+SUITE_KEYS = {"name", "time_limit", "seeds", "scenarios", "methods", "hard_limit"}
+MOVINGAI_KEYS = {"map", "scens", "counts", "horizon", "moves", "cost", "constraints"}
+SET_BY_SUITE = {"time_limit", "progress", "seed"}
+_NAME = re.compile(r"^[A-Za-z0-9_-]+$")
+
+
+class SuiteError(InputError):
+    """A suite file is malformed."""
+
+
+@dataclass(frozen=True)
+class MethodSpec:
+    """One method entry: its label (the ``method`` column), the method and its options."""
+
+    label: str
+    method: str
+    options: Mapping[str, Any] = field(default_factory=dict)
+    seeded: bool = False  # takes a ``seed`` option: runs once per suite seed
+
+
+@dataclass(frozen=True)
+class ScenarioSpec:
+    """One scenario of the suite, as a value (no file the worker must read)."""
+
+    id: str
+    map: str
+    agents: int
+    payload: Mapping[str, Any]
+
+
+@dataclass(frozen=True)
+class Task:
+    """One (scenario, method label, seed): what a Dask task carries to its worker."""
+
+    key: str
+    suite: str
+    scenario: ScenarioSpec
+    method: MethodSpec
+    seed: int
+    time_limit: float
+    hard_limit: float
+
+
+@dataclass(frozen=True)
+class Suite:
+    name: str
+    time_limit: float
+    seeds: tuple[int, ...]
+    scenarios: tuple[ScenarioSpec, ...]
+    methods: tuple[MethodSpec, ...]
+    hard_limit: float
+    file: str | None = None
+
+    def tasks(self) -> list[Task]:
+        """Every task, in a stable order (scenario, method, seed)."""
+        out = []
+        for s in self.scenarios:
+            for m in self.methods:
+                for seed in self.seeds if m.seeded else self.seeds[:1]:
+                    out.append(
+                        Task(
+                            task_key(s.id, m, seed),
+                            self.name,
+                            s,
+                            m,
+                            seed,
+                            self.time_limit,
+                            self.hard_limit,
+                        )
+                    )
+        return out
+
+
+def task_key(scenario_id: str, method: MethodSpec, seed: int) -> str:
+    """The task's identity: a hash of scenario id, label, method, options and seed.
+
+    Examples
+    --------
+    >>> task_key("a.yaml", MethodSpec("dpc", "dpc"), 1) == task_key("a.yaml", MethodSpec("dpc", "dpc"), 1)
+    True
+    >>> task_key("a.yaml", MethodSpec("dpc", "dpc"), 1) == task_key("a.yaml", MethodSpec("dpc", "dpc"), 2)
+    False
+    """
+    text = json.dumps(
+        [scenario_id, method.label, method.method, dict(method.options), seed],
+        sort_keys=True,
+        default=str,
+    )
+    return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
+def load_suite(path: str | Path) -> Suite:
+    """Read and check a suite file (YAML or JSON); raises :class:`InputError` on bad input."""
+    path = Path(path)
+    data = read_structured(path, key="suite")
+    try:
+        return suite_from_mapping(data, file=str(path), base_dir=path.parent)
+    except InputError as exc:
+        raise exc.with_file(str(path)) from None
+
+
+def suite_from_mapping(data: Any, *, file: str | None = None, base_dir: str | Path = ".") -> Suite:
+    """Build a :class:`Suite` from the parsed contents of a suite file."""
+    base = Path(base_dir)
+
+    def bad(key: str, msg: str, value: Any = None) -> SuiteError:
+        return SuiteError(msg, file=file, key=key, value=value)
+
+    if not isinstance(data, Mapping):
+        raise bad("(top level)", "expected a mapping", data)
+    for k in data:
+        if k not in SUITE_KEYS:
+            raise bad(
+                str(k), f"unknown key (expected one of {', '.join(sorted(SUITE_KEYS))})", data[k]
+            )
+    for k in ("name", "scenarios", "methods"):
+        if k not in data:
+            raise bad(k, "missing key")
+    name = data["name"]
+    if not isinstance(name, str) or not _NAME.match(name):
+        raise bad("name", "expected letters, digits, '-' and '_'", name)
+    time_limit = _seconds(data.get("time_limit", 60), "time_limit", bad)
+    hard = data.get("hard_limit")
+    hard_limit = 2 * time_limit + 10 if hard is None else _seconds(hard, "hard_limit", bad)
+    seeds = data.get("seeds", [1])
+    if (
+        not isinstance(seeds, list)
+        or not seeds
+        or not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds)
+        or len(set(seeds)) != len(seeds)
+    ):
+        raise bad("seeds", "expected a non-empty list of distinct integers >= 0", seeds)
+    methods = _methods(data["methods"], bad)
+    scenarios = _scenarios(data["scenarios"], base, file, bad)
+    return Suite(name, time_limit, tuple(seeds), tuple(scenarios), tuple(methods), hard_limit, file)
+
+
+def _seconds(v: Any, key: str, bad) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+        raise bad(key, "expected a finite number of seconds > 0", v)
+    return float(v)
+
+
+# -- methods --------------------------------------------------------------------
+def _methods(value: Any, bad) -> list[MethodSpec]:
+    from dpcopt.bench.peers import PEERS, peer_options
+    from dpcopt.solve import METHODS, method_options
+
+    if not isinstance(value, list) or not value:
+        raise bad("methods", "expected a non-empty list", value)
+    out: list[MethodSpec] = []
+    labels: set[str] = set()
+    for i, entry in enumerate(value):
+        key = f"methods[{i}]"
+        if isinstance(entry, str):
+            entry = {"method": entry}
+        if not isinstance(entry, Mapping):
+            raise bad(key, "expected a method name or {method, options, label}", entry)
+        for k in entry:
+            if k not in ("method", "options", "label"):
+                raise bad(
+                    f"{key}.{k}", "unknown key (expected one of label, method, options)", entry[k]
+                )
+        method = entry.get("method")
+        known = [*METHODS, *PEERS]
+        if method not in known:
+            raise bad(
+                f"{key}.method", f"unknown method (expected one of {', '.join(known)})", method
+            )
+        options = entry.get("options", {}) or {}
+        if not isinstance(options, Mapping):
+            raise bad(f"{key}.options", "expected a mapping", options)
+        valid = peer_options(method) if method in PEERS else method_options(method)
+        for k in options:
+            if k in SET_BY_SUITE:
+                raise bad(
+                    f"{key}.options.{k}",
+                    "set by the suite (time_limit, seeds), not per method",
+                    options[k],
+                )
+            if k not in valid:
+                choices = ", ".join(sorted(set(valid) - SET_BY_SUITE))
+                raise bad(
+                    f"{key}.options.{k}",
+                    f"unknown option for method {method!r} (valid: {choices})",
+                    options[k],
+                )
+        label = entry.get("label", method)
+        if not isinstance(label, str) or not _NAME.match(label):
+            raise bad(f"{key}.label", "expected letters, digits, '-' and '_'", label)
+        if label in labels:
+            raise bad(
+                f"{key}.label", "duplicate method label (give each entry its own label)", label
+            )
+        labels.add(label)
+        out.append(MethodSpec(label, method, dict(options), seeded="seed" in valid))
+    return out
+
+
+# -- scenarios ------------------------------------------------------------------
+def _scenarios(value: Any, base: Path, file: str | None, bad) -> list[ScenarioSpec]:
+    if not isinstance(value, list) or not value:
+        raise bad("scenarios", "expected a non-empty list of sources", value)
+    out: list[ScenarioSpec] = []
+    for i, src in enumerate(value):
+        key = f"scenarios[{i}]"
+        if not isinstance(src, Mapping) or len(src) != 1:
+            raise bad(key, "expected one of {files: ...}, {movingai: ...}, {generate: ...}", src)
+        ((kind, body),) = src.items()
+        if kind == "files":
+            out += _files(body, base, f"{key}.files", bad)
+        elif kind == "movingai":
+            out += _movingai(body, base, f"{key}.movingai", bad)
+        elif kind == "generate":
+            from dpcopt.generate import generate_family
+
+            for sid, data in generate_family(body, base_dir=base, file=file):
+                s = scenario_from_mapping(data, file=file)
+                out.append(ScenarioSpec(sid, _generated_map(body, s), s.num_agents, data))
+        else:
+            raise bad(key, "unknown source (expected files, movingai or generate)", kind)
+    seen: set[str] = set()
+    for s in out:
+        if s.id in seen:
+            raise bad(
+                "scenarios", "duplicate scenario id (two sources give the same scenario)", s.id
+            )
+        seen.add(s.id)
+    return out
+
+
+def _generated_map(body: Mapping, s) -> str:
+    if isinstance(body.get("map"), str):
+        return Path(body["map"]).stem
+    return f"random-{s.grid.width}-{s.grid.height}"
+
+
+def _grid_name(s) -> str:
+    return f"grid-{s.grid.width}x{s.grid.height}"
+
+
+def _globs(patterns: Any, base: Path, key: str, bad) -> list[Path]:
+    if isinstance(patterns, str):
+        patterns = [patterns]
+    if (
+        not isinstance(patterns, list)
+        or not patterns
+        or not all(isinstance(p, str) for p in patterns)
+    ):
+        raise bad(key, "expected a glob or a list of globs", patterns)
+    out: list[Path] = []
+    for pat in patterns:
+        full = pat if os.path.isabs(pat) else str(base / pat)
+        found = sorted(glob.glob(full))
+        if not found:
+            raise bad(key, "the glob matches no file", pat)
+        out += [Path(f) for f in found]
+    return out
+
+
+def _files(body: Any, base: Path, key: str, bad) -> list[ScenarioSpec]:
+    out = []
+    for path in _globs(body, base, key, bad):
+        s = load_scenario(path)
+        sid = Path(os.path.relpath(path, base)).as_posix()
+        out.append(
+            ScenarioSpec(sid, s.grid.name or _grid_name(s), s.num_agents, scenario_to_mapping(s))
+        )
+    return out
+
+
+def _movingai(body: Any, base: Path, key: str, bad) -> list[ScenarioSpec]:
+    if not isinstance(body, Mapping):
+        raise bad(key, "expected a mapping with map, scens, counts", body)
+    for k in body:
+        if k not in MOVINGAI_KEYS:
+            raise bad(
+                f"{key}.{k}",
+                f"unknown key (expected one of {', '.join(sorted(MOVINGAI_KEYS))})",
+                body[k],
+            )
+    for k in ("map", "scens", "counts"):
+        if k not in body:
+            raise bad(f"{key}.{k}", "missing key")
+    maps = _globs(body["map"], base, f"{key}.map", bad)
+    if len(maps) != 1:
+        raise bad(f"{key}.map", "expected one .map file", body["map"])
+    counts = body["counts"]
+    if isinstance(counts, int) and not isinstance(counts, bool):
+        counts = [counts]
+    if (
+        not isinstance(counts, list)
+        or not counts
+        or not all(isinstance(c, int) and not isinstance(c, bool) and c >= 1 for c in counts)
+    ):
+        raise bad(f"{key}.counts", "expected a list of agent counts >= 1", body["counts"])
+    overrides = {k: v for k, v in body.items() if k not in ("map", "scens", "counts")}
+    out = []
+    for scen in _globs(body["scens"], base, f"{key}.scens", bad):
+        rows = len(read_scen(scen))
+        for c in counts:
+            if c > rows:
+                raise bad(f"{key}.counts", f"{scen.name} has only {rows} agents", c)
+            data = {
+                "map": {"file": str(maps[0])},
+                "agents": {"scen": str(scen), "count": c},
+                **overrides,
+            }
+            s = scenario_from_mapping(data, file=str(scen))
+            out.append(ScenarioSpec(f"{scen.stem}-k{c}", maps[0].stem, c, scenario_to_mapping(s)))
+    return out

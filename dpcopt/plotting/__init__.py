@@ -1,0 +1,1 @@
+"""Plots of dpcopt's results (faces layer): ``plot_x(obj, *, ax=None) -> Axes``."""
