@@ -115,9 +115,9 @@ def generate_family(
     for n in p["agents"]:
         for _ in range(p["count"]):
             rng = np.random.default_rng([p["seed"], index])
-            data = _one(p, grid, region, n, rng)
-            data["name"] = f"{p['family']}-{index}"
-            out.append((data["name"], data))
+            name = f"{p['family']}-{index}"
+            data = {"name": name, **_one(p, grid, region, n, rng)}
+            out.append((name, data))
             index += 1
     return out
 
