@@ -31,7 +31,7 @@ SUITES = HERE / "suites"
 
 
 def _load() -> str:
-    return "load average %.1f %.1f %.1f" % os.getloadavg()
+    return "load average {:.1f} {:.1f} {:.1f}".format(*os.getloadavg())
 
 
 def _serial(tasks) -> tuple[float, list[dict]]:
@@ -75,7 +75,7 @@ def overhead(workers: int = 2) -> None:
     )
     with tempfile.TemporaryDirectory() as out:
         start = time.perf_counter()
-        s = run_suite(suite, out, workers=workers, quiet=True)
+        run_suite(suite, out, workers=workers, quiet=True)
         wall = time.perf_counter() - start
         df = read_results(out)
     busy = df["wall_time"].sum()
