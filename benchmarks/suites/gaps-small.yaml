@@ -1,12 +1,16 @@
-# A few seconds: DPC against the MILP optimum, the LP bound and the independent bound
-# (notebooks/benchmark-gaps.ipynb).
+# Under a minute: DPC against the MILP optimum, the LP bound and the independent bound
+# (notebooks/benchmark-gaps.ipynb). Crowded MAPF instances and tight formations, where
+# the bounds and the heuristic part ways.
 name: gaps-small
-time_limit: 20
+time_limit: 8
 scenarios:
   - movingai:
       map: ../../../shared/benchmarks/movingai/maps/empty-8-8.map
       scens: ["../../../shared/benchmarks/movingai/scens/empty-8-8-random-1.scen"]
-      counts: [3, 5]
-      horizon: 14
-  - generate: {family: formation, agents: 3, size: [8, 8], count: 2, seed: 3, horizon: 12}
-methods: [dpc, {method: milp, label: milp, options: {warm_start: dpc}}, lp, independent]
+      counts: [12, 16]
+  - generate: {family: formation, agents: 4, size: [8, 8], communication: 2.0, count: 3, seed: 3}
+methods:
+  - dpc
+  - milp
+  - {method: lp, options: {interface: highspy}}
+  - independent
