@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import psutil
 import pytest
 import yaml
 from bench_support import FAKE_SOLVER, MAPF_SCENARIO, PYTHON
@@ -36,13 +37,16 @@ def test_external_binary_rows_are_validated(tmp_path):
 def test_a_task_past_its_hard_limit_is_a_timeout_row(tmp_path):
     suite = _suite(
         tmp_path,
-        [{"method": "external", "options": {"command": "sleep 60"}}],
+        [{"method": "external", "options": {"command": "sleep 61.25"}}],
         time_limit=1,
         hard_limit=1.5,
     )
     (row,) = [run_task(t) for t in suite.tasks()]
     assert row["status"] == "timeout" and "hard limit" in row["message"]
     assert 1.5 <= row["wall_time"] < 10
+    # The binary the task started was stopped with it.
+    left = [p for p in psutil.process_iter(["cmdline"]) if p.info["cmdline"] == ["sleep", "61.25"]]
+    assert left == []
 
 
 def test_a_task_that_raises_is_an_error_row(tmp_path):

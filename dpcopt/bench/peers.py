@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from dpcopt.bench._proc import die_with_parent
 from dpcopt.result import Outcome
 from dpcopt.scenario import Scenario
 
@@ -119,7 +120,14 @@ def solve_external(
             for part in shlex.split(command)
         ]
         try:
-            proc = subprocess.run(argv, capture_output=True, text=True, timeout=limit + 30, cwd=tmp)
+            proc = subprocess.run(
+                argv,
+                capture_output=True,
+                text=True,
+                timeout=limit + 30,
+                cwd=tmp,
+                preexec_fn=die_with_parent,  # the binary ends with the task that started it
+            )
         except subprocess.TimeoutExpired:
             return Outcome("unknown", message=f"{argv[0]} ran past {limit + 30} s and was stopped")
         except OSError as exc:

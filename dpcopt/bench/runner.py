@@ -95,7 +95,6 @@ def run_suite(
     config = {
         "distributed.scheduler.allowed-failures": 1,
         "distributed.nanny.pre-spawn-environ": WORKER_ENV,
-        "distributed.worker.daemon": False,
         "distributed.admin.tick.limit": "1h",  # a long solve holding the GIL is not a fault
     }
     bar = tqdm(total=len(todo), disable=quiet, file=sys.stderr, unit="task", desc=suite.name)

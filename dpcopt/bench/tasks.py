@@ -12,7 +12,6 @@ the method's own time limit only.
 
 from __future__ import annotations
 
-import ctypes
 import json
 import os
 import pickle
@@ -25,6 +24,7 @@ import traceback
 from datetime import datetime, timezone
 from typing import Any
 
+from dpcopt.bench._proc import die_with_parent
 from dpcopt.bench.suite import Task
 
 __all__ = ["run_task", "row_for_failure"]
@@ -145,15 +145,6 @@ def _warm(task: Task) -> None:
         _method(task.method.method)
 
 
-def _die_with_parent() -> None:
-    # A child whose worker is killed must not run on as an orphan.
-    if sys.platform.startswith("linux"):
-        try:
-            ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-        except OSError:
-            pass
-
-
 def run_task(task: Task, *, fork: bool | None = None) -> dict[str, Any]:
     """Run ``task`` and return its complete row (SUITE.md columns); never raises for the task's faults."""
     started_at = datetime.now(timezone.utc).isoformat(timespec="milliseconds")
@@ -185,7 +176,8 @@ def _forked(task: Task, start: float) -> dict[str, Any]:
         code = 0
         try:
             os.close(r)
-            _die_with_parent()
+            os.setpgid(0, 0)  # its own group: a hard stop also ends what it started (a peer binary)
+            die_with_parent()
             signal.signal(signal.SIGINT, signal.SIG_DFL)
             data = pickle.dumps(_child_result(task))
             view = memoryview(data)
@@ -236,6 +228,9 @@ def _forked(task: Task, start: float) -> dict[str, Any]:
 
 def _kill(pid: int) -> None:
     try:
-        os.kill(pid, signal.SIGKILL)
-    except ProcessLookupError:
-        pass
+        os.killpg(pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
