@@ -16,6 +16,7 @@ import time
 import pandas as pd
 import psutil
 import pytest
+import yaml
 from bench_support import (
     PYTHON,
     REPO,
@@ -172,3 +173,36 @@ def test_remote_scheduler_gives_the_rows_of_a_local_run(tmp_path):
     assert len(a) == len(load_suite(suite).tasks())
     pd.testing.assert_frame_equal(a[COMPARED], b[COMPARED])
     assert set(a["worker"]) != set(b["worker"])  # they did run on different clusters
+
+
+KILLER = "import os, psutil, signal; os.kill(psutil.Process(os.getppid()).ppid(), signal.SIGKILL)"
+
+
+@pytest.mark.slow
+def test_a_task_that_kills_its_worker_is_an_error_row_and_the_sweep_goes_on(tmp_path):
+    suite = write_fake_suite(tmp_path, tasks=3, pause=0.2)
+    data = yaml.safe_load(suite.read_text())
+    (tmp_path / "killer.py").write_text(KILLER)
+    # The binary kills the worker process running its task (the parent of the task's child),
+    # as an out-of-memory kill would: the retry dies the same way, and the task becomes a row.
+    data["methods"].append(
+        {
+            "method": "external",
+            "label": "killer",
+            "options": {"command": f"{PYTHON} {tmp_path / 'killer.py'}"},
+        }
+    )
+    suite.write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    proc = bench(str(suite), "--out", str(out), "--workers", "2", "--quiet")
+    _, err = proc.communicate(timeout=240)
+    assert proc.returncode == 0, err
+    df = _one_row_per_task(suite, out)
+    killed = df[df["method"] == "killer"]
+    assert (killed["status"] == "error").all() and killed["message"].str.contains(
+        "worker died"
+    ).all()
+    # A task queued on a dying worker may die with it (a killed worker takes its queue along):
+    # an error row too, never a missing one.
+    fake = df[df["method"] == "fake"]
+    assert fake["status"].isin(["feasible", "error"]).all() and (fake["status"] == "feasible").any()
