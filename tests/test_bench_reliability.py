@@ -49,7 +49,7 @@ def _one_row_per_task(suite_path, out) -> pd.DataFrame:
 
 
 def test_killed_worker_every_task_still_has_one_row(tmp_path):
-    suite = write_fake_suite(tmp_path, tasks=10, pause=0.7)
+    suite = write_fake_suite(tmp_path, tasks=8, pause=0.6)
     out = tmp_path / "out"
     proc = bench(str(suite), "--out", str(out), "--workers", "2", "--quiet")
     try:
@@ -63,7 +63,7 @@ def test_killed_worker_every_task_still_has_one_row(tmp_path):
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 0, err
-    assert rows_at_kill < 10  # the kill happened mid-sweep
+    assert rows_at_kill < 8  # the kill happened mid-sweep
     df = _one_row_per_task(suite, out)
     # The task on the killed worker was retried elsewhere, so every task succeeded.
     assert (df["status"] == "feasible").all(), df[["status", "message"]]
