@@ -19,6 +19,10 @@ import tempfile
 import time
 from pathlib import Path
 
+if "--same-threads" in sys.argv:
+    # The serial baseline with the workers' pinning (one BLAS/OpenMP thread): set before numpy loads.
+    for _k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ[_k] = "1"
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
@@ -59,6 +63,11 @@ def speedup(workers: int = 2) -> None:
         f" (task wall time median {ptimes[len(ptimes) // 2]:.2f} s); {_load()}"
     )
     print(f"ratio parallel / serial = {s.wall_time / serial:.2f} (target <= 0.6)")
+    cpu_serial = sum(r["cpu_time"] for r in rows)
+    print(
+        f"CPU seconds of the tasks: serial {cpu_serial:.1f}, parallel {df['cpu_time'].sum():.1f}"
+        f" (parallel wall x 2 = {2 * s.wall_time:.1f} core-seconds available)"
+    )
     same = sorted(r["status"] for r in rows) == sorted(df["status"])
     print(f"statuses identical serial vs parallel: {same}")
 
@@ -136,6 +145,11 @@ if __name__ == "__main__":
     ap.add_argument("part", choices=("speedup", "overhead", "full"))
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default=None, help="full: the sweep folder (kept)")
+    ap.add_argument(
+        "--same-threads",
+        action="store_true",
+        help="pin this process's BLAS/OpenMP threads to 1, as in the workers",
+    )
     a = ap.parse_args()
     if a.part == "speedup":
         speedup(a.workers)

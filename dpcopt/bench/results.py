@@ -1,7 +1,9 @@
 """The results table: one Parquet file per finished task in ``DIR/results/``.
 
 ``pandas.read_parquet("DIR/results")`` reads them all as one table (SUITE.md
-columns, plus ``task``, the task key that makes a rerun skip finished tasks).
+columns, plus ``task``, the task key that makes a rerun skip finished tasks, and
+``cpu_time``, the CPU seconds of the task's process: on a shared machine, wall
+time measures the load, CPU time the work).
 Each row is written to a hidden temporary name and renamed into place, so a
 crash leaves either the whole row or nothing; pyarrow ignores names starting
 with ``.`` when it reads the folder.
@@ -34,6 +36,7 @@ SCHEMA = pa.schema(
         ("solve_time", pa.float64()),
         ("wall_time", pa.float64()),
         ("peak_memory_mb", pa.float64()),
+        ("cpu_time", pa.float64()),
         ("horizon", pa.int64()),
         ("valid", pa.bool_()),
         ("paths", pa.string()),

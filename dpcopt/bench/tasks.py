@@ -55,6 +55,7 @@ def _base_row(task: Task, worker: str, started_at: str) -> dict[str, Any]:
         "solve_time": None,
         "wall_time": None,
         "peak_memory_mb": None,
+        "cpu_time": None,
         "horizon": None,
         "valid": None,
         "paths": None,
@@ -131,7 +132,9 @@ def _child_result(task: Task) -> dict[str, Any]:
         tb = traceback.extract_tb(exc.__traceback__)[-1:]
         where = f" at {tb[0].filename.rsplit('/', 1)[-1]}:{tb[0].lineno}" if tb else ""
         out = {"status": "error", "message": f"{type(exc).__name__}: {exc}{where}"}
-    out["peak_memory_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / _MB
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    out["peak_memory_mb"] = usage.ru_maxrss / _MB
+    out["cpu_time"] = usage.ru_utime + usage.ru_stime  # a forked child's own (reset at fork)
     return out
 
 
