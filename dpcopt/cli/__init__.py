@@ -26,6 +26,9 @@ COMMANDS = {
     "simulate": "simulate_cmd",
     "stability": "stability_cmd",
     "bound": "bound_cmd",
+    "bench": "bench_cmd",
+    "report": "report_cmd",
+    "generate": "generate_cmd",
 }
 
 
