@@ -4,20 +4,26 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-all lint format bench clean
+.PHONY: demo test test-all lint format bench docs clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m pip install --quiet -e ".[test,docs]"
 	touch $(STAMP)
 
 demo: $(STAMP)
 	$(BIN)/dpcopt solve examples/scenarios/leader-three-followers.yaml
 
-# Default run: excludes tests marked slow; two workers for the two cores.
+# Default run: excludes tests marked slow; two workers for the two cores; then the site.
 test: $(STAMP)
 	$(BIN)/python -m pytest -n 2 -m "not slow"
+	$(MAKE) docs
+
+# The Sphinx site, warnings as errors; CLI examples in it run at build time.
+docs: $(STAMP)
+	$(BIN)/sphinx-build -W --keep-going -q -b html docs docs/_build/html
+	@echo "docs: docs/_build/html/index.html"
 
 test-all: $(STAMP)
 	$(BIN)/python -m pytest -n 2
@@ -35,4 +41,4 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py
 
 clean:
-	rm -rf $(VENV) .pytest_cache build *.egg-info
+	rm -rf $(VENV) .pytest_cache build *.egg-info docs/_build docs/tour docs/api/generated
