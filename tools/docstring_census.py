@@ -12,13 +12,15 @@ from __future__ import annotations
 import argparse
 import importlib
 import inspect
+import os
 import pkgutil
 import sys
 from pathlib import Path
 
 from numpydoc.docscrape import FunctionDoc
 
-ROOT = Path(__file__).resolve().parents[1]
+# DPCOPT_ROOT: census another checkout with this script (default: the one it lives in)
+ROOT = Path(os.environ.get("DPCOPT_ROOT", Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(ROOT))
 PACKAGES = ("dpcopt", "formulations")
 
@@ -60,7 +62,17 @@ def callables():
 
 
 def parameters(obj) -> list[str]:
-    target = obj.__init__ if inspect.isclass(obj) else obj
+    """The parameters a docstring must describe (for a class: those of its own ``__init__``).
+
+    A class that inherits its ``__init__`` (an exception subclass, say) documents
+    nothing new: its parent's docstring does.
+    """
+    if inspect.isclass(obj):
+        if "__init__" not in vars(obj):
+            return []
+        target = obj.__init__
+    else:
+        target = obj
     try:
         sig = inspect.signature(target)
     except (TypeError, ValueError):
@@ -81,7 +93,10 @@ def parameters(obj) -> list[str]:
 def documented(obj) -> set[str]:
     doc = FunctionDoc(obj) if not inspect.isclass(obj) else FunctionDoc(obj, role="class")
     names = set()
-    for section in ("Parameters", "Other Parameters"):
+    sections = ["Parameters", "Other Parameters"]
+    if inspect.isclass(obj):
+        sections.append("Attributes")  # a frozen dataclass's fields are its parameters
+    for section in sections:
         for item in doc[section]:
             for n in item.name.replace(" ", "").split(","):
                 names.add(n)
