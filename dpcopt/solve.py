@@ -53,6 +53,7 @@ CHAINS: dict[str, tuple[str, float, bool]] = {
     "qp": ("start", 0.5, False),
 }
 BOUND_TOLERANCE = 1e-9  # relative: a bound this close to the cost proves optimality
+CLAIM_TOLERANCE = 1e-6  # relative: a method that claims optimality may have this margin
 
 
 def register_method(name: str, func: Callable[..., Outcome] | str) -> None:
@@ -420,6 +421,14 @@ def finish(scenario: Scenario, method: str, outcome: Outcome, solve_time: float)
         if lower_bound >= cost - BOUND_TOLERANCE * max(1.0, abs(cost)):
             lower_bound = cost
             status = "optimal"  # a valid plan that meets a proved bound is optimal
+        elif status == "optimal":
+            # A method's optimality proof may carry a solver's safety margin (an LP value
+            # less 1e-7, a MIP gap): within CLAIM_TOLERANCE that is the proof, and the
+            # bound is the cost; beyond it "optimal" is not what the numbers say.
+            if lower_bound >= cost - CLAIM_TOLERANCE * max(1.0, abs(cost)):
+                lower_bound = cost
+            else:
+                status = "feasible"
     gap = relative_gap(cost, lower_bound) if status in SUCCESS else None
     trajectory, trajectory_cost, trajectory_bound, message = _finish_trajectory(
         scenario, outcome, status, message

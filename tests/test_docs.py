@@ -46,7 +46,9 @@ def test_documented_example_loads(kind, language, text, tmp_path):
         s = dpcopt.scenario_from_mapping(data)
         assert len(s.agents) >= 1
     elif kind == "plan":
-        assert {"status", "method", "cost", "lower_bound", "gap", "paths", "violations"} <= set(data)
+        assert {"status", "method", "cost", "lower_bound", "gap", "paths", "violations"} <= set(
+            data
+        )
         assert data["status"] in dpcopt.result.STATUSES
     elif kind == "topology":
         from dpcopt.topology import topology_from_mapping

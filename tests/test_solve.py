@@ -103,3 +103,25 @@ def test_communication_breaks_the_independent_plan_of_a_chain():
     r = dpcopt.solve(s, method="independent")
     assert r.status == "unknown"
     assert {v.kind for v in r.violations} == {"communication"}
+
+
+def test_an_optimal_claim_and_its_bound_agree():
+    # A claim of optimality with a solver's safety margin reads gap 0, bound = cost;
+    # a claim with a real gap is not optimal.
+    s = Scenario(grid=GridMap.empty(4, 1), agents=(Agent("a", (0, 0), (3, 0)),), horizon=3)
+    plan = np.array([[[0, 0], [1, 0], [2, 0], [3, 0]]])
+
+    def claim(bound):
+        def method(scenario, *, time_limit=None, progress=False):
+            return Outcome("optimal", paths=plan, lower_bound=bound, horizon=3)
+
+        return method
+
+    for bound, status, reported in [(3.0 - 1e-7, "optimal", 3.0), (2.5, "feasible", 2.5)]:
+        register_method("claim", claim(bound))
+        try:
+            r = dpcopt.solve(s, method="claim")
+        finally:
+            dpcopt.METHODS.pop("claim")
+        assert (r.status, r.lower_bound) == (status, reported)
+        assert r.gap == (0.0 if status == "optimal" else pytest.approx(0.5 / 3))

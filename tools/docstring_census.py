@@ -68,8 +68,8 @@ def parameters(obj) -> list[str]:
     nothing new: its parent's docstring does.
     """
     if inspect.isclass(obj):
-        if "__init__" not in vars(obj):
-            return []
+        if "__init__" not in vars(obj) or getattr(obj, "_is_protocol", False):
+            return []  # inherited, or a typing.Protocol's placeholder
         target = obj.__init__
     else:
         target = obj
