@@ -33,8 +33,8 @@ test-all: $(STAMP)
 
 lint: $(STAMP)
 	$(BIN)/lint-imports
-	$(BIN)/ruff check dpcopt formulations tests examples benchmarks
-	$(BIN)/ruff format --check dpcopt formulations tests examples benchmarks
+	$(BIN)/ruff check dpcopt formulations tests examples benchmarks tools docs/_ext docs/conf.py
+	$(BIN)/ruff format --check dpcopt formulations tests examples benchmarks tools docs/_ext docs/conf.py
 
 format: $(STAMP)
 	$(BIN)/ruff check --fix dpcopt formulations tests examples benchmarks

@@ -50,7 +50,7 @@ def test_documented_example_loads(kind, language, text, tmp_path):
         )
         assert data["status"] in dpcopt.result.STATUSES
     elif kind == "topology":
-        from dpcopt.topology import topology_from_mapping
+        from dpcopt.formation import topology_from_mapping
 
         topology_from_mapping(data)
     elif kind == "suite":

@@ -134,7 +134,11 @@ def main() -> int:
     args = ap.parse_args()
     rows = [(key, missing(obj), parameters(obj)) for key, obj in callables()]
     full = sum(1 for _, lacks, _ in rows if not lacks)
-    params_ok = sum(1 for _, lacks, _ in rows if not any(x.startswith(("Parameters", "docstring", "parse")) for x in lacks))
+    params_ok = sum(
+        1
+        for _, lacks, _ in rows
+        if not any(x.startswith(("Parameters", "docstring", "parse")) for x in lacks)
+    )
     print(f"public callables: {len(rows)}")
     print(f"every parameter documented: {params_ok}")
     print(f"full numpydoc (parameters, returns, examples): {full}")
