@@ -37,7 +37,41 @@ SUCCESS = ("optimal", "feasible")
 
 
 def prepare(df: pd.DataFrame) -> pd.DataFrame:
-    """The rows of the common instances, with ``solved``, ``vbb`` and ``gap_vbb`` columns."""
+    """The rows of the common instances, with ``solved``, ``vbb`` and ``gap_vbb`` columns.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A results table (:func:`dpcopt.bench.results.read_results`); it needs at
+        least the columns ``scenario``, ``method``, ``status``, ``valid``,
+        ``cost`` and ``lower_bound``. It is not modified.
+
+    Returns
+    -------
+    pandas.DataFrame
+        A copy holding only the rows of the scenarios that have a row for every
+        method label, with three more columns: ``solved`` (bool), ``vbb`` (the
+        largest ``lower_bound`` of the scenario, NaN when none was proved) and
+        ``gap_vbb`` (``(cost - vbb) / cost`` for solved rows, 0 when the cost
+        is 0, NaN otherwise).
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> raw = pd.DataFrame({
+    ...     "scenario": ["s1", "s1", "s2", "s2"], "map": "m", "agents": [2, 2, 3, 3],
+    ...     "method": ["a", "b", "a", "b"], "status": ["optimal", "feasible", "optimal", "timeout"],
+    ...     "valid": [True, True, True, None], "cost": [10.0, 12.0, 8.0, None],
+    ...     "lower_bound": [10.0, 9.0, 8.0, None], "solve_time": [1.0, 0.5, 2.0, 5.0]})
+    >>> raw = pd.concat([raw, raw.iloc[[0]].assign(scenario="s3")])  # only method a ran s3
+    >>> df = prepare(raw)
+    >>> sorted(df["scenario"].unique())
+    ['s1', 's2']
+    >>> df["solved"].tolist()
+    [True, True, True, False]
+    >>> [round(g, 3) for g in df["gap_vbb"].dropna()]
+    [0.0, 0.167, 0.0]
+    """
     df = df.copy()
     methods = df["method"].unique()
     present = df.groupby("scenario")["method"].nunique()
@@ -53,7 +87,37 @@ def prepare(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def headline(df: pd.DataFrame) -> pd.DataFrame:
-    """One line per method: tasks, solved, success rate, optimal, gaps to the virtual best bound, time."""
+    """One line per method: tasks, solved, success rate, optimal, gaps to the virtual best bound, time.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A results table prepared by :func:`prepare` (it needs the ``solved`` and
+        ``gap_vbb`` columns).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by method label, with the columns ``tasks``, ``solved``,
+        ``success_rate``, ``optimal``, ``errors`` (rows ``error`` or
+        ``timeout``), ``median_gap_vbb``, ``mean_gap_vbb``,
+        ``median_solve_time`` and ``best_cost_share`` (the cost profile at
+        tau = 1, see :func:`profile`).
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> raw = pd.DataFrame({
+    ...     "scenario": ["s1", "s1", "s2", "s2"], "map": "m", "agents": [2, 2, 3, 3],
+    ...     "method": ["a", "b", "a", "b"], "status": ["optimal", "feasible", "optimal", "timeout"],
+    ...     "valid": [True, True, True, None], "cost": [10.0, 12.0, 8.0, None],
+    ...     "lower_bound": [10.0, 9.0, 8.0, None], "solve_time": [1.0, 0.5, 2.0, 5.0]})
+    >>> h = headline(prepare(raw))
+    >>> h["solved"].to_dict(), h["errors"].to_dict()
+    ({'a': 2, 'b': 1}, {'a': 0, 'b': 1})
+    >>> h["best_cost_share"].to_dict()
+    {'a': 1.0, 'b': 0.0}
+    """
     g = df.groupby("method")
     out = pd.DataFrame(
         {
@@ -73,7 +137,32 @@ def headline(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def per_map(df: pd.DataFrame) -> pd.DataFrame:
-    """Per (map, method): tasks, success rate, median gap to the virtual best bound, median time."""
+    """Per (map, method): tasks, success rate, median gap to the virtual best bound, median time.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A results table prepared by :func:`prepare` (it needs the ``solved`` and
+        ``gap_vbb`` columns).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by (``map``, ``method``), with the columns ``tasks``,
+        ``success_rate``, ``median_gap_vbb`` and ``median_solve_time`` (over
+        all its rows, solved or not).
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> raw = pd.DataFrame({
+    ...     "scenario": ["s1", "s1", "s2", "s2"], "map": "m", "agents": [2, 2, 3, 3],
+    ...     "method": ["a", "b", "a", "b"], "status": ["optimal", "feasible", "optimal", "timeout"],
+    ...     "valid": [True, True, True, None], "cost": [10.0, 12.0, 8.0, None],
+    ...     "lower_bound": [10.0, 9.0, 8.0, None], "solve_time": [1.0, 0.5, 2.0, 5.0]})
+    >>> per_map(prepare(raw))["success_rate"].to_dict()
+    {('m', 'a'): 1.0, ('m', 'b'): 0.5}
+    """
     g = df.groupby(["map", "method"])
     return pd.DataFrame(
         {
@@ -86,7 +175,31 @@ def per_map(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def success_by_agents(df: pd.DataFrame) -> pd.DataFrame:
-    """Success rate per (map, method, agents)."""
+    """Success rate per (map, method, agents).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A results table prepared by :func:`prepare` (it needs the ``solved`` and
+        ``gap_vbb`` columns).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The columns ``map``, ``method``, ``agents`` and ``success_rate`` (the
+        fraction of solved rows), one row per group.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> raw = pd.DataFrame({
+    ...     "scenario": ["s1", "s1", "s2", "s2"], "map": "m", "agents": [2, 2, 3, 3],
+    ...     "method": ["a", "b", "a", "b"], "status": ["optimal", "feasible", "optimal", "timeout"],
+    ...     "valid": [True, True, True, None], "cost": [10.0, 12.0, 8.0, None],
+    ...     "lower_bound": [10.0, 9.0, 8.0, None], "solve_time": [1.0, 0.5, 2.0, 5.0]})
+    >>> success_by_agents(prepare(raw))["success_rate"].tolist()
+    [1.0, 1.0, 1.0, 0.0]
+    """
     return (
         df.groupby(["map", "method", "agents"])["solved"]
         .mean()
@@ -96,7 +209,31 @@ def success_by_agents(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def runtime_by_agents(df: pd.DataFrame) -> pd.DataFrame:
-    """Median solve time of the solved rows per (method, agents)."""
+    """Median solve time of the solved rows per (method, agents).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A results table prepared by :func:`prepare` (it needs the ``solved`` and
+        ``gap_vbb`` columns).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The columns ``method``, ``agents`` and ``median_solve_time``; a group
+        without a solved row has no line.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> raw = pd.DataFrame({
+    ...     "scenario": ["s1", "s1", "s2", "s2"], "map": "m", "agents": [2, 2, 3, 3],
+    ...     "method": ["a", "b", "a", "b"], "status": ["optimal", "feasible", "optimal", "timeout"],
+    ...     "valid": [True, True, True, None], "cost": [10.0, 12.0, 8.0, None],
+    ...     "lower_bound": [10.0, 9.0, 8.0, None], "solve_time": [1.0, 0.5, 2.0, 5.0]})
+    >>> runtime_by_agents(prepare(raw)).values.tolist()
+    [['a', 2, 1.0], ['a', 3, 2.0], ['b', 2, 0.5]]
+    """
     s = df[df["solved"]]
     return (
         s.groupby(["method", "agents"])["solve_time"]
@@ -118,7 +255,41 @@ def _per_instance(df: pd.DataFrame, measure: str) -> pd.DataFrame:
 def profile(
     df: pd.DataFrame, measure: str = "cost", taus: np.ndarray | None = None
 ) -> pd.DataFrame:
-    """The Dolan-More profile: columns method, tau, fraction (of the common instances)."""
+    """The Dolan-More profile: columns method, tau, fraction (of the common instances).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A results table prepared by :func:`prepare` (it needs the ``solved`` and
+        ``gap_vbb`` columns).
+    measure : {"cost", "solve_time"}
+        The column compared. Per (scenario, method) it is the best cost, or the
+        median solve time, of the solved seeds.
+    taus : numpy.ndarray, optional
+        The ratios tau at which to evaluate the profile. Default: 1, every
+        finite ratio that occurs and 50 points from 1 to a little beyond the
+        largest finite ratio (at least 2).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The columns ``method``, ``tau`` and ``fraction``: for each method and
+        tau, the fraction of instances on which the method's measure is within
+        a factor tau of the best method's (an instance it did not solve never
+        counts).
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> raw = pd.DataFrame({
+    ...     "scenario": ["s1", "s1", "s2", "s2"], "map": "m", "agents": [2, 2, 3, 3],
+    ...     "method": ["a", "b", "a", "b"], "status": ["optimal", "feasible", "optimal", "timeout"],
+    ...     "valid": [True, True, True, None], "cost": [10.0, 12.0, 8.0, None],
+    ...     "lower_bound": [10.0, 9.0, 8.0, None], "solve_time": [1.0, 0.5, 2.0, 5.0]})
+    >>> prof = profile(prepare(raw), "cost", taus=[1.0, 1.2])
+    >>> prof.values.tolist()
+    [['a', 1.0, 1.0], ['a', 1.2, 1.0], ['b', 1.0, 0.0], ['b', 1.2, 0.5]]
+    """
     table = _per_instance(df, measure)
     best = table.min(axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -141,7 +312,39 @@ def profile(
 
 
 def baseline_ratios(df: pd.DataFrame, baseline: str) -> pd.DataFrame:
-    """Per method: on the instances both it and ``baseline`` solved, median cost and time ratios."""
+    """Per method: on the instances both it and ``baseline`` solved, median cost and time ratios.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A results table prepared by :func:`prepare` (it needs the ``solved`` and
+        ``gap_vbb`` columns).
+    baseline : str
+        The method label the others are divided by.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by method label (the baseline included), with the columns
+        ``instances`` (solved by both), ``median_cost_ratio`` and
+        ``median_time_ratio`` (NaN when there is no such instance).
+
+    Raises
+    ------
+    KeyError
+        ``baseline`` is not a method label of the table.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> raw = pd.DataFrame({
+    ...     "scenario": ["s1", "s1", "s2", "s2"], "map": "m", "agents": [2, 2, 3, 3],
+    ...     "method": ["a", "b", "a", "b"], "status": ["optimal", "feasible", "optimal", "timeout"],
+    ...     "valid": [True, True, True, None], "cost": [10.0, 12.0, 8.0, None],
+    ...     "lower_bound": [10.0, 9.0, 8.0, None], "solve_time": [1.0, 0.5, 2.0, 5.0]})
+    >>> baseline_ratios(prepare(raw), "a").values.tolist()
+    [[2.0, 1.0, 1.0], [1.0, 1.2, 0.5]]
+    """
     cost = _per_instance(df, "cost")
     time = _per_instance(df, "solve_time")
     if baseline not in cost.columns:

@@ -21,6 +21,20 @@ __all__ = ["scenario_to_mapping", "scenario_from_payload"]
 def scenario_to_mapping(scenario: Scenario) -> dict[str, Any]:
     """The scenario file contents (SCENARIO.md keys) that rebuild ``scenario`` without any file.
 
+    Parameters
+    ----------
+    scenario : Scenario
+        A loaded (so already checked) scenario.
+
+    Returns
+    -------
+    dict
+        Plain data (lists, numbers, strings): ``name``, ``map`` as ``rows``,
+        ``moves``, ``cost``, ``agents`` and ``constraints`` (``separation``,
+        ``separation_check`` and, if any, ``communication``, as one window or a
+        ``schedule``), plus ``horizon`` and ``control`` when the scenario has
+        them.
+
     Examples
     --------
     >>> from dpcopt.scenario import Agent, GridMap
@@ -73,5 +87,31 @@ def scenario_to_mapping(scenario: Scenario) -> dict[str, Any]:
 
 
 def scenario_from_payload(data: dict[str, Any], *, label: str | None = None) -> Scenario:
-    """Rebuild a scenario from :func:`scenario_to_mapping`'s value (on a worker)."""
+    """Rebuild a scenario from :func:`scenario_to_mapping`'s value (on a worker).
+
+    Parameters
+    ----------
+    data : dict
+        The mapping :func:`scenario_to_mapping` made (or any scenario file's
+        contents that need no other file).
+    label : str, optional
+        Named as the file in error messages (the task's scenario id).
+
+    Returns
+    -------
+    Scenario
+        The scenario, checked again by :func:`dpcopt.loading.scenario_from_mapping`.
+
+    Raises
+    ------
+    InputError
+        ``data`` is not a valid scenario.
+
+    Examples
+    --------
+    >>> s = scenario_from_payload({"map": {"rows": ["...", "..."]},
+    ...     "agents": [{"name": "a", "start": [0, 0], "goal": [2, 1]}]}, label="demo")
+    >>> s.num_agents, s.grid.width, s.grid.height
+    (1, 3, 2)
+    """
     return scenario_from_mapping(data, file=label)

@@ -51,7 +51,41 @@ COLUMNS = tuple(SCHEMA.names)
 
 
 def write_row(results_dir: str | Path, row: dict[str, Any]) -> Path:
-    """Write one task's row atomically as ``results_dir/<task>.parquet``."""
+    """Write one task's row atomically as ``results_dir/<task>.parquet``.
+
+    Parameters
+    ----------
+    results_dir : path
+        The ``results`` folder of a sweep (created if missing).
+    row : dict
+        A value for every column of :data:`COLUMNS` (extra keys are ignored);
+        ``row["task"]`` names the file.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+
+    Raises
+    ------
+    ValueError
+        ``row`` lacks a column.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> tmp = tempfile.mkdtemp()
+    >>> row = dict.fromkeys(COLUMNS)
+    >>> row.update(task="k1", method="dpc", status="optimal", cost=4.0)
+    >>> write_row(tmp, row).name
+    'k1.parquet'
+    >>> done_keys(tmp)
+    {'k1'}
+    >>> write_row(tmp, {"task": "k2"})
+    Traceback (most recent call last):
+    ...
+    ValueError: row without columns [...]
+    """
     results_dir = Path(results_dir)
     results_dir.mkdir(parents=True, exist_ok=True)
     missing = set(COLUMNS) - set(row)
@@ -66,7 +100,24 @@ def write_row(results_dir: str | Path, row: dict[str, Any]) -> Path:
 
 
 def done_keys(results_dir: str | Path) -> set[str]:
-    """The task keys that already have a row."""
+    """The task keys that already have a row.
+
+    Parameters
+    ----------
+    results_dir : path
+        The ``results`` folder of a sweep; it need not exist.
+
+    Returns
+    -------
+    set of str
+        The stems of its ``*.parquet`` files (empty when the folder is missing).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> done_keys(tempfile.mkdtemp()), done_keys("/nonexistent/results")
+    (set(), set())
+    """
     d = Path(results_dir)
     if not d.is_dir():
         return set()
@@ -74,7 +125,33 @@ def done_keys(results_dir: str | Path) -> set[str]:
 
 
 def read_results(out_dir: str | Path):
-    """The whole table as a :class:`pandas.DataFrame` (SUITE.md columns, one row per task)."""
+    """The whole table as a :class:`pandas.DataFrame` (SUITE.md columns, one row per task).
+
+    Parameters
+    ----------
+    out_dir : path
+        The sweep's folder (its ``results`` subfolder is read) or the
+        ``results`` folder itself.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per task with the columns of :data:`COLUMNS`; an empty table
+        with those columns when there is no row yet.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> sweep = tempfile.mkdtemp()
+    >>> read_results(sweep).empty
+    True
+    >>> row = dict.fromkeys(COLUMNS)
+    >>> row.update(task="k1", method="dpc", status="optimal", cost=4.0)
+    >>> _ = write_row(f"{sweep}/results", row)
+    >>> df = read_results(sweep)
+    >>> len(df), df["method"].tolist(), df["cost"].tolist()
+    (1, ['dpc'], [4.0])
+    """
     import pandas as pd
 
     d = Path(out_dir)
