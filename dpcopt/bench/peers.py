@@ -48,7 +48,39 @@ def _mapf_reason(scenario: Scenario) -> str | None:
 def solve_cbs(
     scenario: Scenario, *, time_limit: float | None = None, progress: bool = False
 ) -> Outcome:
-    """pymapf's CBS on a MAPF-convention scenario (optimal sum of costs when it finishes)."""
+    """pymapf's CBS on a MAPF-convention scenario (optimal sum of costs when it finishes).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Solved only under the MAPF conventions (4 moves, ``time`` cost,
+        ``steps`` separation of at most 1, no communication); any other
+        scenario gets an ``unknown`` outcome saying why, without importing pymapf.
+    time_limit : float, optional
+        Seconds given to pymapf (default 60).
+    progress : bool
+        Accepted like a dpcopt method's; CBS shows no progress.
+
+    Returns
+    -------
+    Outcome
+        ``optimal`` with the paths (each agent waits at its goal once there),
+        or ``unknown`` with a message when the scenario is not MAPF or CBS
+        found no plan within its limit.
+
+    Raises
+    ------
+    ImportError
+        pymapf is not installed (the ``bench`` extra) and the scenario is MAPF.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.from_rows(["...", "..."]), agents=(Agent("a", (0, 0), (2, 1)),))
+    >>> out = solve_cbs(s)  # 8 moves and the distance cost: not a MAPF scenario
+    >>> out.status, out.message
+    ('unknown', 'a MAPF solver needs moves 4, cost time, separation_check steps')
+    """
     reason = _mapf_reason(scenario)
     if reason:
         return Outcome("unknown", message=reason)
@@ -83,15 +115,51 @@ def solve_external(
 
     Parameters
     ----------
+    scenario : Scenario
+        Solved only under the MAPF conventions (as :func:`solve_cbs`); any
+        other scenario gets an ``unknown`` outcome saying why, and the binary
+        does not run.
+    time_limit : float, optional
+        Seconds, rounded up to an integer >= 1 for ``{time_limit}`` (default
+        60); the binary is stopped 30 s after it.
+    progress : bool
+        Accepted like a dpcopt method's; the binary's output is not shown.
     command : str
         A template with ``{map}``, ``{scen}``, ``{agents}``, ``{output}`` and
         ``{time_limit}`` (seconds, an integer >= 1), e.g.
         ``"/opt/lacam3/build/main -m {map} -i {scen} -N {agents} -o {output} -t {time_limit}"``.
+        It is split like a shell command line (``shlex``) but run without a
+        shell, in a temporary folder.
     format : {"lacam", "eecbs"}
         The output file: LaCAM's ``solution=`` block (one line ``t:(x,y),...``
         per step) or EECBS's ``--outputPaths`` file (``Agent i: (row,col)->...``).
     optimal : bool
         Whether the binary proves optimality (e.g. EECBS with suboptimality 1).
+
+    Returns
+    -------
+    Outcome
+        ``optimal`` (with ``optimal=True``) or ``feasible`` with the paths read
+        back, or ``unknown`` with a message: not a MAPF scenario, the binary ran
+        too long, wrote no output file, or no plan in it.
+
+    Raises
+    ------
+    ValueError
+        ``format`` is not one of ``lacam``, ``eecbs``, or ``command`` is empty.
+    RuntimeError
+        The binary cannot be started.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.from_rows(["...", "..."]), agents=(Agent("a", (0, 0), (2, 1)),))
+    >>> solve_external(s).status
+    Traceback (most recent call last):
+    ...
+    ValueError: command: an external solver needs a command template
+    >>> solve_external(s, command="true {map}").message
+    'a MAPF solver needs moves 4, cost time, separation_check steps'
     """
     if format not in FORMATS:
         raise ValueError(f"format: expected one of {', '.join(FORMATS)}, got {format!r}")
@@ -173,12 +241,31 @@ _CELL = re.compile(r"\(\s*(-?\d+)\s*,\s*(-?\d+)\s*\)")
 def parse_paths_file(text: str, format: str, agents: int) -> list[list[tuple[int, int]]] | None:
     """Paths ``[(x, y), ...]`` per agent from a LaCAM or EECBS output file.
 
+    Parameters
+    ----------
+    text : str
+        The output file's contents.
+    format : {"lacam", "eecbs"}
+        LaCAM's ``solution=`` block (one line ``t:(x,y),...`` per step, cells
+        ``(x, y)``) or EECBS's ``Agent i: (row,col)->...`` lines (cells
+        ``(row, column)``, turned into ``(x, y)``).
+    agents : int
+        The number of agents the file must hold.
+
+    Returns
+    -------
+    list of list of (int, int) or None
+        One path per agent, in the scenario's agent order; None when the file
+        holds no plan for exactly ``agents`` agents.
+
     Examples
     --------
     >>> parse_paths_file("agents=2\\nsolution=\\n0:(0,0),(2,0),\\n1:(1,0),(2,1),\\n", "lacam", 2)
     [[(0, 0), (1, 0)], [(2, 0), (2, 1)]]
     >>> parse_paths_file("Agent 0: (0,0)->(0,1)->\\nAgent 1: (1,2)->(1,1)->\\n", "eecbs", 2)
     [[(0, 0), (1, 0)], [(2, 1), (1, 1)]]
+    >>> parse_paths_file("no plan", "lacam", 2) is None
+    True
     """
     if format == "lacam":
         body = text.split("solution=", 1)
@@ -215,14 +302,58 @@ PEERS: dict[str, Callable[..., Outcome]] = {"cbs": solve_cbs, "external": solve_
 
 
 def peer(name: str) -> Callable[..., Outcome]:
-    """The peer function; raises ImportError with the reason when it cannot run here."""
+    """The peer function; raises ImportError with the reason when it cannot run here.
+
+    Parameters
+    ----------
+    name : {"cbs", "external"}
+        A key of :data:`PEERS`.
+
+    Returns
+    -------
+    callable
+        :func:`solve_cbs` or :func:`solve_external`.
+
+    Raises
+    ------
+    ImportError
+        ``cbs`` without pymapf installed.
+    KeyError
+        ``name`` is not a peer.
+
+    Examples
+    --------
+    >>> peer("external") is solve_external
+    True
+    """
     if name == "cbs":
         import pymapf  # noqa: F401
     return PEERS[name]
 
 
 def peer_options(name: str) -> dict[str, Any]:
-    """The peer's keyword-only options with their defaults (like :func:`dpcopt.method_options`)."""
+    """The peer's keyword-only options with their defaults (like :func:`dpcopt.method_options`).
+
+    Parameters
+    ----------
+    name : {"cbs", "external"}
+        A key of :data:`PEERS`.
+
+    Returns
+    -------
+    dict
+        Option name to default value (``time_limit`` and ``progress`` included).
+
+    Raises
+    ------
+    KeyError
+        ``name`` is not a peer.
+
+    Examples
+    --------
+    >>> peer_options("external")
+    {'time_limit': None, 'progress': False, 'command': '', 'format': 'lacam', 'optimal': False}
+    """
     sig = inspect.signature(PEERS[name])
     return {
         p.name: p.default

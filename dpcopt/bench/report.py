@@ -33,10 +33,36 @@ def write_report(
 ) -> dict:
     """Read ``sweep_dir/results``, write the report into ``out_dir``; return its tables.
 
+    Parameters
+    ----------
+    sweep_dir : path
+        The sweep's folder (or its ``results`` folder), as :func:`dpcopt.bench.read_results` reads it.
+    out_dir : path
+        Where ``report.md``, ``report.html`` and the PNG figures of
+        :data:`FIGURES` go (created if missing; files of the same names are
+        replaced).
+    baseline : str, optional
+        A method label: adds the table of cost and time ratios to it
+        (:func:`dpcopt.bench.analysis.baseline_ratios`).
+
+    Returns
+    -------
+    dict of str to pandas.DataFrame
+        ``headline`` and ``per_map`` (:mod:`dpcopt.bench.analysis`), and
+        ``baseline`` when one was given; computed on the common instances.
+
     Raises
     ------
     InputError
         No results, or a ``baseline`` that is not a method of the table.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> write_report(tempfile.mkdtemp(), tempfile.mkdtemp())
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.InputError: DIR: no results to report (run dpcopt bench first) (got '...')
     """
     import matplotlib.pyplot as plt
 

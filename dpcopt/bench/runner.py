@@ -43,6 +43,28 @@ FAILED = ("error", "timeout")
 
 @dataclass(frozen=True)
 class SweepSummary:
+    """What :func:`run_suite` did.
+
+    Attributes
+    ----------
+    total : int
+        Tasks in the suite.
+    skipped : int
+        Tasks that already had a row (not run again).
+    ran : int
+        Tasks that finished in this run (a row was written).
+    failures : int
+        Rows of this run with status ``error`` or ``timeout``.
+    wall_time : float
+        Seconds this run took (0 when there was nothing to run).
+
+    Examples
+    --------
+    >>> s = SweepSummary(total=6, skipped=2, ran=4, failures=1, wall_time=3.5)
+    >>> s.total - s.skipped == s.ran
+    True
+    """
+
     total: int  # tasks in the suite
     skipped: int  # already had a row
     ran: int  # finished in this run
@@ -63,8 +85,10 @@ def run_suite(
     Parameters
     ----------
     suite : Suite
+        The checked suite (:func:`dpcopt.bench.load_suite`).
     out_dir : path
-        The sweep's folder; rows go to ``out_dir/results/<task>.parquet``.
+        The sweep's folder; rows go to ``out_dir/results/<task>.parquet``
+        (created if missing). Leftover temporary rows of a crashed run are removed.
     workers : int, optional
         Local worker processes (default: ``os.cpu_count()``); ignored with ``scheduler``.
     scheduler : str, optional
@@ -75,6 +99,22 @@ def run_suite(
     Returns
     -------
     SweepSummary
+        The counts of this run; when every task already has a row, no cluster
+        starts and ``ran`` and ``wall_time`` are 0.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from dpcopt.bench.results import write_row
+    >>> from dpcopt.bench.tasks import run_task
+    >>> from dpcopt.bench.suite import suite_from_mapping
+    >>> suite = suite_from_mapping({"name": "demo", "methods": ["independent"],
+    ...     "scenarios": [{"generate": {"family": "chain", "agents": 2, "size": [6, 6]}}]})
+    >>> out = tempfile.mkdtemp()
+    >>> for task in suite.tasks():  # run here, without Dask
+    ...     _ = write_row(f"{out}/results", run_task(task, fork=False))
+    >>> run_suite(suite, out, quiet=True)  # every task has its row: nothing starts
+    SweepSummary(total=1, skipped=1, ran=0, failures=0, wall_time=0.0)
     """
     import dask
     from distributed import Client, LocalCluster, as_completed

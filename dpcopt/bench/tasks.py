@@ -68,7 +68,34 @@ def _base_row(task: Task, worker: str, started_at: str) -> dict[str, Any]:
 
 
 def row_for_failure(task: Task, status: str, message: str, *, worker: str = "") -> dict[str, Any]:
-    """The row of a task that never returned (its worker died, it was lost)."""
+    """The row of a task that never returned (its worker died, it was lost).
+
+    Parameters
+    ----------
+    task : Task
+        The task whose row it is.
+    status : str
+        The row's status (the runner uses ``error``).
+    message : str
+        Why; whitespace is collapsed and the text cut at 2000 characters.
+    worker : str
+        The worker's address, if known.
+
+    Returns
+    -------
+    dict
+        A complete row (every column of :data:`dpcopt.bench.results.COLUMNS`),
+        its results (cost, times, paths...) None.
+
+    Examples
+    --------
+    >>> from dpcopt.bench.suite import suite_from_mapping
+    >>> suite = suite_from_mapping({"name": "demo", "methods": ["independent"],
+    ...     "scenarios": [{"generate": {"family": "chain", "agents": 2, "size": [6, 6]}}]})
+    >>> row = row_for_failure(suite.tasks()[0], "error", "its worker died\\n twice")
+    >>> row["status"], row["message"], row["cost"], row["method"]
+    ('error', 'its worker died twice', None, 'independent')
+    """
     row = _base_row(task, worker, datetime.now(timezone.utc).isoformat(timespec="milliseconds"))
     row.update(status=status, message=" ".join(message.split())[:2000])
     return row
@@ -149,7 +176,34 @@ def _warm(task: Task) -> None:
 
 
 def run_task(task: Task, *, fork: bool | None = None) -> dict[str, Any]:
-    """Run ``task`` and return its complete row (SUITE.md columns); never raises for the task's faults."""
+    """Run ``task`` and return its complete row (SUITE.md columns); never raises for the task's faults.
+
+    Parameters
+    ----------
+    task : Task
+        The task (its scenario travels as a value).
+    fork : bool, optional
+        Solve in a forked child process, stopped at ``task.hard_limit``
+        (default: when ``os.fork`` exists). With False the solve runs in this
+        process and only the method's own time limit holds.
+
+    Returns
+    -------
+    dict
+        A value for every column of :data:`dpcopt.bench.results.COLUMNS`. A
+        method that raises gives status ``error`` with the exception in
+        ``message``; one killed at the hard limit gives ``timeout``. ``valid``
+        is the validator's verdict on the plan (None without a plan).
+
+    Examples
+    --------
+    >>> from dpcopt.bench.suite import suite_from_mapping
+    >>> suite = suite_from_mapping({"name": "demo", "methods": ["independent"],
+    ...     "scenarios": [{"generate": {"family": "chain", "agents": 2, "size": [6, 6]}}]})
+    >>> row = run_task(suite.tasks()[0], fork=False)
+    >>> row["scenario"], row["method"], row["agents"], row["wall_time"] > 0
+    ('chain-0', 'independent', 2, True)
+    """
     started_at = datetime.now(timezone.utc).isoformat(timespec="milliseconds")
     worker = _where()
     row = _base_row(task, worker, started_at)
