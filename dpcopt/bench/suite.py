@@ -44,7 +44,31 @@ class SuiteError(InputError):
 
 @dataclass(frozen=True)
 class MethodSpec:
-    """One method entry: its label (the ``method`` column), the method and its options."""
+    """One method entry: its label (the ``method`` column), the method and its options.
+
+    Attributes
+    ----------
+    label : str
+        The name of the entry in the results (``method`` column); unique in a
+        suite, letters, digits, ``-`` and ``_``. Default: the method's name.
+    method : str
+        A method of :data:`dpcopt.solve.METHODS` or a peer of
+        :data:`dpcopt.bench.peers.PEERS` (``cbs``, ``external``).
+    options : mapping
+        The method's keyword-only options (never ``time_limit``, ``progress``
+        or ``seed``: the suite sets those).
+    seeded : bool
+        The method takes a ``seed`` option, so it runs once per suite seed
+        (otherwise once, with the first seed).
+
+    Examples
+    --------
+    >>> suite = suite_from_mapping({"name": "demo", "seeds": [1, 2],
+    ...     "methods": ["independent", {"method": "dpc", "label": "dpc-a"}],
+    ...     "scenarios": [{"generate": {"family": "chain", "agents": 2, "size": [6, 6]}}]})
+    >>> suite.methods[1]
+    MethodSpec(label='dpc-a', method='dpc', options={}, seeded=True)
+    """
 
     label: str
     method: str
@@ -54,7 +78,31 @@ class MethodSpec:
 
 @dataclass(frozen=True)
 class ScenarioSpec:
-    """One scenario of the suite, as a value (no file the worker must read)."""
+    """One scenario of the suite, as a value (no file the worker must read).
+
+    Attributes
+    ----------
+    id : str
+        The ``scenario`` column: the file's path relative to the suite file
+        (``files``), ``<scen stem>-k<count>`` (``movingai``) or
+        ``<family>-<index>`` (``generate``); unique in a suite.
+    map : str
+        The ``map`` column: the map's name, or ``grid-WxH`` for an unnamed
+        grid, ``random-W-H`` for a generated random grid.
+    agents : int
+        The number of agents.
+    payload : mapping
+        The scenario file contents that rebuild it (:mod:`dpcopt.bench.payload`).
+
+    Examples
+    --------
+    >>> suite = suite_from_mapping({"name": "demo", "seeds": [1, 2],
+    ...     "methods": ["independent", {"method": "dpc", "label": "dpc-a"}],
+    ...     "scenarios": [{"generate": {"family": "chain", "agents": 2, "size": [6, 6]}}]})
+    >>> s = suite.scenarios[0]
+    >>> s.id, s.map, s.agents
+    ('chain-0', 'random-6-6', 2)
+    """
 
     id: str
     map: str
@@ -64,7 +112,35 @@ class ScenarioSpec:
 
 @dataclass(frozen=True)
 class Task:
-    """One (scenario, method label, seed): what a Dask task carries to its worker."""
+    """One (scenario, method label, seed): what a Dask task carries to its worker.
+
+    Attributes
+    ----------
+    key : str
+        The task's identity (:func:`task_key`): its results file is
+        ``results/<key>.parquet`` and a rerun skips it once that exists.
+    suite : str
+        The suite's name (the ``suite`` column).
+    scenario : ScenarioSpec
+        The scenario, as a value.
+    method : MethodSpec
+        The method entry.
+    seed : int
+        The seed (passed as the ``seed`` option when the method is seeded).
+    time_limit : float
+        Seconds given to the method.
+    hard_limit : float
+        Seconds after which a running task is stopped and recorded ``timeout``.
+
+    Examples
+    --------
+    >>> suite = suite_from_mapping({"name": "demo", "seeds": [1, 2],
+    ...     "methods": ["independent", {"method": "dpc", "label": "dpc-a"}],
+    ...     "scenarios": [{"generate": {"family": "chain", "agents": 2, "size": [6, 6]}}]})
+    >>> t = suite.tasks()[-1]
+    >>> t.scenario.id, t.method.label, t.seed, t.time_limit, t.hard_limit
+    ('chain-0', 'dpc-a', 2, 60.0, 130.0)
+    """
 
     key: str
     suite: str
@@ -77,6 +153,35 @@ class Task:
 
 @dataclass(frozen=True)
 class Suite:
+    """A checked suite: its scenarios as values, its methods, seeds and limits.
+
+    Attributes
+    ----------
+    name : str
+        The ``suite`` column: letters, digits, ``-`` and ``_``.
+    time_limit : float
+        Seconds per task given to the method (> 0; suite default 60).
+    seeds : tuple of int
+        Distinct integers >= 0 (suite default ``(1,)``).
+    scenarios : tuple of ScenarioSpec
+        Every scenario of every source, ids unique.
+    methods : tuple of MethodSpec
+        The method entries, labels unique.
+    hard_limit : float
+        Seconds after which a running task is stopped and recorded
+        ``timeout`` (> 0; suite default ``2 * time_limit + 10``).
+    file : str or None
+        The suite file it was read from.
+
+    Examples
+    --------
+    >>> suite = suite_from_mapping({"name": "demo", "time_limit": 5,
+    ...     "methods": ["independent"],
+    ...     "scenarios": [{"generate": {"family": "chain", "agents": 2, "size": [6, 6]}}]})
+    >>> suite.name, suite.time_limit, suite.hard_limit, suite.seeds, suite.file
+    ('demo', 5.0, 20.0, (1,), None)
+    """
+
     name: str
     time_limit: float
     seeds: tuple[int, ...]
@@ -86,7 +191,23 @@ class Suite:
     file: str | None = None
 
     def tasks(self) -> list[Task]:
-        """Every task, in a stable order (scenario, method, seed)."""
+        """Every task, in a stable order (scenario, method, seed).
+
+        A seeded method gives one task per seed, any other method one task
+        with the first seed.
+
+        Returns
+        -------
+        list of Task
+
+        Examples
+        --------
+        >>> suite = suite_from_mapping({"name": "demo", "seeds": [1, 2],
+        ...     "methods": ["independent", {"method": "dpc", "label": "dpc-a"}],
+        ...     "scenarios": [{"generate": {"family": "chain", "agents": 2, "size": [6, 6]}}]})
+        >>> [(t.method.label, t.seed) for t in suite.tasks()]
+        [('independent', 1), ('dpc-a', 1), ('dpc-a', 2)]
+        """
         out = []
         for s in self.scenarios:
             for m in self.methods:
@@ -124,7 +245,38 @@ def task_key(scenario_id: str, method: MethodSpec, seed: int) -> str:
 
 
 def load_suite(path: str | Path) -> Suite:
-    """Read and check a suite file (YAML or JSON); raises :class:`InputError` on bad input."""
+    """Read and check a suite file (YAML or JSON); raises :class:`InputError` on bad input.
+
+    Parameters
+    ----------
+    path : path
+        The suite file. Relative globs and map paths in it start at its folder.
+
+    Returns
+    -------
+    Suite
+        Every scenario loaded and checked, every method and option checked.
+
+    Raises
+    ------
+    InputError
+        The file cannot be read or parsed, or any key or value of it is bad
+        (the message names the file, the key and the value).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "demo.yaml"
+    >>> _ = path.write_text(
+    ...     "name: demo\\n"
+    ...     "time_limit: 5\\n"
+    ...     "methods: [independent]\\n"
+    ...     "scenarios:\\n"
+    ...     "  - generate: {family: formation, agents: [2, 3], size: [8, 8]}\\n")
+    >>> suite = load_suite(path)
+    >>> [(s.id, s.agents) for s in suite.scenarios], suite.hard_limit
+    ([('formation-0', 2), ('formation-1', 3)], 20.0)
+    """
     path = Path(path)
     data = read_structured(path, key="suite")
     try:
@@ -134,7 +286,41 @@ def load_suite(path: str | Path) -> Suite:
 
 
 def suite_from_mapping(data: Any, *, file: str | None = None, base_dir: str | Path = ".") -> Suite:
-    """Build a :class:`Suite` from the parsed contents of a suite file."""
+    """Build a :class:`Suite` from the parsed contents of a suite file.
+
+    Parameters
+    ----------
+    data : mapping
+        The suite file's contents: ``name``, ``scenarios`` and ``methods``
+        (required), ``time_limit`` (default 60), ``seeds`` (default ``[1]``)
+        and ``hard_limit`` (default ``2 * time_limit + 10``); docs/formats/suite.md.
+    file : str, optional
+        Named in error messages.
+    base_dir : path
+        Where relative globs and map paths start.
+
+    Returns
+    -------
+    Suite
+
+    Raises
+    ------
+    InputError
+        A missing or unknown key, or a bad value (a :class:`SuiteError`, or
+        the error of a scenario that does not load).
+
+    Examples
+    --------
+    >>> suite = suite_from_mapping({"name": "demo", "seeds": [1, 2],
+    ...     "methods": ["independent", {"method": "dpc", "label": "dpc-a"}],
+    ...     "scenarios": [{"generate": {"family": "chain", "agents": 2, "size": [6, 6]}}]})
+    >>> suite.name, suite.seeds, len(suite.tasks())
+    ('demo', (1, 2), 3)
+    >>> suite_from_mapping({"name": "x", "methods": ["dpc"], "scenarios": []}, file="s.yaml")
+    Traceback (most recent call last):
+    ...
+    dpcopt.bench.suite.SuiteError: s.yaml: scenarios: expected a non-empty list of sources (got [])
+    """
     base = Path(base_dir)
 
     def bad(key: str, msg: str, value: Any = None) -> SuiteError:

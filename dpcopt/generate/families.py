@@ -130,6 +130,41 @@ def write_family(
     Existing files are never overwritten: if any target exists, nothing is written.
     A MovingAI map is referenced by its path relative to ``out_dir`` instead of
     being copied as rows, so the files stay small.
+
+    Parameters
+    ----------
+    spec : mapping
+        The keys of the module docstring (as for :func:`generate_family`).
+    out_dir : path
+        The folder the files go to (created if missing).
+    base_dir : path
+        Where a relative ``map`` path starts.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, in :func:`generate_family`'s order.
+
+    Raises
+    ------
+    InputError
+        A bad ``spec`` (see :func:`generate_family`), or a target file that
+        already exists (key ``--out``).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from dpcopt.loading import load_scenario
+    >>> out = tempfile.mkdtemp()
+    >>> paths = write_family({"family": "relay", "agents": 3, "size": [10, 10]}, out)
+    >>> [p.name for p in paths]
+    ['relay-0.yaml']
+    >>> load_scenario(paths[0]).agent_names
+    ('leader', 'r1', 'base')
+    >>> write_family({"family": "relay", "agents": 3, "size": [10, 10]}, out)
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.InputError: --out: the file exists; not overwriting it (got '.../relay-0.yaml')
     """
     out_dir = Path(out_dir)
     made = generate_family(spec, base_dir=base_dir)

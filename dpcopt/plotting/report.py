@@ -32,7 +32,35 @@ def _colors(methods) -> dict:
 
 
 def plot_success(df: pd.DataFrame, *, ax=None):
-    """Success rate against agents: one colour per method, one line style per map."""
+    """Success rate against agents: one colour per method, one line style per map.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A results table prepared by :func:`dpcopt.bench.analysis.prepare`.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; default: a new ``matplotlib.pyplot`` figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from dpcopt.bench.analysis import prepare
+    >>> df = prepare(pd.DataFrame({
+    ...     "scenario": ["s1", "s1", "s2", "s2"], "map": "m", "agents": [2, 2, 3, 3],
+    ...     "method": ["a", "b", "a", "b"], "status": ["optimal", "feasible", "optimal", "timeout"],
+    ...     "valid": [True, True, True, None], "cost": [10.0, 12.0, 8.0, None],
+    ...     "lower_bound": [10.0, 9.0, 8.0, None], "solve_time": [1.0, 0.5, 2.0, 5.0]}))
+    >>> ax = plot_success(df)
+    >>> sorted(line.get_label() for line in ax.get_lines())
+    ['a', 'b']
+    >>> import matplotlib.pyplot as plt
+    >>> plt.close(ax.figure)
+    """
     ax = _axes(ax)
     table = success_by_agents(df)
     colors = _colors(table["method"].unique())
@@ -57,7 +85,37 @@ def plot_success(df: pd.DataFrame, *, ax=None):
 
 
 def plot_gap_distribution(df: pd.DataFrame, *, ax=None):
-    """The distribution of each method's gap to the virtual best bound (solved rows)."""
+    """The distribution of each method's gap to the virtual best bound (solved rows).
+
+    One box per method that has a solved row.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A results table prepared by :func:`dpcopt.bench.analysis.prepare`.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; default: a new ``matplotlib.pyplot`` figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from dpcopt.bench.analysis import prepare
+    >>> df = prepare(pd.DataFrame({
+    ...     "scenario": ["s1", "s1", "s2", "s2"], "map": "m", "agents": [2, 2, 3, 3],
+    ...     "method": ["a", "b", "a", "b"], "status": ["optimal", "feasible", "optimal", "timeout"],
+    ...     "valid": [True, True, True, None], "cost": [10.0, 12.0, 8.0, None],
+    ...     "lower_bound": [10.0, 9.0, 8.0, None], "solve_time": [1.0, 0.5, 2.0, 5.0]}))
+    >>> ax = plot_gap_distribution(df)
+    >>> [t.get_text() for t in ax.get_xticklabels()]
+    ['a', 'b']
+    >>> import matplotlib.pyplot as plt
+    >>> plt.close(ax.figure)
+    """
     ax = _axes(ax)
     methods = sorted(df["method"].unique())
     data = [
@@ -73,7 +131,35 @@ def plot_gap_distribution(df: pd.DataFrame, *, ax=None):
 
 
 def plot_runtime(df: pd.DataFrame, *, ax=None):
-    """Solve time against agents on a log scale: every solved row, and the median per method."""
+    """Solve time against agents on a log scale: every solved row, and the median per method.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A results table prepared by :func:`dpcopt.bench.analysis.prepare`.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; default: a new ``matplotlib.pyplot`` figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from dpcopt.bench.analysis import prepare
+    >>> df = prepare(pd.DataFrame({
+    ...     "scenario": ["s1", "s1", "s2", "s2"], "map": "m", "agents": [2, 2, 3, 3],
+    ...     "method": ["a", "b", "a", "b"], "status": ["optimal", "feasible", "optimal", "timeout"],
+    ...     "valid": [True, True, True, None], "cost": [10.0, 12.0, 8.0, None],
+    ...     "lower_bound": [10.0, 9.0, 8.0, None], "solve_time": [1.0, 0.5, 2.0, 5.0]}))
+    >>> ax = plot_runtime(df)
+    >>> ax.get_yscale(), [line.get_label() for line in ax.get_lines()]
+    ('log', ['a', 'b'])
+    >>> import matplotlib.pyplot as plt
+    >>> plt.close(ax.figure)
+    """
     ax = _axes(ax)
     colors = _colors(df["method"].unique())
     solved = df[df["solved"]]
@@ -103,7 +189,38 @@ def plot_runtime(df: pd.DataFrame, *, ax=None):
 
 
 def plot_profile(df: pd.DataFrame, *, measure: str = "cost", ax=None):
-    """The Dolan-More performance profile on ``measure`` (``cost`` or ``solve_time``)."""
+    """The Dolan-More performance profile on ``measure`` (``cost`` or ``solve_time``).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A results table prepared by :func:`dpcopt.bench.analysis.prepare`.
+    measure : {"cost", "solve_time"}
+        The measure profiled (:func:`dpcopt.bench.analysis.profile`); the tau
+        axis is logarithmic for ``solve_time`` ratios above 10.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; default: a new ``matplotlib.pyplot`` figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from dpcopt.bench.analysis import prepare
+    >>> df = prepare(pd.DataFrame({
+    ...     "scenario": ["s1", "s1", "s2", "s2"], "map": "m", "agents": [2, 2, 3, 3],
+    ...     "method": ["a", "b", "a", "b"], "status": ["optimal", "feasible", "optimal", "timeout"],
+    ...     "valid": [True, True, True, None], "cost": [10.0, 12.0, 8.0, None],
+    ...     "lower_bound": [10.0, 9.0, 8.0, None], "solve_time": [1.0, 0.5, 2.0, 5.0]}))
+    >>> ax = plot_profile(df, measure="cost")
+    >>> ax.get_title(), [line.get_label() for line in ax.get_lines()]
+    ('Performance profile (cost)', ['a', 'b'])
+    >>> import matplotlib.pyplot as plt
+    >>> plt.close(ax.figure)
+    """
     ax = _axes(ax)
     prof = profile(df, measure)
     colors = _colors(prof["method"].unique())
