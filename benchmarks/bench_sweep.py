@@ -124,7 +124,7 @@ def full(workers: int = 2, out: str | None = None) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
-    from dpcopt.bench.report import write_report
+    from dpcopt.report import write_report
 
     suite = load_suite(SUITES / "movingai-200.yaml")
     out = out or tempfile.mkdtemp(prefix="dpcopt-movingai-200-")

@@ -10,11 +10,11 @@ import pandas as pd
 import pytest
 import yaml
 
-from dpcopt.bench.report import FIGURES
 from dpcopt.bench.results import write_row
 from dpcopt.bench.suite import load_suite
 from dpcopt.bench.tasks import row_for_failure, run_task
 from dpcopt.cli import main
+from dpcopt.report import FIGURES
 
 matplotlib.use("Agg")
 

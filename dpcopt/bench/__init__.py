@@ -5,24 +5,21 @@
 - :mod:`~dpcopt.bench.tasks`: run one task on a worker (solve, validate, measure);
 - :mod:`~dpcopt.bench.runner`: the Dask sweep (local or remote cluster), resumable;
 - :mod:`~dpcopt.bench.results`: the Parquet results table;
-- :mod:`~dpcopt.bench.analysis` and :mod:`~dpcopt.bench.report`: the report;
+- :mod:`~dpcopt.bench.analysis`: the report's numbers (the report itself, text and
+  figures, is a face: :func:`dpcopt.report.write_report`);
 - :mod:`~dpcopt.bench.peers`: pymapf's CBS and external MAPF binaries as method labels.
 """
 
 from dpcopt.bench.results import read_results
 from dpcopt.bench.suite import load_suite
 
-__all__ = ["load_suite", "read_results", "run_suite", "write_report"]
+__all__ = ["load_suite", "read_results", "run_suite"]
 
 
 def __getattr__(name: str):
-    # Dask and matplotlib load only when a sweep or a report is asked for.
+    # Dask loads only when a sweep is asked for.
     if name == "run_suite":
         from dpcopt.bench.runner import run_suite
 
         return run_suite
-    if name == "write_report":
-        from dpcopt.bench.report import write_report
-
-        return write_report
     raise AttributeError(f"module 'dpcopt.bench' has no attribute {name!r}")

@@ -41,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     import matplotlib
 
     matplotlib.use("Agg")  # files only; the CLI is the one place that picks a backend
-    from dpcopt.bench.report import write_report
+    from dpcopt.report import write_report
 
     sweep = Path(args.sweep)
     if not (sweep / "results").is_dir():

@@ -1,4 +1,4 @@
-"""Write a sweep's report: ``report.md``, ``report.html`` and PNG figures.
+"""Write a sweep's report: ``report.md``, ``report.html`` and PNG figures (a face).
 
 The numbers come from :mod:`dpcopt.bench.analysis`, the figures from
 :mod:`dpcopt.plotting.report`; matplotlib's backend is the caller's business
