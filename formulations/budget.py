@@ -48,6 +48,28 @@ class CappedGraphs:
 
     ``move_ok[k]`` is ``None`` (keep every move) or an ``(N, M)`` bool array:
     move ``m`` from node ``u`` is allowed for agent ``k``.
+
+    Attributes
+    ----------
+    graphs : tuple of TimeExpandedGraph
+        One restricted graph per agent, same base graph and horizon as the input:
+        its ``reach`` keeps only nodes on a start-to-end path of cost ``<= caps[k]``.
+    move_ok : tuple of (numpy.ndarray or None)
+        One entry per agent: ``None`` under the ``time`` rule, else an ``(N, M)`` bool
+        array over base nodes and move slots (``graph.neighbors``).
+    caps : numpy.ndarray
+        The per-agent cost caps used, float array of shape ``(K,)``.
+    binding : bool
+        Whether the caps removed any node or move from the input graphs.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> s = Scenario(grid=GridMap.empty(5, 5), agents=(Agent("a", (0, 0), (4, 0)),), horizon=6)
+    >>> cut = capped_graphs(s, time_expanded_graphs(s), np.array([4.0]))
+    >>> cut.binding, cut.move_ok[0].shape, cut.caps.tolist()
+    (True, (25, 9), [4.0])
     """
 
     graphs: tuple[TimeExpandedGraph, ...]
@@ -81,7 +103,38 @@ def _trim(reach: np.ndarray, teg: TimeExpandedGraph, sink_at_goal: bool) -> np.n
 def capped_graphs(
     scenario: Scenario, tegs: tuple[TimeExpandedGraph, ...], caps: np.ndarray
 ) -> CappedGraphs:
-    """Each agent's graph restricted to paths of cost ``<= caps[k]``."""
+    """Each agent's graph restricted to paths of cost ``<= caps[k]``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario; only its cost rule (``scenario.cost``) is read.
+    tegs : tuple of TimeExpandedGraph
+        One time-expanded graph per agent, sharing one base graph and horizon
+        (as :func:`dpcopt.graph.time_expanded_graphs` builds them).
+    caps : numpy.ndarray
+        Per-agent cost caps, shape ``(K,)``, in the scenario's cost units; a tolerance of
+        :data:`COST_TOLERANCE` is added.
+
+    Returns
+    -------
+    CappedGraphs
+        The restricted graphs, the move filters and whether anything was cut. An agent
+        with no path within its cap gets an empty ``reach``.
+
+    Examples
+    --------
+    An agent going 4 cells right in 6 steps, capped at the straight-line cost 4, keeps only
+    the 15 (time, cell) nodes of its straight paths (two of the six steps are waits):
+
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> s = Scenario(grid=GridMap.empty(5, 5), agents=(Agent("a", (0, 0), (4, 0)),), horizon=6)
+    >>> tegs = time_expanded_graphs(s)
+    >>> cut = capped_graphs(s, tegs, np.array([4.0]))
+    >>> int(tegs[0].reach.sum()), int(cut.graphs[0].reach.sum())
+    (40, 15)
+    """
     caps = np.asarray(caps, dtype=float)
     graph = tegs[0].graph
     out, filters, binding = [], [], False

@@ -39,7 +39,36 @@ PAIR_TIME_LIMIT = 1.0  # seconds per pair model; undecided pairs prune nothing
 
 
 def pair_scenario(scenario: Scenario, k: int, l: int) -> Scenario:
-    """The scenario with agents ``k`` and ``l`` only (indices 0 and 1), and their constraints."""
+    """The scenario with agents ``k`` and ``l`` only (indices 0 and 1), and their constraints.
+
+    Every communication window is kept (same steps and distance) with only the pair
+    ``(0, 1)`` if it linked ``k`` and ``l``, else no pair; everything else (map, moves,
+    cost, horizon, separation) is unchanged.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The whole team's scenario.
+    k, l : int
+        Agent indices into ``scenario.agents``; ``k`` becomes agent 0, ``l`` agent 1.
+
+    Returns
+    -------
+    Scenario
+        The two-agent scenario.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario, CommunicationWindow
+    >>> s = Scenario(grid=GridMap.empty(4, 1), agents=(Agent("a", (0, 0), (1, 0)),
+    ...     Agent("b", (2, 0), (3, 0)), Agent("c", (3, 0), (2, 0))), moves=4,
+    ...     communication=(CommunicationWindow(0, None, ((0, 2),), 3.0),))
+    >>> p = pair_scenario(s, 0, 2)
+    >>> p.agent_names, p.communication[0].pairs
+    (('a', 'c'), ((0, 1),))
+    >>> pair_scenario(s, 1, 2).communication[0].pairs
+    ()
+    """
     windows = []
     for w in scenario.communication:
         pairs = tuple((0, 1) for a, b in w.pairs if {a, b} == {k, l})
@@ -57,7 +86,34 @@ def interacting_pairs(
     A pair interacts if it has a communication constraint, or if the two
     agents may come within ``r + 3`` of each other at some step; pairs are
     ordered by how many ``(step, cell, cell)`` triples are that close (a
-    pair sharing a corridor rules out more allocations).
+    pair sharing a corridor rules out more allocations). Without separation
+    (``scenario.separation <= 0``) only communication pairs interact.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (its separation and communication pairs are read).
+    graphs : tuple of TimeExpandedGraph
+        One (possibly cost-capped) time-expanded graph per agent, on one base graph;
+        closeness is the Chebyshev distance of reachable cells at each step.
+
+    Returns
+    -------
+    list of tuple of int
+        Pairs ``(k, l)`` with ``k < l``, the most close triples first (ties by index).
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.deadline import Deadline
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> from dpcopt.single import independent_paths
+    >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
+    ...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0)
+    >>> tegs = time_expanded_graphs(s, 4)
+    >>> alone = independent_paths(s, tegs)[1]
+    >>> interacting_pairs(s, tegs)
+    [(0, 1)]
     """
     k_count = len(graphs)
     talk = {(a, b) for w in scenario.communication for a, b in w.pairs}
@@ -77,7 +133,40 @@ def interacting_pairs(
 
 
 class PairCache:
-    """Feasibility of two agents at given extra costs, solved once each."""
+    """Feasibility of two agents at given extra costs, solved once each.
+
+    Each ``(k, l, e_k, e_l)`` is one two-agent MILP (:func:`pair_scenario`, both agents
+    capped at ``alone + e`` and the total fixed), solved with HiGHS through highspy; its
+    verdict (``True`` a plan, ``False`` none, ``None`` undecided) is cached in ``known``.
+    ``solved`` counts the models and ``solve_time`` their seconds.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The whole team's scenario.
+    tau : int
+        The horizon in steps.
+    alone : numpy.ndarray
+        Shape ``(K,)``: each agent's cheapest cost alone at ``tau``.
+    pairs : list of tuple of int
+        The pairs to check (as :func:`interacting_pairs` gives them).
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.deadline import Deadline
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> from dpcopt.single import independent_paths
+    >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
+    ...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0)
+    >>> tegs = time_expanded_graphs(s, 4)
+    >>> alone = independent_paths(s, tegs)[1]
+    >>> cache = PairCache(s, 4, alone, [(0, 1)])
+    >>> cache.rules_out((1.0, 0.0), Deadline(None)), cache.rules_out((2.0, 0.0), Deadline(None))
+    (True, False)
+    >>> cache.solved
+    2
+    """
 
     def __init__(
         self, scenario: Scenario, tau: int, alone: np.ndarray, pairs: list[tuple[int, int]]
@@ -95,6 +184,35 @@ class PairCache:
         already known (either way) before new models. Each new model gets at
         most :data:`PAIR_TIME_LIMIT` of what ``deadline`` leaves; none is
         started once it has run out.
+
+        Parameters
+        ----------
+        extra : tuple of float
+            One extra cost per agent of the team (an allocation).
+        deadline : Deadline
+            The time limit of the caller's search.
+
+        Returns
+        -------
+        bool
+            ``True`` when some pair's model is infeasible at its two extras; ``False``
+            when every pair has a plan or is undecided (time ran out).
+
+        Examples
+        --------
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> from dpcopt.deadline import Deadline
+        >>> from dpcopt.graph import time_expanded_graphs
+        >>> from dpcopt.single import independent_paths
+        >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
+        ...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0)
+        >>> tegs = time_expanded_graphs(s, 4)
+        >>> alone = independent_paths(s, tegs)[1]
+        >>> cache = PairCache(s, 4, alone, [(0, 1)])
+        >>> cache.rules_out((0.0, 0.0), Deadline(None))  # both straight: they collide
+        True
+        >>> cache.rules_out((0.0, 2.0), Deadline(None))  # b goes round a
+        False
         """
         order = sorted(self.pairs, key=lambda p: -self.strikes[p])
         known = [p for p in order if self._key(p, extra) in self.known]
@@ -114,6 +232,41 @@ class PairCache:
         Visits the pair's levels in increasing order; the first level with a
         feasible allocation is the pair's exact optimum. Stops at ``top`` or
         when time runs out, returning the lowest level not proved empty.
+
+        Parameters
+        ----------
+        k, l : int
+            The pair's agent indices.
+        extras : tuple of numpy.ndarray
+            The possible extras of agent ``k`` and of agent ``l`` (sorted, as
+            :func:`formulations.levels.agent_extras` gives them).
+        top : float
+            Where to stop (an incumbent's extra, or ``inf``): the result is at most ``top``.
+        deadline : Deadline
+            The time limit of the caller's search; each model gets at most
+            :data:`PAIR_TIME_LIMIT` seconds of it.
+
+        Returns
+        -------
+        float
+            A proved lower bound on ``e_k + e_l``, in the scenario's cost units: the pair's
+            optimal extra when it was reached below ``top``; ``top`` when every level below
+            it is empty (``inf`` if ``top`` is).
+
+        Examples
+        --------
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> from dpcopt.deadline import Deadline
+        >>> from dpcopt.graph import time_expanded_graphs
+        >>> from dpcopt.single import independent_paths
+        >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
+        ...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0)
+        >>> tegs = time_expanded_graphs(s, 4)
+        >>> alone = independent_paths(s, tegs)[1]
+        >>> cache = PairCache(s, 4, alone, [(0, 1)])
+        >>> e = np.array([0.0, 1.0, 2.0])
+        >>> cache.pair_bound(0, 1, (e, e), 10.0, Deadline(None))
+        2.0
         """
         levels = Levels(list(extras))
         level = levels.after(-1.0)
@@ -163,6 +316,19 @@ def team_bound(k_count: int, pair_bounds: dict[tuple[int, int], float]) -> float
 
     Every plan's extras satisfy the pair constraints, so this bounds the
     team's total extra from below.
+
+    Parameters
+    ----------
+    k_count : int
+        The number of agents ``K``.
+    pair_bounds : dict
+        ``{(k, l): b}``: a proved lower bound ``b`` on ``e_k + e_l`` per pair.
+
+    Returns
+    -------
+    float
+        The LP optimum less ``1e-7`` (so that round-off never overstates it); ``0.0``
+        without pairs or when the LP does not solve.
 
     Examples
     --------

@@ -40,7 +40,54 @@ MAX_ENUMERATE = 20000  # allocations of one level worth listing at all
 
 
 class Search:
-    """State of one ``milp`` call: the best plan, the best proved bound, the models solved."""
+    """State of one ``milp`` call: the best plan, the best proved bound, the models solved.
+
+    Run one strategy (:meth:`direct` or :meth:`budget`) once, then read :meth:`outcome`.
+    ``state`` is ``"running"`` until the strategy ends it as ``"optimal"``, ``"gap"``,
+    ``"infeasible"``, ``"limit"`` or ``"error"``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario to solve.
+    tau : int
+        The horizon in steps.
+    alone : numpy.ndarray
+        Shape ``(K,)``: each agent's cheapest cost alone at horizon ``tau`` (as
+        :func:`dpcopt.single.independent_paths` gives it); their sum is the independent
+        bound, proved from the start.
+    deadline : Deadline
+        The time limit of the whole search; every model gets only what remains.
+    gap : float
+        Relative gap ``(cost - bound) / |cost|`` at which the search stops (state
+        ``"gap"``); also HiGHS' ``mip_gap`` for models that must be solved to optimality.
+    interface : {"auto", "cvxpy", "highspy"}
+        How HiGHS is called; ``"auto"`` is highspy. Under ``"cvxpy"`` no MIP start is
+        passed.
+    progress : bool
+        A progress bar on stderr for each model.
+    verbose : bool, default False
+        HiGHS' raw log on stderr instead of the bar.
+
+    Examples
+    --------
+    Two agents swapping ends of a 3-by-2 grid at separation 1: one must step aside, so the
+    optimum is 6, not the independent bound 4.
+
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.deadline import Deadline
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> from dpcopt.single import independent_paths
+    >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
+    ...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0)
+    >>> paths, alone = independent_paths(s, time_expanded_graphs(s, 4))
+    >>> search = Search(s, 4, alone, Deadline(None), 1e-7, "auto", False)
+    >>> search.floor, search.offer(paths)  # the independent plan collides
+    (4.0, False)
+    >>> search.budget()
+    >>> search.state, search.best_cost, search.lower
+    ('optimal', 6.0, 6.0)
+    """
 
     def __init__(
         self, scenario, tau, alone, deadline, gap, interface, progress, verbose=False
@@ -63,7 +110,36 @@ class Search:
         self.last_build = 0.0  # seconds the last model took to build
 
     def offer(self, paths: np.ndarray) -> bool:
-        """A start plan: kept as the incumbent if the project's validator accepts it."""
+        """A start plan: kept as the incumbent if the project's validator accepts it.
+
+        Parameters
+        ----------
+        paths : numpy.ndarray
+            Shape ``(K, tau + 1, 2)``: cells ``(x, y)`` per agent and step, in the
+            scenario's agent order.
+
+        Returns
+        -------
+        bool
+            Whether :func:`dpcopt.validate.validate_plan` accepts the plan at horizon
+            ``tau``. An accepted plan becomes the incumbent only if it costs less than
+            the current one.
+
+        Examples
+        --------
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> from dpcopt.deadline import Deadline
+        >>> from dpcopt.graph import time_expanded_graphs
+        >>> from dpcopt.single import independent_paths
+        >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
+        ...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0)
+        >>> paths, alone = independent_paths(s, time_expanded_graphs(s, 4))
+        >>> search = Search(s, 4, alone, Deadline(None), 1e-7, "auto", False)
+        >>> detour = paths.copy()
+        >>> detour[1] = [(2, 0), (2, 1), (1, 1), (0, 1), (0, 0)]  # b goes round a
+        >>> search.offer(paths), search.offer(detour), search.best_cost
+        (False, True, 6.0)
+        """
         from dpcopt.validate import validate_plan
 
         names = self.scenario.agent_names
@@ -156,6 +232,25 @@ class Search:
         return False
 
     def direct(self) -> None:
+        """Solve one model on the horizon-pruned graphs (the ``direct`` strategy).
+
+        Updates the incumbent, the bound and ``state``; when the deadline has already
+        expired, no model is built and ``state`` becomes ``"limit"``.
+
+        Examples
+        --------
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> from dpcopt.deadline import Deadline
+        >>> from dpcopt.graph import time_expanded_graphs
+        >>> from dpcopt.single import independent_paths
+        >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
+        ...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0)
+        >>> paths, alone = independent_paths(s, time_expanded_graphs(s, 4))
+        >>> search = Search(s, 4, alone, Deadline(None), 1e-7, "auto", False)
+        >>> search.direct()
+        >>> search.state, search.best_cost, len(search.records)
+        ('optimal', 6.0, 1)
+        """
         if self.deadline.expired():
             self.state = "limit"
             return
@@ -163,7 +258,26 @@ class Search:
         self._settle(self._solve(model, None), model, math.inf)
 
     def budget(self) -> None:
-        """Visit the possible total costs in increasing order (see the module docstring)."""
+        """Visit the possible total costs in increasing order (see the module docstring).
+
+        Updates the incumbent, the bound and ``state`` (never left ``"running"``). With 3 to
+        :data:`~formulations.pairs.MAX_PAIR_AGENTS` agents, two-agent models prune the
+        allocations (``pair_cache``).
+
+        Examples
+        --------
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> from dpcopt.deadline import Deadline
+        >>> from dpcopt.graph import time_expanded_graphs
+        >>> from dpcopt.single import independent_paths
+        >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
+        ...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0)
+        >>> paths, alone = independent_paths(s, time_expanded_graphs(s, 4))
+        >>> search = Search(s, 4, alone, Deadline(None), 1e-7, "auto", False)
+        >>> search.budget()
+        >>> search.state, search.lower, search.dp_pairs
+        ('optimal', 6.0, {'computed': 1, 'skipped': 0})
+        """
         extras = self._extras()
         levels = Levels(extras)
         split_levels, max_split, max_levels = 0, MAX_SPLIT, MAX_SPLIT_LEVELS
@@ -372,6 +486,34 @@ class Search:
         return text
 
     def outcome(self) -> Outcome:
+        """The result of the search so far, as the front door expects it.
+
+        Returns
+        -------
+        Outcome
+            ``infeasible`` when a model without binding caps (or the pair bounds) proved
+            that no plan exists; ``optimal`` with the incumbent when the search proved it;
+            else ``feasible`` (a plan) or ``unknown`` (none), with the best proved bound
+            and a message saying why the search stopped. ``extra`` holds the independent
+            bound, one record per model solved, the solver time, and the pair data.
+
+        Examples
+        --------
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> from dpcopt.deadline import Deadline
+        >>> from dpcopt.graph import time_expanded_graphs
+        >>> from dpcopt.single import independent_paths
+        >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
+        ...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0)
+        >>> paths, alone = independent_paths(s, time_expanded_graphs(s, 4))
+        >>> search = Search(s, 4, alone, Deadline(None), 1e-7, "auto", False)
+        >>> search.outcome().status  # before any strategy ran: no plan, no proof
+        'unknown'
+        >>> search.budget()
+        >>> out = search.outcome()
+        >>> out.status, out.lower_bound, out.extra["independent_bound"]
+        ('optimal', 6.0, 4.0)
+        """
         extra = {
             "independent_bound": self.floor,
             "models": self.records,
