@@ -58,6 +58,24 @@ class LinearModel:
     binding : bool
         True when cost caps removed part of the horizon-pruned graphs (the
         model then holds only the plans within the caps).
+
+    Raises
+    ------
+    ValueError
+        When ``a_eq`` or ``a_ub`` does not have one column per entry of ``c``, or a
+        right-hand side does not have one entry per row.
+
+    Examples
+    --------
+    One agent crossing a 3-by-1 grid in 2 steps: a source arc and two moves (3 arcs,
+    binary), and its 3 occupancies (continuous).
+
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from formulations.model import build_model
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), horizon=2)
+    >>> m = build_model(s)
+    >>> m.num_agents, m.num_variables, m.num_binary, m.num_constraints, dict(m.blocks)["flow"]
+    (1, 6, 3, 7, 4)
     """
 
     c: np.ndarray
@@ -109,7 +127,25 @@ class LinearModel:
         return int(self.a_eq.nnz + self.a_ub.nnz)
 
     def sizes(self) -> dict[str, object]:
-        """Model size for ``Result.extra``."""
+        """Model size for ``Result.extra``.
+
+        Returns
+        -------
+        dict
+            ``variables``, ``constraints`` and ``nonzeros`` (ints), ``rows`` (a copy of
+            :attr:`blocks`), ``build_time`` (seconds, rounded to 1e-6) and ``capped``
+            (:attr:`binding`).
+
+        Examples
+        --------
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> from formulations.model import build_model
+        >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), horizon=2)
+        >>> m = build_model(s)
+        >>> size = m.sizes()
+        >>> size["variables"], size["constraints"], size["nonzeros"], size["rows"]["occupancy"]
+        (6, 7, 12, 3)
+        """
         return {
             "variables": self.num_variables,
             "constraints": self.num_constraints,
@@ -120,14 +156,63 @@ class LinearModel:
         }
 
     def is_integral(self, x: np.ndarray, tol: float = INTEGRALITY_TOLERANCE) -> bool:
-        """True when every variable is within ``tol`` of 0 or 1."""
+        """True when every variable is within ``tol`` of 0 or 1.
+
+        Strictly, within ``tol`` of the nearest integer: bounds are not checked.
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            A solution, shape ``(num_variables,)``.
+        tol : float, default INTEGRALITY_TOLERANCE
+            The largest distance to an integer accepted.
+
+        Returns
+        -------
+        bool
+            Whether every entry of ``x`` is integral to ``tol``.
+
+        Examples
+        --------
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> from formulations.model import build_model
+        >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), horizon=2)
+        >>> m = build_model(s)
+        >>> x = np.ones(m.num_variables)
+        >>> m.is_integral(x), m.is_integral(x - 1e-9), m.is_integral(0.5 * x)
+        (True, True, False)
+        """
         x = np.asarray(x, dtype=float)
         return bool(np.all(np.abs(x - np.round(x)) <= tol))
 
     def invert(self, x: np.ndarray) -> np.ndarray:
         """The ``(K, tau + 1, 2)`` cells of an integral solution ``x``.
 
-        Raises ``ValueError`` if some agent is not at exactly one cell per step.
+        Parameters
+        ----------
+        x : numpy.ndarray
+            A solution, shape ``(num_variables,)``; each agent's occupancies at a step
+            must sum to 1 with one of them 1 (to 1e-4).
+
+        Returns
+        -------
+        numpy.ndarray
+            Int array of shape ``(K, tau + 1, 2)``: the cell ``(x, y)`` of each agent at
+            each step.
+
+        Raises
+        ------
+        ValueError
+            If some agent is not at exactly one cell per step.
+
+        Examples
+        --------
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> from formulations.model import build_model
+        >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), horizon=2)
+        >>> m = build_model(s)
+        >>> m.invert(np.ones(m.num_variables)).tolist()
+        [[[0, 0], [1, 0], [2, 0]]]
         """
         n_cells = len(self.cells)
         k, tau = self.num_agents, self.horizon
@@ -142,8 +227,41 @@ class LinearModel:
     def start_vector(self, paths: np.ndarray) -> np.ndarray:
         """The 0/1 arc vector of a plan ``(K, tau + 1, 2)``.
 
-        Raises ``ValueError`` if a step of the plan is not an arc of the model
-        (an illegal move, or a cell outside an agent's pruned graph).
+        The arcs and occupancies the plan uses are 1 (under ``time``, an agent enters
+        its done chain at its last arrival at the goal); :meth:`invert` gives the plan
+        back.
+
+        Parameters
+        ----------
+        paths : numpy.ndarray
+            Int array of shape ``(K, tau + 1, 2)``: the cell ``(x, y)`` of each agent at
+            each step, in the model's agent order.
+
+        Returns
+        -------
+        numpy.ndarray
+            Float array of shape ``(num_variables,)`` with entries 0 or 1 (a MIP start).
+
+        Raises
+        ------
+        ValueError
+            If ``paths`` has the wrong shape, or a step of the plan is not an arc of the
+            model (a blocked cell, an illegal move, or a cell outside an agent's pruned
+            or capped graph).
+
+        Examples
+        --------
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> from formulations.model import build_model
+        >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), horizon=2)
+        >>> m = build_model(s)
+        >>> x = m.start_vector(np.array([[(0, 0), (1, 0), (2, 0)]]))
+        >>> x.tolist(), float(m.c @ x)
+        ([1.0, 1.0, 1.0, 1.0, 1.0, 1.0], 2.0)
+        >>> m.start_vector(np.array([[(0, 0), (0, 0), (2, 0)]]))
+        Traceback (most recent call last):
+        ...
+        ValueError: agent 0 step 0 is not an arc of its time-expanded graph
         """
         paths = np.asarray(paths, dtype=np.int64)
         k, tau = self.num_agents, self.horizon

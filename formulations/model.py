@@ -144,6 +144,43 @@ def build_model(
     ``total``, also the row ``cost <= total``.
     Every agent's graph must be non-empty (check with
     :func:`dpcopt.independent.infeasibility_reason` first).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario: map, agents, moves, cost rule, separation and communication.
+    horizon : int, optional
+        The horizon in steps (default: :func:`dpcopt.graph.default_horizon`).
+    caps : numpy.ndarray, optional
+        Shape ``(K,)``: a cost cap per agent, in the scenario's cost units (1e-7 of
+        slack is added to each row).
+    total : float, optional
+        A cap on the team's total cost (also with 1e-7 of slack).
+
+    Returns
+    -------
+    LinearModel
+        The model, its rows by block, its build time, and ``binding`` (whether ``caps``
+        removed anything from the horizon-pruned graphs).
+
+    Raises
+    ------
+    ValueError
+        If some agent has no path at this horizon (within its cap, with ``caps``).
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), horizon=2)
+    >>> m = build_model(s)
+    >>> m.num_agents, m.horizon, m.num_variables, m.blocks["flow"], m.blocks["budget"]
+    (1, 2, 6, 4, 0)
+    >>> build_model(s, caps=np.array([2.0]), total=2.0).blocks["budget"]  # one cap, one total
+    2
+    >>> build_model(s, horizon=1)
+    Traceback (most recent call last):
+    ...
+    ValueError: agent 0 has no path at horizon 1: check infeasibility first
     """
     from formulations.budget import capped_graphs
     from formulations.rows import communication_rows, separation_rows
@@ -239,6 +276,34 @@ class Coordinates:
     selects agent ``k``'s occupancy variable of node ``v`` at step ``t``;
     ``moves``: ``(K tau N M, n)``, row ``((k tau + t) N + u) M + m`` sums the
     arcs of agent ``k`` that make move ``m`` from ``u`` at step ``t``.
+    Built by :func:`build_model` (and read by :mod:`formulations.rows`); ``n`` is the
+    number of model variables.
+
+    Attributes
+    ----------
+    occupancy : scipy.sparse.csr_matrix
+        Shape ``(K (tau + 1) N, n)``, the occupancy map above.
+    moves : scipy.sparse.csr_matrix
+        Shape ``(K tau N M, n)``, the move map above.
+    num_agents : int
+        ``K``.
+    horizon : int
+        ``tau``, in steps.
+    num_nodes : int
+        ``N``, the nodes (free cells) of the grid graph.
+    num_moves : int
+        ``M``, the move slots per node, the wait included.
+
+    Examples
+    --------
+    One agent, horizon 1, two nodes and two move slots (wait, step), present at node 0
+    at step 0 and at node 1 at step 1:
+
+    >>> import scipy.sparse as sp
+    >>> occupancy = sp.csr_matrix(([1.0, 1.0], ([0, 3], [0, 1])), shape=(4, 2))
+    >>> c = Coordinates(occupancy, sp.csr_matrix((4, 2)), 1, 1, 2, 2)
+    >>> c.present.astype(int).tolist()
+    [[[1, 0], [0, 1]]]
     """
 
     occupancy: sp.csr_matrix

@@ -72,7 +72,44 @@ def _clique_block(
 def separation_rows(
     scenario: Scenario, tegs: tuple[TimeExpandedGraph, ...], coords
 ) -> dict[str, tuple[sp.csr_matrix, np.ndarray]]:
-    """The ``cells`` and ``moves`` separation blocks (empty when ``r = 0``)."""
+    """The ``cells`` and ``moves`` separation blocks (empty when ``r = 0``).
+
+    Both are also empty with fewer than two agents, and ``moves`` is empty at horizon 0.
+    Only cliques two agents can reach at a step get a row.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (its separation ``r`` and ``separation_check`` are read).
+    tegs : tuple of TimeExpandedGraph
+        One (possibly capped) time-expanded graph per agent, on one base graph.
+    coords : Coordinates
+        The model's occupancy and move maps (:class:`formulations.model.Coordinates`).
+
+    Returns
+    -------
+    dict
+        ``{"cells": (A, b), "moves": (A, b)}``: for each block a CSR matrix with one
+        column per model variable and its right-hand side (all ones), rows ``A x <= b``.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> from formulations.model import _agent_arcs, _coordinates, build_model
+    >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
+    ...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0,
+    ...     communication=(CommunicationWindow(0, None, ((0, 1),), 1.5),))
+    >>> tegs = time_expanded_graphs(s, 4)
+    >>> arcs = [_agent_arcs(teg, s.cost) for teg in tegs]
+    >>> offsets = np.cumsum([0] + [len(a.kind) for a in arcs])
+    >>> coords = _coordinates(arcs, offsets, tegs)[0]  # as build_model makes them
+    >>> rows = separation_rows(s, tegs, coords)
+    >>> rows["cells"][0].shape, rows["moves"][0].shape
+    ((6, 80), (18, 80))
+    >>> build_model(s).blocks["cells"], build_model(s).blocks["moves"]
+    (6, 18)
+    """
     r = scenario.separation
     graph = tegs[0].graph
     n = coords.occupancy.shape[1]
@@ -99,7 +136,44 @@ def separation_rows(
 def communication_rows(
     scenario: Scenario, tegs: tuple[TimeExpandedGraph, ...], coords
 ) -> tuple[sp.csr_matrix, np.ndarray]:
-    """The communication block: both directions of every active pair and step."""
+    """The communication block: both directions of every active pair and step.
+
+    Rows in the near or far form of the module docstring (``<= 0`` or ``<= 1``),
+    whichever has fewer terms; rows that cannot bind are left out.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (its communication windows are read).
+    tegs : tuple of TimeExpandedGraph
+        One (possibly capped) time-expanded graph per agent, on one base graph.
+    coords : Coordinates
+        The model's occupancy and move maps (:class:`formulations.model.Coordinates`).
+
+    Returns
+    -------
+    tuple
+        ``(A, b)``: a CSR matrix with one column per model variable and its right-hand
+        side (0 or 1 per row), rows ``A x <= b``; ``(0, n)`` and empty when no row binds.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> from formulations.model import _agent_arcs, _coordinates, build_model
+    >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
+    ...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0,
+    ...     communication=(CommunicationWindow(0, None, ((0, 1),), 1.5),))
+    >>> tegs = time_expanded_graphs(s, 4)
+    >>> arcs = [_agent_arcs(teg, s.cost) for teg in tegs]
+    >>> offsets = np.cumsum([0] + [len(a.kind) for a in arcs])
+    >>> coords = _coordinates(arcs, offsets, tegs)[0]  # as build_model makes them
+    >>> a, b = communication_rows(s, tegs, coords)
+    >>> a.shape[0] == build_model(s).blocks["communication"] == len(b)
+    True
+    >>> sorted(set(b.tolist()))
+    [0.0, 1.0]
+    """
     n = coords.occupancy.shape[1]
     tau, n_cells = coords.horizon, coords.num_nodes
     cells = np.asarray(tegs[0].graph.cells, dtype=float)
