@@ -64,6 +64,18 @@ def segment_distance(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     relative displacement over it: the closest approach of two agents moving
     in straight lines at constant speed.
 
+    Parameters
+    ----------
+    p : numpy.ndarray
+        Relative positions, shape ``(..., 2)``, in cell units.
+    q : numpy.ndarray
+        Relative displacements over the step, shape ``(..., 2)`` (broadcast with ``p``).
+
+    Returns
+    -------
+    numpy.ndarray
+        The closest distances, shape ``(...)`` (``|p|`` where ``q`` is zero).
+
     Examples
     --------
     >>> float(segment_distance(np.array([1.0, 0.0]), np.array([-2.0, 0.0])))
@@ -115,6 +127,24 @@ def cell_templates(r: float) -> tuple[CellTemplate, ...]:
 
     Empty for ``r = 0`` (no separation); ``{(0, 0)}`` alone when only a shared
     cell is a conflict (``r <= 1``).
+
+    Parameters
+    ----------
+    r : float
+        The separation distance, in cell units.
+
+    Returns
+    -------
+    tuple of frozenset
+        Templates: sets of cell offsets ``(dx, dy)``, each translated so that its
+        smallest member is ``(0, 0)``.
+
+    Examples
+    --------
+    >>> [sorted(c) for c in cell_templates(1.5)]
+    [[(0, 0), (0, 1), (1, 0), (1, 1)]]
+    >>> cell_templates(0.0)
+    ()
     """
     if r <= 0:
         return ()
@@ -168,6 +198,30 @@ def move_templates(moves: int, r: float, check: str) -> tuple[MoveTemplate, ...]
     that covers the most pure pairs not yet covered, then filled up with any
     conflicting move (a tighter row); cliques are kept only while they cover
     a pure pair that no kept clique covers (a greedy set cover).
+
+    Parameters
+    ----------
+    moves : {4, 8}
+        The grid connectivity (which moves exist, :data:`dpcopt.graph.MOVE_OFFSETS`).
+    r : float
+        The separation distance, in cell units.
+    check : {"motion", "steps"}
+        The separation rule during a step.
+
+    Returns
+    -------
+    tuple of frozenset
+        Templates: sets of ``(dx, dy, m)``, translated so that the smallest member has
+        offset ``(0, 0)``; empty for ``r <= 0``.
+
+    Examples
+    --------
+    Under ``steps`` with ``r = 1`` a pure conflict is a swap; each template is a swap and
+    one more move that conflicts with both:
+
+    >>> swap = move_templates(4, 1.0, "steps")
+    >>> len(swap), all(len(c) == 3 for c in swap)
+    (2, True)
     """
     if r <= 0:
         return ()
@@ -259,6 +313,18 @@ def cell_clique_rows(graph: GridGraph, r: float) -> list[np.ndarray]:
     Singletons (one cell: two agents may not share it) are kept only for cells
     that no larger set contains.
 
+    Parameters
+    ----------
+    graph : GridGraph
+        The grid graph; its nodes index the result.
+    r : float
+        The separation distance, in cell units.
+
+    Returns
+    -------
+    list of numpy.ndarray
+        Distinct sorted int arrays of node indices; empty for ``r <= 0``.
+
     Examples
     --------
     >>> from dpcopt.graph import grid_graph
@@ -285,7 +351,35 @@ def move_clique_rows(graph: GridGraph, r: float, check: str) -> list[np.ndarray]
     """Sets of legal moves (as ``node * M + move``) that pairwise conflict during a step.
 
     Together with :func:`cell_clique_rows` at both ends of a step they exclude
-    every pair of moves that the rule ``check`` forbids.
+    every pair of moves that the rule ``check`` forbids. Only sets holding a pure
+    conflict (one during the step alone) are returned.
+
+    Parameters
+    ----------
+    graph : GridGraph
+        The grid graph; ``M`` is ``graph.num_moves`` (the wait is move 0).
+    r : float
+        The separation distance, in cell units.
+    check : {"motion", "steps"}
+        The separation rule during a step.
+
+    Returns
+    -------
+    list of numpy.ndarray
+        Distinct sorted int arrays of ``node * M + move``; empty for ``r <= 0``.
+
+    Examples
+    --------
+    Two cells side by side: the swap (0 moving right, move 1; 1 moving left, move 3)
+    and the wait at node 0 are one clique.
+
+    >>> from dpcopt.graph import grid_graph
+    >>> from dpcopt.scenario import GridMap
+    >>> g = grid_graph(GridMap.empty(2, 1), moves=4)
+    >>> [r.tolist() for r in move_clique_rows(g, 1.0, "steps")]
+    [[0, 1, 8]]
+    >>> move_clique_rows(g, 0.0, "motion")
+    []
     """
     rows: list[np.ndarray] = []
     m_count = graph.num_moves

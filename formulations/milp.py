@@ -97,6 +97,34 @@ def solve_milp(
     Outcome
         ``extra`` holds the model size (variables, constraints, nonzeros,
         rows per block, build time), the solve time, and one record per model solved.
+
+    Raises
+    ------
+    OptionError
+        If ``mip_gap`` is not a number in ``[0, 1)``, ``horizon`` not an integer
+        ``>= 0``, ``strategy`` or ``interface`` not one of its choices, or
+        ``warm_start`` a method name (only :func:`dpcopt.solve` runs one) or a plan
+        that does not fit the scenario.
+
+    Examples
+    --------
+    Two agents swapping ends of a 3-by-2 grid: one steps aside, 2 steps more than the
+    independent bound 4.
+
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
+    ...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0)
+    >>> out = solve_milp(s, warm_start=None)
+    >>> out.status, out.lower_bound, out.extra["independent_bound"], out.paths.shape
+    ('optimal', 6.0, 4.0, (2, 5, 2))
+    >>> solve_milp(s, warm_start=None, strategy="direct").lower_bound
+    6.0
+    >>> solve_milp(s, warm_start=None, horizon=1).status  # too short to reach the goals
+    'infeasible'
+    >>> solve_milp(s, mip_gap=2.0)
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.OptionError: mip_gap: expected a relative gap in [0, 1) (got 2.0)
     """
     _check_options(mip_gap, horizon, strategy, interface)
     deadline = Deadline(time_limit)
