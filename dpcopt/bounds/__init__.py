@@ -55,6 +55,36 @@ class TeamBound:
     """The best proved lower bound, its source, and every bound computed.
 
     ``value`` is ``inf`` when the bounds prove that no plan exists at this horizon.
+
+    Attributes
+    ----------
+    value : float
+        The best bound, in the scenario's cost units; ``bounds[source]``.
+    source : str
+        Which bound it is: a key of ``bounds`` (``"independent"``, ``"pairs"`` or
+        ``"lagrangian"``).
+    bounds : dict of str to float
+        Every bound computed, by name.
+    pair_extras : dict
+        ``{(k, l): Delta_kl}``: the extra cost each conflicting pair computed must pay
+        (``inf``: no joint plan).
+    skipped_pairs : int, default 0
+        Conflicting pairs not computed (too many joint states, or out of time).
+
+    Raises
+    ------
+    ValueError
+        When ``source`` is not a key of ``bounds``, or ``value`` is NaN.
+
+    Examples
+    --------
+    >>> b = TeamBound(7.0, "pairs", {"independent": 4.0, "pairs": 7.0}, {(0, 1): 3.0})
+    >>> b.value, b.source, b.skipped_pairs
+    (7.0, 'pairs', 0)
+    >>> TeamBound(7.0, "lp", {"independent": 4.0})
+    Traceback (most recent call last):
+    ...
+    ValueError: source 'lp' is not among the bounds
     """
 
     value: float
@@ -82,6 +112,37 @@ def conflicting_pairs(scenario: Scenario, cells: np.ndarray, horizon: int) -> li
     Applied to each agent's own cheapest path: a pair whose paths do *not*
     conflict has ``Delta = 0`` exactly (both are optimal alone and jointly
     valid), so only the pairs listed here can raise a pairwise bound.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (separation, separation check, communication windows).
+    cells : numpy.ndarray
+        Int array of shape ``(K, tau + 1, 2)``: each agent's cell ``(x, y)`` per step.
+    horizon : int
+        ``tau``, the horizon the communication windows are evaluated at.
+
+    Returns
+    -------
+    list of tuple of int
+        Pairs ``(k, l)`` with ``k < l``, in increasing order.
+
+    Examples
+    --------
+    Two agents swapping the ends of a corridor by their own cheapest paths collide:
+
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> from dpcopt.paths import cheapest_path
+    >>> s = Scenario(grid=GridMap.from_rows(["@.@", "..."]), moves=4, cost="time",
+    ...     separation=1.0, separation_check="steps", horizon=5,
+    ...     agents=(Agent("a", (0, 1), (2, 1)), Agent("b", (2, 1), (0, 1))))
+    >>> graphs = time_expanded_graphs(s)
+    >>> own = [cheapest_path(g, s.cost) for g in graphs]
+    >>> alone = np.array([p.cost for p in own])
+    >>> cells = np.stack([g.graph.cells[p.nodes] for g, p in zip(graphs, own)])
+    >>> conflicting_pairs(s, cells, 5)
+    [(0, 1)]
     """
     k_count = len(cells)
     p = cells.astype(float)
@@ -107,7 +168,28 @@ def conflicting_pairs(scenario: Scenario, cells: np.ndarray, horizon: int) -> li
 
 
 def endpoint_conflict(scenario: Scenario, horizon: int) -> str | None:
-    """Why the fixed starts (``t = 0``) or goals (``t = horizon``) already break a pair rule."""
+    """Why the fixed starts (``t = 0``) or goals (``t = horizon``) already break a pair rule.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (starts, goals, separation, communication windows).
+    horizon : int
+        The step at which the agents stand at their goals.
+
+    Returns
+    -------
+    str or None
+        The first violation found, in words (starts before goals), or ``None``.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),
+    ...     Agent("b", (1, 0), (0, 0))), moves=4, horizon=4, separation=1.5)
+    >>> endpoint_conflict(s, 4)
+    "the starts of 'a' and 'b' are 1 apart, closer than r = 1.5"
+    """
     limits = scenario.communication_limits(horizon)
     r = scenario.separation
     names = scenario.agent_names
@@ -135,7 +217,52 @@ def pair_bounds(
     deadline: Deadline | None = None,
     max_states: int = MAX_PAIR_STATES,
 ) -> tuple[dict[tuple[int, int], float], int]:
-    """``Delta_kl`` of every pair whose own paths conflict (most constrained first), and how many were skipped."""
+    """``Delta_kl`` of every pair whose own paths conflict (most constrained first), and how many were skipped.
+
+    ``Delta_kl`` is the pair's optimum together minus ``alone[k] + alone[l]``, found by
+    the pair DP (:func:`pair_optimum`) under growing cost caps; a pair whose exact value
+    cannot be reached keeps the last cap it exceeded (still a bound). The first pair
+    with no joint plan (``inf``) stops the loop.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    graphs : tuple of TimeExpandedGraph
+        Every agent's pruned graph at one horizon.
+    alone : numpy.ndarray
+        Shape ``(K,)``: each agent's optimum alone at that horizon.
+    cells : numpy.ndarray
+        Int array ``(K, tau + 1, 2)``: each agent's own cheapest path, whose conflicts
+        (:func:`conflicting_pairs`) select the pairs.
+    deadline : Deadline, optional
+        Pairs left when it expires are skipped.
+    max_states : int, default MAX_PAIR_STATES
+        Skip a pair whose DP has more joint states at one step.
+
+    Returns
+    -------
+    tuple
+        ``(deltas, skipped)``: ``{(k, l): Delta_kl}`` (floats, possibly ``inf``) and the
+        number of pairs skipped.
+
+    Examples
+    --------
+    The swap needs 3 steps more than both agents alone (one waits in the pocket):
+
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> from dpcopt.paths import cheapest_path
+    >>> s = Scenario(grid=GridMap.from_rows(["@.@", "..."]), moves=4, cost="time",
+    ...     separation=1.0, separation_check="steps", horizon=5,
+    ...     agents=(Agent("a", (0, 1), (2, 1)), Agent("b", (2, 1), (0, 1))))
+    >>> graphs = time_expanded_graphs(s)
+    >>> own = [cheapest_path(g, s.cost) for g in graphs]
+    >>> alone = np.array([p.cost for p in own])
+    >>> cells = np.stack([g.graph.cells[p.nodes] for g, p in zip(graphs, own)])
+    >>> pair_bounds(s, graphs, alone, cells)
+    ({(0, 1): 3.0}, 0)
+    """
     deltas: dict[tuple[int, int], float] = {}
     skipped = 0
     timed = scenario.cost == "time"
@@ -210,6 +337,14 @@ def team_bound(
     Returns
     -------
     TeamBound
+        Under ``time`` the pair bound is rounded up to an integer. When some graph is
+        empty the value is ``inf`` (source ``"independent"``).
+
+    Raises
+    ------
+    ValueError
+        If ``methods`` holds a name not in :data:`BOUND_METHODS`, or ``budget_share`` is
+        not in ``(0, 1]``.
 
     Examples
     --------
@@ -272,6 +407,41 @@ def with_team_bound(
     bound proving no plan exists (a pair without joint plan) is not applied
     to a valid plan (that cannot happen: the plan itself is one), so only
     finite bounds are used. ``time_limit`` bounds the work (``None``: no limit).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario the outcome is for.
+    outcome : Outcome
+        A method's outcome; returned unchanged when it has no plan or no horizon, or
+        when the team bound is not stronger than its ``lower_bound``.
+    plan_cost : float or None
+        The plan's cost (the new bound is capped at it, and it is the Lagrangian
+        target).
+    time_limit : float or None
+        Seconds for :func:`team_bound`.
+
+    Returns
+    -------
+    Outcome
+        A copy with the new ``lower_bound``, ``bound_source``, ``extra["bounds"]``
+        (every bound, ``None`` for infinite ones) and possibly ``status="optimal"``.
+
+    Examples
+    --------
+    A plan of cost 7 for the corridor swap (``a`` waits in the pocket), proved optimal
+    by the pair bound:
+
+    >>> from dpcopt.result import Outcome
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.from_rows(["@.@", "..."]), moves=4, cost="time",
+    ...     separation=1.0, separation_check="steps", horizon=5,
+    ...     agents=(Agent("a", (0, 1), (2, 1)), Agent("b", (2, 1), (0, 1))))
+    >>> plan = np.array([[(0, 1), (1, 1), (1, 0), (1, 1), (2, 1), (2, 1)],
+    ...                  [(2, 1), (2, 1), (1, 1), (0, 1), (0, 1), (0, 1)]])
+    >>> out = with_team_bound(s, Outcome("feasible", plan, 4.0, 5), plan_cost=7.0, time_limit=None)
+    >>> out.status, out.lower_bound, out.bound_source
+    ('optimal', 7.0, 'pairs')
     """
     if outcome.horizon is None or outcome.paths is None:
         return outcome

@@ -45,6 +45,26 @@ def vertex_cover_bound(
     Returns ``inf`` when some ``Delta`` is infinite (a pair with no joint
     plan: no team plan either).
 
+    Parameters
+    ----------
+    k_count : int
+        The number of agents ``K``.
+    deltas : dict
+        ``{(k, l): Delta_kl}``: each computed pair's extra cost (pairs with
+        ``Delta <= 1e-9`` add no row).
+    integral : bool
+        Also solve the integer programme (valid when costs are integers: ``time``).
+    time_limit : float or None, default 5.0
+        Seconds for the integer programme (``None``: no limit); when it does not finish,
+        its dual bound or the LP value is used.
+
+    Returns
+    -------
+    float
+        A lower bound on the team's total extra, ``>= 0``: the LP value less ``1e-7``,
+        or the integer programme's value when it is larger; ``0.0`` without rows,
+        ``inf`` when some ``Delta`` is infinite.
+
     Examples
     --------
     >>> round(vertex_cover_bound(3, {(0, 1): 2.0, (1, 2): 2.0, (0, 2): 2.0}, integral=False), 6)

@@ -41,7 +41,33 @@ __all__ = ["LagrangeResult", "lagrangian_bound"]
 
 @dataclass(frozen=True)
 class LagrangeResult:
-    """``best``: the best bound; ``history``: best so far per iteration (non-decreasing)."""
+    """``best``: the best bound; ``history``: best so far per iteration (non-decreasing).
+
+    Attributes
+    ----------
+    best : float
+        The best Lagrangian bound seen, in the scenario's cost units.
+    history : tuple of float
+        The best bound so far after each iteration.
+    iterations : int
+        Subgradient iterations run.
+    dp_calls : int
+        Single-agent DPs (:func:`dpcopt.paths.cheapest_path`) solved.
+
+    Raises
+    ------
+    ValueError
+        When ``history`` decreases somewhere.
+
+    Examples
+    --------
+    >>> LagrangeResult(5.0, (4.0, 4.0, 5.0), 3, 6).best
+    5.0
+    >>> LagrangeResult(5.0, (5.0, 4.0), 2, 4)
+    Traceback (most recent call last):
+    ...
+    ValueError: the best-so-far history must be non-decreasing
+    """
 
     best: float
     history: tuple[float, ...]

@@ -48,7 +48,35 @@ _REACH = 2.0 * math.sqrt(2.0)  # the most two moves can change a relative positi
 
 @dataclass(frozen=True)
 class PairOptimum:
-    """``cost``: the pair's optimum (``inf``: no joint plan); ``None`` when skipped (too big)."""
+    """``cost``: the pair's optimum (``inf``: no joint plan); ``None`` when skipped (too big).
+
+    Attributes
+    ----------
+    k, l : int
+        The two agents' indices.
+    cost : float or None
+        The pair's optimal total cost (``inf``: no joint plan), a lower bound on it when
+        ``exact`` is False, or ``None`` when the pair was skipped (too many states or
+        out of time).
+    states : int
+        The most joint states at one step (0 when a graph is empty).
+    exact : bool, default True
+        False when ``cost`` is only a lower bound (the slack cap was reached).
+
+    Raises
+    ------
+    ValueError
+        When ``cost`` is negative or NaN.
+
+    Examples
+    --------
+    >>> PairOptimum(0, 1, 6.0, 42).exact
+    True
+    >>> PairOptimum(0, 1, -1.0, 42)
+    Traceback (most recent call last):
+    ...
+    ValueError: a pair optimum is >= 0 or inf, got -1.0
+    """
 
     k: int
     l: int
@@ -164,6 +192,11 @@ def pair_optimum(
     Returns
     -------
     PairOptimum
+
+    Raises
+    ------
+    ValueError
+        If ``k == l``, or ``slack`` is given without ``alone``.
 
     Examples
     --------
