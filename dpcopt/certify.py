@@ -43,6 +43,42 @@ class BoundReport:
 
     ``lower_bound`` is ``None`` when the scenario is proved infeasible
     (``infeasible`` True, with the reason in ``message``).
+
+    Attributes
+    ----------
+    lower_bound : float or None
+        The best bound, in the scenario's cost units; ``None`` when infeasible.
+    bound_source : str or None
+        Which bound it is (a key of ``bounds``); ``None`` when infeasible.
+    bounds : dict of str to (float or None)
+        Every bound requested, by method name (``inf``: proved infeasible; ``None``:
+        not obtained).
+    solve_time : float, default 0.0
+        Seconds spent on all of them.
+    horizon : int, default 0
+        The horizon the bounds hold at.
+    infeasible : bool, default False
+        Whether no plan exists at ``horizon``.
+    message : str or None
+        Why it is infeasible, in words.
+
+    Raises
+    ------
+    ValueError
+        When ``infeasible`` disagrees with ``lower_bound is None``, or ``bound_source``
+        is not a key of ``bounds``.
+
+    Examples
+    --------
+    >>> rep = BoundReport(7.0, "pairs", {"independent": 4.0, "pairs": 7.0}, 0.01, 5)
+    >>> rep.lower_bound, rep.infeasible
+    (7.0, False)
+    >>> BoundReport(None, None, {}, 0.0, 5, True, "no path").message
+    'no path'
+    >>> BoundReport(None, None)
+    Traceback (most recent call last):
+    ...
+    ValueError: a report has a bound exactly when it is not infeasible
     """
 
     lower_bound: float | None
@@ -60,6 +96,23 @@ class BoundReport:
             raise ValueError(f"bound_source {self.bound_source!r} is not among the bounds")
 
     def to_dict(self) -> dict:
+        """The report as JSON-ready data (the ``dpcopt bound`` output).
+
+        Returns
+        -------
+        dict
+            ``lower_bound``, ``bound_source``, ``bounds`` (infinite values as the string
+            ``"inf"``), ``solve_time`` (rounded to 1e-6 s), ``horizon``, ``status``
+            (``"bounded"`` or ``"infeasible"``) and, when there is one, ``message``.
+
+        Examples
+        --------
+        >>> rep = BoundReport(7.0, "pairs", {"independent": 4.0, "pairs": 7.0}, 0.01, 5)
+        >>> rep.to_dict()["status"], rep.to_dict()["bounds"]
+        ('bounded', {'independent': 4.0, 'pairs': 7.0})
+        >>> BoundReport(None, None, {"pairs": float("inf")}, 0.0, 5, True).to_dict()["bounds"]
+        {'pairs': 'inf'}
+        """
         d = {
             "lower_bound": self.lower_bound,
             "bound_source": self.bound_source,
@@ -73,6 +126,24 @@ class BoundReport:
         return d
 
     def to_json(self, indent: int | None = None) -> str:
+        """:meth:`to_dict` as a JSON string.
+
+        Parameters
+        ----------
+        indent : int, optional
+            Passed to :func:`json.dumps` (``None``: one line).
+
+        Returns
+        -------
+        str
+            The JSON text.
+
+        Examples
+        --------
+        >>> rep = BoundReport(7.0, "pairs", {"independent": 4.0, "pairs": 7.0}, 0.01, 5)
+        >>> rep.to_json()
+        '{"lower_bound": 7.0, "bound_source": "pairs", "bounds": {"independent": 4.0, "pairs": 7.0}, "solve_time": 0.01, "horizon": 5, "status": "bounded"}'
+        """
         return json.dumps(self.to_dict(), indent=indent)
 
 
@@ -99,11 +170,28 @@ def lower_bounds(
     Returns
     -------
     BoundReport
+        Infeasible when a cheap check (an agent without a path, fixed ends that break a
+        pair rule) or some bound proves it. The independent bound is always computed,
+        and reported even when ``methods`` omits it if nothing else was obtained.
 
     Raises
     ------
     OptionError
-        An unknown method or a bad time limit.
+        An unknown method (or none), or a time limit that is not a number ``> 0``.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.from_rows(["@.@", "..."]), moves=4, cost="time",
+    ...     separation=1.0, separation_check="steps", horizon=5,
+    ...     agents=(Agent("a", (0, 1), (2, 1)), Agent("b", (2, 1), (0, 1))))
+    >>> rep = lower_bounds(s, methods=("independent", "pairs"))
+    >>> rep.lower_bound, rep.bound_source, rep.bounds, rep.horizon
+    (7.0, 'pairs', {'independent': 4.0, 'pairs': 7.0}, 5)
+    >>> lower_bounds(s, methods=("independent",), time_limit=0)
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.OptionError: time_limit: expected seconds > 0 (got 0)
     """
     methods = tuple(methods)
     bad = [m for m in methods if m not in METHODS] or ([] if methods else [""])
