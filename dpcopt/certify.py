@@ -162,6 +162,7 @@ def lower_bounds(
     Parameters
     ----------
     scenario : Scenario
+        The scenario; the bounds hold at its horizon (:func:`dpcopt.graph.default_horizon`).
     methods : tuple of str
         Among :data:`METHODS` (``independent``, ``pairs``, ``lagrangian``, ``lp``).
     time_limit : float, optional

@@ -66,6 +66,7 @@ def solve_milp(
     Parameters
     ----------
     scenario : Scenario
+        The scenario to solve.
     time_limit : float, optional
         Seconds for the whole method: the warm start, model building, every
         model of the search (HiGHS gets only what remains, and a solve that
@@ -88,6 +89,7 @@ def solve_milp(
     horizon : int, optional
         Overrides the scenario's horizon (default: :func:`dpcopt.graph.default_horizon`).
     strategy : {"budget", "direct"}
+        The search (module docstring); ``"budget"`` by default.
     interface : {"auto", "cvxpy", "highspy"}
         ``auto`` is highspy (interruptible, takes MIP starts); cvxpy is held
         only by HiGHS's own time limit.

@@ -322,9 +322,12 @@ def team_bound(
     Parameters
     ----------
     scenario : Scenario
+        The scenario (cost rule, separation, communication).
     graphs : tuple of TimeExpandedGraph
         Every agent's pruned graph at the horizon the bound is for.
     deadline : Deadline, optional
+        The caller's time limit (``None``: no limit); the bounds stop with their best
+        value so far when their share of it runs out.
     budget_share : float
         The share of the deadline's remaining time the bounds may use (in ``(0, 1]``).
     methods : tuple of str

@@ -99,11 +99,13 @@ def lagrangian_bound(
     Parameters
     ----------
     scenario : Scenario
+        The scenario (cost rule; the rows are relaxed only when ``separation > 0``).
     graphs : tuple of TimeExpandedGraph
         Every agent's pruned graph at one horizon, none empty.
     deadline : Deadline, optional
         Stops the ascent (the best bound so far is returned).
     max_iterations : int
+        The most subgradient iterations.
     upper : float, optional
         A plan's cost: the Polyak target, and a stop once the bound meets it.
     patience : int

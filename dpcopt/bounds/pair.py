@@ -172,6 +172,7 @@ def pair_optimum(
     Parameters
     ----------
     scenario : Scenario
+        The scenario (cost rule, separation and its check, communication windows).
     graphs : tuple of TimeExpandedGraph
         Every agent's pruned graph at one horizon (the bound holds at that horizon).
     k, l : int
