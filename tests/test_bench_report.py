@@ -144,6 +144,11 @@ def test_report_numbers_match_an_independent_table(sweep, tmp_path, capsys):
     assert "lonely" not in common  # only one method ran it: not a common instance
     out = tmp_path / "rep"
     assert main(["report", str(sweep), "--out", str(out), "--baseline", "dpc", "--quiet"]) == 0
+    # a second report into the same folder is refused, unless --force
+    md = (out / "report.md").read_text()
+    assert main(["report", str(sweep), "--out", str(out), "--quiet"]) == 2
+    assert (out / "report.md").read_text() == md
+    assert main(["report", str(sweep), "--out", str(out), "--quiet", "--force"]) == 0
     from dpcopt.bench.analysis import baseline_ratios, headline, prepare
 
     # The report's tables, recomputed by its code from the same files the CLI read:

@@ -42,6 +42,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         "--horizon", type=int, metavar="T", help="horizon (default: none; switching chooses one)"
     )
     p.add_argument("--moves", type=int, choices=(4, 8), help="grid moves (default 8)")
+    p.add_argument("--force", action="store_true", help="replace existing scenario files")
     p.add_argument("--quiet", action="store_true", help="do not list the files written")
     return p
 
@@ -66,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
         spec["size"] = list(args.size)
     if args.agents is not None:
         spec["agents"] = list(args.agents)
-    paths = write_family(spec, args.out)
+    paths = write_family(spec, args.out, force=args.force)
     if not args.quiet:
         for p in paths:
             print(p)

@@ -33,15 +33,16 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         default=None,
         help="add ratios of cost and time to this method label",
     )
+    p.add_argument("--force", action="store_true", help="replace an existing report")
     p.add_argument("--quiet", action="store_true", help="do not print the headline table")
     return p
 
 
 def run(args: argparse.Namespace) -> int:
-    import matplotlib
+    from dpcopt.cli.figures import use_file_backend
+    from dpcopt.report import FIGURES, write_report
 
-    matplotlib.use("Agg")  # files only; the CLI is the one place that picks a backend
-    from dpcopt.report import write_report
+    use_file_backend()  # files only; the CLI is the one place that picks a backend
 
     sweep = Path(args.sweep)
     if not (sweep / "results").is_dir():
@@ -53,6 +54,14 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else sweep / "report"
     if out.exists() and not out.is_dir():
         raise InputError("is a file, expected a folder", key="--out", value=str(out))
+    written = [out / name for name in ("report.md", "report.html", *FIGURES)]
+    existing = [p for p in written if p.exists()]
+    if existing and not args.force:
+        raise InputError(
+            "the report exists; not overwriting it (pass --force to replace it)",
+            key="--out",
+            value=str(existing[0]),
+        )
     tables = write_report(sweep, out, baseline=args.baseline)
     if not args.quiet:
         print(tables["headline"].to_string(float_format=lambda v: f"{v:.4g}"))

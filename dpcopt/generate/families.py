@@ -123,11 +123,16 @@ def generate_family(
 
 
 def write_family(
-    spec: Mapping[str, Any], out_dir: str | Path, *, base_dir: str | Path = "."
+    spec: Mapping[str, Any],
+    out_dir: str | Path,
+    *,
+    base_dir: str | Path = ".",
+    force: bool = False,
 ) -> list[Path]:
     """Write :func:`generate_family`'s scenarios as ``OUT_DIR/<name>.yaml``; return the paths.
 
-    Existing files are never overwritten: if any target exists, nothing is written.
+    Existing files are never overwritten unless ``force``: if any target exists,
+    nothing is written.
     A MovingAI map is referenced by its path relative to ``out_dir`` instead of
     being copied as rows, so the files stay small.
 
@@ -139,6 +144,8 @@ def write_family(
         The folder the files go to (created if missing).
     base_dir : path
         Where a relative ``map`` path starts.
+    force : bool
+        Replace files of the same names (``dpcopt generate --force``).
 
     Returns
     -------
@@ -164,13 +171,17 @@ def write_family(
     >>> write_family({"family": "relay", "agents": 3, "size": [10, 10]}, out)
     Traceback (most recent call last):
     ...
-    dpcopt.errors.InputError: --out: the file exists; not overwriting it (got '.../relay-0.yaml')
+    dpcopt.errors.InputError: --out: the file exists; not overwriting it (pass --force to replace it) (got '.../relay-0.yaml')
     """
     out_dir = Path(out_dir)
     made = generate_family(spec, base_dir=base_dir)
     taken = [out_dir / f"{name}.yaml" for name, _ in made if (out_dir / f"{name}.yaml").exists()]
-    if taken:
-        raise InputError("the file exists; not overwriting it", key="--out", value=str(taken[0]))
+    if taken and not force:
+        raise InputError(
+            "the file exists; not overwriting it (pass --force to replace it)",
+            key="--out",
+            value=str(taken[0]),
+        )
     out_dir.mkdir(parents=True, exist_ok=True)
     map_file = spec.get("map")
     paths = []
@@ -180,7 +191,7 @@ def write_family(
             rel = os.path.relpath(target.resolve(), out_dir.resolve())
             data = {**data, "map": {"file": Path(rel).as_posix()}}
         path = out_dir / f"{name}.yaml"
-        with open(path, "x", encoding="utf-8") as fh:
+        with open(path, "w" if force else "x", encoding="utf-8") as fh:
             yaml.safe_dump(data, fh, sort_keys=False, default_flow_style=None)
         paths.append(path)
     return paths
