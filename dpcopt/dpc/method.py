@@ -28,6 +28,16 @@ __all__ = ["solve_dpc", "extended_horizon"]
 def extended_horizon(horizon: int) -> int:
     """The next horizon DPC tries: ``h + max(2, ceil(h / 4))`` (the default slack rule again).
 
+    Parameters
+    ----------
+    horizon : int
+        The horizon ``h`` just tried, in steps.
+
+    Returns
+    -------
+    int
+        The longer horizon, at least ``h + 2``.
+
     Examples
     --------
     >>> extended_horizon(4), extended_horizon(40)
@@ -67,90 +77,172 @@ def solve_dpc(
 ) -> Outcome:
     """Distributed path consensus (paper section 4.3, eqs. 21-25).
 
+    Every pairwise constraint becomes a hinge priced by a weight per pair and
+    step; agents take exact best responses on their time-expanded graphs and
+    the weights grow where violations remain (:mod:`dpcopt.dpc`). Each
+    horizon runs the stages of ``start`` in turn, each a consensus from a
+    starting plan followed, once valid, by improvement; the least-violating,
+    then cheapest, plan seen over every stage and horizon is returned.
+
     Parameters
     ----------
     scenario : Scenario
+        The problem. When it fixes its horizon, DPC plans at that horizon
+        only; otherwise the horizon is the planner's (``start_horizon``,
+        ``max_extensions``).
     time_limit : float, optional
-        Seconds; at the limit the best plan seen is returned.
+        Wall-clock seconds for the whole call (default: none). Centralized
+        runs stop 5 % early (at most 0.5 s) so that the last best response
+        and the outcome fit in, and return the best plan seen; the ``bound``
+        step spends only what is left. Distributed runs check the full limit
+        once per round.
     progress : bool
-        A progress bar over the iterations on stderr.
+        A tqdm progress bar on stderr, over the iterations (over the rounds
+        when distributed). Default False.
     max_iterations : int
-        Consensus iterations in all (over every horizon tried).
+        Consensus iterations in all, shared by every stage and every horizon
+        tried, ``>= 0`` (default 200). Improvement sweeps do not count.
+        Centralized only.
     update : {"sequential", "synchronous"}
-        Gauss-Seidel (agents one after the other, order from ``seed``) or
-        Jacobi (all against the paths of the previous iteration).
+        ``sequential`` (Gauss-Seidel, the default): agents one after the
+        other, in a fresh random order from ``seed`` each iteration, each
+        seeing the paths already updated. ``synchronous`` (Jacobi): every
+        agent against the paths of the previous iteration, all updated
+        together (see ``inertia``). Centralized only.
     increment : {"constant", "proportional", "multiplicative"}
-        How a violated weight grows (:mod:`dpcopt.dpc.weights`).
+        How a violated weight grows each iteration (:mod:`dpcopt.dpc.weights`):
+        ``W += step``, ``W += step * V`` or ``W = (1 + step) * W + step``.
+        Default ``"constant"``.
     step : float
-        The increment's size.
+        The increment's size, ``> 0`` (default 0.25).
     scope : {"both", "pair", "step"}
-        Where a violated pair's weights grow: at the violated steps, at all
-        its steps, or both (:mod:`dpcopt.dpc.weights`).
+        Where a violated pair's weights grow (:mod:`dpcopt.dpc.weights`):
+        ``step`` at the violated steps only, ``pair`` at every step of the
+        pair, ``both`` (the default) the two increments added.
     avoid : float
-        A fixed price per unit of violation added to every weight, so that
-        among equal-cost paths a best response picks one that avoids the
-        others (a conflict-avoidance tie-break, as in CBS); 0 disables it.
+        A fixed price added to every weight of a best response (``W + avoid``
+        is priced), so that among equal-cost paths one that avoids the others
+        wins (a conflict-avoidance tie-break, as in CBS); ``>= 0``, 0 disables
+        it (default 1e-3). The repair of a prioritized start uses
+        ``repair_avoid`` instead.
     jitter : float
-        A seeded random price per node and step, at most ``jitter`` over a
-        whole path, that breaks ties between equal-cost paths; 0 disables it.
+        A seeded random price per node and step, below ``jitter`` summed over
+        a whole path, that breaks ties between equal-cost paths in the
+        consensus; ``>= 0``, 0 disables it (default 1e-3).
     inertia : float
-        Synchronous updates only: the probability that an agent keeps its
-        path in an iteration (seeded coin flips), which breaks the symmetric
-        oscillation of simultaneous best responses; 0 disables it.
+        The probability, in ``[0, 1)``, that an agent keeps its path in a
+        round (seeded coin flips; in a synchronous iteration at least one of
+        the agents due replans), which breaks
+        the symmetric oscillation of simultaneous best responses; 0 disables
+        it (default 0.5). Used by ``update="synchronous"`` and by every agent
+        of a distributed run; ignored by sequential updates.
     seed : int
-        Seeds the agent order and the jitter: the same seed gives the same plan.
+        Seeds every random draw, ``>= 0`` (default 0): agent orders, jitter,
+        coin flips, repair and improvement choices and, when distributed,
+        the network's losses and delays. The same seed gives the same plan
+        (up to the time limit).
     improve : bool
-        After the first valid plan, run improvement sweeps.
+        When a stage reaches a valid plan, run improvement sweeps on it, then
+        a large-neighbourhood search (:mod:`dpcopt.dpc.improve`); only valid,
+        cheaper changes are kept. Distributed: agents improve their own paths.
+        Default True.
     max_improve_sweeps : int
+        The most improvement sweeps per stage, ``>= 0``; 0 also skips the
+        neighbourhood search (default 20). Distributed: the most improving
+        replans per agent.
     horizon : int, optional
-        The horizon, fixed (:func:`dpcopt.solve` re-poses the scenario at it);
-        must agree with the scenario's.
+        The planning horizon ``tau`` (steps), ``>= 0``. When the scenario
+        fixes its horizon, it must equal it. When the scenario leaves it
+        open, it is the first horizon tried and may still be extended, as
+        ``start_horizon`` (:func:`dpcopt.solve` re-poses the scenario at
+        ``horizon`` first, which fixes it).
     start_horizon : int, optional
-        The first horizon tried when the horizon is the planner's (default:
-        :func:`dpcopt.graph.default_horizon`); it may still be extended.
+        The first horizon tried when the scenario leaves it open, ``>= 0``
+        (default: :func:`dpcopt.graph.default_horizon`); it may be extended.
+        Rejected when the scenario fixes its horizon.
     max_extensions : int
-        When the horizon is the planner's and no valid plan is found, extend
-        it (:func:`extended_horizon`) up to this many times.
+        When the horizon is open and every stage at a horizon stalled
+        (``patience``) without a valid plan, with iterations and time left,
+        try a longer one (:func:`extended_horizon`), up to this many times,
+        ``>= 0`` (default 3); the weights restart at 0 on each. Centralized
+        only.
     patience : int
-        When the horizon is the planner's, move on to a longer one after this
-        many iterations without a new lowest total violation.
+        A stage stops after this many iterations in a row without a new
+        lowest total violation, ``>= 1`` (default 50); then the next stage
+        runs, or the next horizon. It does not apply to the last chance
+        (the last stage at the last horizon allowed) while no valid plan
+        exists: that one runs until the iterations or the time run out.
+        Centralized only.
     start : {"both", "prioritized", "independent"}
-        The starting plans (:mod:`dpcopt.dpc.start`). ``prioritized``:
-        prioritized planning with a priced reservation table, whose few
-        conflicts DPC's weights repair, replanning only the agents in
-        conflict (MAPF-LNS2's repair); a valid plan fast, at any scale.
-        ``independent``: every agent's own cheapest path, every agent
-        replanning each iteration: the paper's plain iteration. ``both``:
-        prioritized, then, with the time and iterations left, the paper's
-        iteration too (often cheaper on small coupled teams); the cheapest
-        valid plan wins.
+        The stages (:mod:`dpcopt.dpc.start`). ``prioritized``: prioritized
+        planning with a priced reservation table, whose few conflicts DPC's
+        weights repair, replanning only the agents in conflict, with a
+        neighbourhood repair (:mod:`dpcopt.dpc.repair`) after two iterations
+        without progress (MAPF-LNS2's repair); a valid plan fast, at any
+        scale. ``independent``: every agent's own cheapest path, every agent
+        not yet its own best response replanning each iteration: the paper's
+        plain iteration. ``both`` (the default): prioritized, then, with the
+        iterations and time left, independent too (often cheaper on small
+        coupled teams); the cheapest valid plan wins. Centralized only:
+        distributed agents start from their own cheapest paths.
     repair_avoid : float
-        ``avoid`` during the repair of a prioritized start: a conflict there
-        costs about this many steps of detour, so that a repair does not
-        push new conflicts onto the rest of the team.
+        ``avoid`` during the consensus of a prioritized start, ``>= 0``
+        (default 10.0): a conflict there costs about this many steps of
+        detour, so that a repair does not push new conflicts onto the rest
+        of the team. Centralized only.
     execution : {"centralized", "distributed"}
-        ``distributed`` runs DPC as a message-passing protocol between agents
-        over a lossy, delayed network (:mod:`dpcopt.dpc.protocol`, at one
-        horizon, no extension; ``update`` does not apply: agents replan on
-        what they have heard).
-    loss, delay, max_rounds, backend
-        Distributed only: the probability that a hop drops a message; the
-        extra rounds a hop takes (an integer, ``"uniform:A-B"`` or a mapping
-        ``{rounds: weight}``, drawn from ``seed``); the most rounds; and
-        ``"simulated"`` (in-process, deterministic) or ``"processes"`` (one
-        OS process per agent).
+        ``centralized`` (the default): one process runs the iterations above.
+        ``distributed``: DPC as a message-passing protocol between agents over
+        a lossy, delayed network (:mod:`dpcopt.dpc.protocol`), at one horizon
+        (no extension), with no ``bound`` step; each agent replans on what it
+        has heard (``update``, ``max_iterations``, ``patience``, ``start``,
+        ``repair_avoid`` and ``max_extensions`` do not apply).
+    loss : float
+        Distributed only: the probability, in ``[0, 1]``, that a hop
+        transmission is lost (default 0.0).
+    delay : int, str or mapping
+        Distributed only: the extra rounds a hop takes, drawn per hop from
+        ``seed`` (:class:`~dpcopt.dpc.protocol.network.DelayModel`): an integer
+        ``>= 0``, ``"uniform:A-B"`` or a mapping ``{rounds: weight}``
+        (default 0: delivered the next round).
+    max_rounds : int
+        Distributed only: the most protocol rounds, ``>= 1`` (default 500).
+    backend : {"simulated", "processes"}
+        Distributed only: ``simulated`` (the default: deterministic rounds in
+        this process) or ``processes`` (one OS process per agent); the same
+        seed gives the same run in both.
     bound : bool
-        Spend a bounded share of the time (:data:`dpcopt.bounds.DEFAULT_BOUND_SHARE`
-        of the limit, else twice DPC's own time and at least 1 s) on a
-        stronger lower bound (:func:`dpcopt.bounds.team_bound`) for a valid plan.
+        Centralized only: when the plan is ``feasible`` (valid, above the
+        independent bound), spend a bounded time on the stronger lower bound
+        :func:`dpcopt.bounds.team_bound`, which may prove it ``optimal``: at
+        least :data:`dpcopt.bounds.MIN_BOUND_TIME` seconds or twice DPC's own
+        time, and, under a ``time_limit``, at most what is left of it and
+        :data:`dpcopt.bounds.DEFAULT_BOUND_SHARE` of it. Default True.
 
     Returns
     -------
     Outcome
         ``optimal`` when the plan's cost meets the lower bound, ``feasible``
-        for another valid plan, ``infeasible`` when no plan can exist (a goal
-        unreachable, a horizon too short, starts or goals that break a
-        constraint), otherwise ``unknown`` with the best plan seen.
+        for another valid plan, ``infeasible`` when no plan exists at the
+        first horizon tried (a goal unreachable, the horizon too short, starts
+        or goals that break a constraint; a ``horizon`` or ``start_horizon``
+        too short is reported so, not extended), otherwise ``unknown`` with the best plan seen (least
+        total violation, then cheapest), or, distributed without agreement,
+        the latest consistent plan announced (or none). ``lower_bound`` is
+        the sum of the agents' own cheapest costs unless ``bound`` improved
+        it; ``extra`` holds the ``history`` (:mod:`dpcopt.dpc.history`),
+        ``iterations``, ``improve_sweeps``, ``horizons``, ``agent_costs``,
+        ``first_valid_time`` and the options used (distributed: the
+        ``messages`` tally and the ``network``).
+
+    Raises
+    ------
+    OptionError
+        For an option of the wrong type or out of range, a ``horizon`` that
+        disagrees with the scenario's, a ``start_horizon`` when the scenario
+        fixes its horizon, or a network option (``loss``, ``delay``,
+        ``max_rounds``, ``backend``) away from its default under
+        ``execution="centralized"``.
 
     Examples
     --------

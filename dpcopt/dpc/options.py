@@ -21,7 +21,46 @@ STARTS = ("both", "prioritized", "independent")
 class Settings:
     """The options of one DPC run, checked at construction (:class:`~dpcopt.errors.OptionError`).
 
-    Field names are the keyword options of :func:`dpcopt.dpc.solve_dpc`.
+    Field names are the keyword options of :func:`dpcopt.dpc.solve_dpc`, whose
+    docstring gives their meaning and defaults (there are none here). The
+    numbers are stored as ``float``, ``improve`` as ``bool``.
+
+    Attributes
+    ----------
+    max_iterations : int
+        Consensus iterations in all, ``>= 0``.
+    update : {"sequential", "synchronous"}
+        The update order (:data:`UPDATES`).
+    increment : {"constant", "proportional", "multiplicative"}
+        How a violated weight grows (:data:`dpcopt.dpc.weights.INCREMENT_RULES`).
+    step : float
+        The increment's size, finite and ``> 0``.
+    scope : {"both", "pair", "step"}
+        Where a violated pair's weights grow (:data:`dpcopt.dpc.weights.SCOPES`).
+    avoid : float
+        Price added to every weight in a best response, finite and ``>= 0``.
+    jitter : float
+        Total random tie-breaking price over a path, finite and ``>= 0``.
+    inertia : float
+        Probability that an agent keeps its path in a synchronous round, in ``[0, 1)``.
+    improve : bool
+        Run improvement sweeps on a valid plan (a ``numpy.bool_`` is accepted).
+    max_improve_sweeps : int
+        Most improvement sweeps, ``>= 0``.
+    seed : int
+        Seed of every random draw, ``>= 0``.
+    patience : int
+        Iterations without a new lowest violation before a stage stops, ``>= 1``.
+    start : {"both", "prioritized", "independent"}
+        The starting plans (:data:`STARTS`).
+    repair_avoid : float
+        ``avoid`` while a prioritized start is repaired, finite and ``>= 0``.
+
+    Raises
+    ------
+    OptionError
+        Naming the first bad field found (counts first, then choices, then
+        numbers): out of range or of the wrong type (a bool is not a number).
 
     Examples
     --------
@@ -75,7 +114,30 @@ class Settings:
 
 
 def check_count(value: Any, key: str, *, minimum: int) -> None:
-    """An integer (not a bool) ``>= minimum``, else an :class:`OptionError` naming ``key``."""
+    """An integer (not a bool) ``>= minimum``, else an :class:`OptionError` naming ``key``.
+
+    Parameters
+    ----------
+    value : object
+        The option's value; a Python or NumPy integer passes.
+    key : str
+        The option's name, for the error.
+    minimum : int
+        The smallest value accepted.
+
+    Raises
+    ------
+    OptionError
+        When ``value`` is a bool, not an integer, or below ``minimum``.
+
+    Examples
+    --------
+    >>> check_count(3, "seed", minimum=0)
+    >>> check_count(True, "seed", minimum=0)
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.OptionError: seed: expected an integer >= 0 (got True)
+    """
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
         raise OptionError(f"expected an integer >= {minimum}", key=key, value=value)
 
