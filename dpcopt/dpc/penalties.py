@@ -80,6 +80,18 @@ class PenaltyModel:
         motion comes closer than ``r``; rows are padded with zero hinges.
     move_index : (3, 3) int array
         Move of a displacement ``(dx, dy)`` at ``[dx + 1, dy + 1]`` (-1: none).
+
+    Examples
+    --------
+    Built by :func:`penalty_model`; two agents constrained to stay within 2
+    cells of each other are each other's partners:
+
+    >>> from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),
+    ...     Agent("b", (1, 0), (1, 0))), communication=(CommunicationWindow(0, None, ((0, 1),), 2.0),))
+    >>> m = penalty_model(s, 2)
+    >>> m.num_agents, [p.tolist() for p in m.partners], m.limits[0, 1].tolist()
+    (2, [[1], [0]], [2.0, 2.0, 2.0])
     """
 
     graph: GridGraph
@@ -105,6 +117,18 @@ class PenaltyModel:
 
 def penalty_model(scenario: Scenario, horizon: int) -> PenaltyModel:
     """Precompute the hinge tables of ``scenario`` at ``horizon``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The map, moves, separation ``r``, its check and the communication windows.
+    horizon : int
+        The number of steps ``T`` (the tables cover steps ``0..T``).
+
+    Returns
+    -------
+    PenaltyModel
+        The grid graph and the node, edge and communication hinge tables.
 
     Examples
     --------
@@ -195,7 +219,31 @@ def _edge_table(
 
 
 def path_moves(model: PenaltyModel, cells: np.ndarray) -> np.ndarray:
-    """``(K, T)`` move index of each agent from ``t`` to ``t + 1`` (0 = wait)."""
+    """``(K, T)`` move index of each agent from ``t`` to ``t + 1`` (0 = wait).
+
+    Parameters
+    ----------
+    model : PenaltyModel
+        Gives the move numbering (:attr:`PenaltyModel.move_index`).
+    cells : (K, T + 1, 2) int array
+        Every agent's path, cells ``(x, y)``; consecutive cells at most one
+        move apart (larger jumps are not checked).
+
+    Returns
+    -------
+    (K, T) int array
+        The index of the move into ``model.graph.offsets``, -1 for a
+        displacement that is not a move of the graph (a diagonal under 4 moves).
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(2, 1), agents=(Agent("a", (0, 0), (1, 0)),), moves=4)
+    >>> m = penalty_model(s, 2)
+    >>> moves = path_moves(m, np.array([[[0, 0], [1, 0], [1, 0]]]))
+    >>> moves[0, 1], m.graph.offsets[moves[0, 0]].tolist()
+    (np.int64(0), [1, 0])
+    """
     d = np.diff(cells, axis=1)
     return model.move_index[d[..., 0] + 1, d[..., 1] + 1]
 
@@ -212,6 +260,15 @@ def pair_violations(
         Every agent's path.
     rows : int array, optional
         The agents to measure (default: all); ``V`` is ``(len(rows), K, T + 1)``.
+
+    Returns
+    -------
+    (R, K, T + 1) float array
+        ``V``, ``R = len(rows)`` (``K`` by default): at step ``t < T`` the
+        separation hinges of the node at ``t`` plus those of the edge
+        ``t -> t + 1``, at every step the communication hinge of an active
+        window; 0 against itself and wherever at most :data:`TOLERANCE`.
+        Symmetric in its first two axes when ``rows`` is all agents.
 
     Notes
     -----
@@ -295,6 +352,20 @@ def penalty_arrays(
     edge_penalty : (T, N, M) array or None
         The same for the edge hinges, indexed as :func:`dpcopt.paths.cheapest_path`
         expects (by arrival node and move); ``None`` when there are none.
+    Examples
+    --------
+    ``b`` stands still at ``(1, 0)``; a weight at step 1 prices ``a`` being
+    there at that step (hinge ``r = 1``, twice the weight):
+
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),
+    ...     Agent("b", (1, 0), (1, 0))), separation=1.0, moves=4, separation_check="steps")
+    >>> m = penalty_model(s, 2)
+    >>> cells = np.array([[[0, 0], [1, 0], [2, 0]], [[1, 0], [1, 0], [1, 0]]])
+    >>> w = np.zeros((2, 3)); w[1, 1] = 0.5
+    >>> node, edge = penalty_arrays(m, cells, path_moves(m, cells), 0, w)
+    >>> node.tolist(), edge is None
+    ([[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]], True)
     """
     graph = model.graph
     tau, n = model.horizon, graph.num_nodes
@@ -321,8 +392,35 @@ def add_communication(
 ) -> None:
     """Add agent ``k``'s communication prices ``2 * W[k, l, t] * hinge`` to ``node`` (in place).
 
-    ``node`` is ``(T + 1, N)``; only ``k``'s constrained partners ``l`` with
-    ``weights[l, t] > 0`` are priced (separation is not: see :func:`penalty_arrays`).
+    Only ``k``'s constrained partners ``l`` with ``weights[l, t] > 0`` at
+    steps where their window is active are priced (separation is not: see
+    :func:`penalty_arrays`).
+
+    Parameters
+    ----------
+    node : (T + 1, N) float array
+        Node prices, changed in place.
+    model : PenaltyModel
+    cells : (K, T + 1, 2) int array
+        Every agent's path; row ``k`` is not read.
+    k : int
+        The agent whose prices these are.
+    weights : (K, T + 1) float array
+        ``W[k, l, t]`` for every ``l``.
+
+    Examples
+    --------
+    ``b`` stays at ``(0, 0)`` and must be within 1 of ``a``; only the far
+    cell ``(2, 0)``, 2 away, has a hinge (1), priced at twice the weight:
+
+    >>> from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (1, 0), (1, 0)),
+    ...     Agent("b", (0, 0), (0, 0))), communication=(CommunicationWindow(0, None, ((0, 1),), 1.0),))
+    >>> m = penalty_model(s, 1)
+    >>> node = np.zeros((2, 3))
+    >>> add_communication(node, m, np.array([[[1, 0]] * 2, [[0, 0]] * 2]), 0, np.full((2, 2), 0.5))
+    >>> node.tolist()
+    [[0.0, 0.0, 1.0], [0.0, 0.0, 1.0]]
     """
     if not len(model.partners[k]):
         return

@@ -67,6 +67,23 @@ def increment_weights(
         The increment's size ``s > 0``.
     scope : {"both", "pair", "step"}
         Where the weights grow (module docstring).
+
+    Returns
+    -------
+    (K, K, T + 1) float array
+        The new ``W``; ``weights`` is not changed. Entries where nothing is
+        violated (for ``pair``: pairs without a violation) keep their value.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``rule`` or ``scope``.
+
+    Examples
+    --------
+    >>> v = np.zeros((2, 2, 2)); v[0, 1, 0] = v[1, 0, 0] = 2.0
+    >>> increment_weights(np.zeros_like(v), v, rule="proportional", step=0.5, scope="pair")[1, 0]
+    array([1., 1.])
     """
     if rule not in INCREMENT_RULES:
         raise ValueError(f"rule must be one of {', '.join(INCREMENT_RULES)}, got {rule!r}")
