@@ -41,12 +41,32 @@ class SeparationTable:
     Parameters
     ----------
     model : PenaltyModel
+        The scenario's hinge tables at its horizon ``T``.
 
     Attributes
     ----------
+    model : PenaltyModel
     node : ((T + 1) * N,) float array
+        Flat ``(T + 1, N)`` (:attr:`shape_node`): the summed node hinges.
     edge : (T * M * N,) float array or None
+        Flat ``(T, M, N)`` (:attr:`shape_edge`): the summed edge hinges;
         ``None`` when the scenario has no edge hinges (no separation).
+    shape_node, shape_edge : tuple of int
+        ``(T + 1, N)`` and ``(T, M, N)``.
+    active : bool
+        The scenario has a separation ``r > 0``; otherwise the table stays empty.
+    exact : bool
+        Every hinge is an integer, so adding and removing a path cancels exactly.
+
+    Examples
+    --------
+    >>> from dpcopt.dpc.penalties import penalty_model
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),
+    ...     Agent("b", (2, 0), (0, 0))), separation=1.0, moves=4, separation_check="steps")
+    >>> table = SeparationTable(penalty_model(s, 2))
+    >>> table.shape_node, table.shape_edge, table.active, table.exact
+    ((3, 3), (2, 5, 3), True, True)
     """
 
     def __init__(self, model: PenaltyModel) -> None:
@@ -63,7 +83,33 @@ class SeparationTable:
         self.exact = bool(np.all(hinges == np.round(hinges)))
 
     def entries(self, cells: np.ndarray):
-        """Flat indices and hinges of one path ``(T + 1, 2)``: ``(node_idx, node_val, edge_idx, edge_val)``."""
+        """Flat indices and hinges of one path ``(T + 1, 2)``: ``(node_idx, node_val, edge_idx, edge_val)``.
+
+        Parameters
+        ----------
+        cells : (T + 1, 2) int array
+            One agent's path, cells ``(x, y)``.
+
+        Returns
+        -------
+        node_idx, node_val : int array, float array
+            Positions in the flat :attr:`node` and the unit hinges there
+            (stencil cells off the map or on obstacles left out).
+        edge_idx, edge_val : int array, float array, or None
+            The same for :attr:`edge`; ``None`` when the table has no edges
+            or ``T = 0``.
+
+        Examples
+        --------
+        >>> from dpcopt.dpc.penalties import penalty_model
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),
+        ...     Agent("b", (2, 0), (0, 0))), separation=1.0, moves=4, separation_check="steps")
+        >>> table = SeparationTable(penalty_model(s, 2))
+        >>> ni, nv, ei, ev = table.entries(np.array([[0, 0], [1, 0], [2, 0]]))
+        >>> ni.tolist(), nv.tolist(), ev.tolist()
+        ([0, 4, 8], [1.0, 1.0, 1.0], [1.0, 1.0])
+        """
         m, g = self.model, self.model.graph
         n, tau = g.num_nodes, m.horizon
         cells = np.asarray(cells, dtype=np.int64)
@@ -94,10 +140,38 @@ class SeparationTable:
     ) -> None:
         """Add ``scale[i]`` times the hinges against agent ``ls[i]`` at step ``ts[i]``.
 
-        Node prices go into the flat ``node`` (in place), edge prices onto the
-        sparse list ``extra`` (both from :meth:`priced`); ``cells`` and
-        ``moves`` are the team's paths. This is the per-pair, per-step part of
-        a best response's prices (eq. 24).
+        This is the per-pair, per-step part of a best response's prices
+        (eq. 24). Nothing happens without separation or when ``ls`` is empty.
+
+        Parameters
+        ----------
+        node : ((T + 1) * N,) float array
+            Flat node prices (from :meth:`priced`), changed in place.
+        extra : list of (index, value) arrays
+            Sparse edge prices (from :meth:`priced`); one entry is appended
+            when some step ``ts[i] < T`` prices an edge.
+        cells : (K, T + 1, 2) int array
+            The team's paths.
+        moves : (K, T) int array
+            Their moves (:func:`~dpcopt.dpc.penalties.path_moves`).
+        ls, ts : (P,) int arrays
+            The other agent and the step of each price.
+        scale : (P,) float array
+            The price per unit of hinge (a best response passes ``2 * W``).
+
+        Examples
+        --------
+        >>> from dpcopt.dpc.penalties import penalty_model
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),
+        ...     Agent("b", (2, 0), (0, 0))), separation=1.0, moves=4, separation_check="steps")
+        >>> table = SeparationTable(penalty_model(s, 2))
+        >>> node, _, extra = table.priced(1.0)
+        >>> cells = np.array([[[0, 0]] * 3, [[2, 0]] * 3])
+        >>> table.add_weighted(node, extra, cells, np.zeros((2, 2), int),
+        ...     np.array([1]), np.array([2]), np.array([3.0]))
+        >>> node.reshape(3, 3)[2].tolist(), extra
+        ([0.0, 0.0, 3.0], [])
         """
         if not self.active or len(ls) == 0:
             return
@@ -118,7 +192,27 @@ class SeparationTable:
         extra.append((idx[ok], (scale[:, None] * hinge)[ok]))
 
     def add(self, cells: np.ndarray, sign: float = 1.0) -> None:
-        """Add (``sign=1``) or remove (``sign=-1``) one agent's path ``(T + 1, 2)``."""
+        """Add (``sign=1``) or remove (``sign=-1``) one agent's path ``(T + 1, 2)``.
+
+        Parameters
+        ----------
+        cells : (T + 1, 2) int array
+            The agent's path; a no-op without separation.
+        sign : float
+            Multiplies the path's hinges: 1 to add it, -1 to remove it.
+
+        Examples
+        --------
+        >>> from dpcopt.dpc.penalties import penalty_model
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),
+        ...     Agent("b", (2, 0), (0, 0))), separation=1.0, moves=4, separation_check="steps")
+        >>> table = SeparationTable(penalty_model(s, 2))
+        >>> path = np.array([[0, 0], [1, 0], [2, 0]])
+        >>> table.add(path); table.add(path, -1.0)
+        >>> bool(table.node.any()), bool(table.edge.any())
+        (False, False)
+        """
         if not self.active:
             return
         ni, nv, ei, ev = self.entries(cells)
@@ -131,16 +225,37 @@ class SeparationTable:
     ) -> tuple[np.ndarray, ScaledEdges | None, list]:
         """``scale`` times the table, less the path ``without`` (an agent's own).
 
+        Parameters
+        ----------
+        scale : float
+            The price per unit of hinge.
+        without : (T + 1, 2) int array, optional
+            A path in the table whose hinges are left out (scaled, subtracted
+            from ``node``, and as negative entries of ``extra``).
+
         Returns
         -------
         node : ((T + 1) * N,) array
             A new flat array (reshape to :attr:`shape_node`).
-        edge : ScaledEdges or None
-            The table's edge hinges scaled lazily, plus the sparse entries in
-            ``extra`` (the kernel applies them layer by layer).
+        edge : (T * M * N,) float array or None
+            The table's own :attr:`edge`, unscaled and not copied (callers
+            ignore it and build the kernel's prices with :meth:`edges`).
         extra : list of (index, value) arrays
-            Append more sparse edge prices before building ``edge`` with
-            :meth:`edges` (the own path's removal is already there).
+            Sparse edge prices, already scaled: the removal of ``without``'s
+            edges, if any. Append more before calling :meth:`edges`.
+
+        Examples
+        --------
+        >>> from dpcopt.dpc.penalties import penalty_model
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),
+        ...     Agent("b", (2, 0), (0, 0))), separation=1.0, moves=4, separation_check="steps")
+        >>> table = SeparationTable(penalty_model(s, 2))
+        >>> a, b = np.array([[0, 0], [1, 0], [2, 0]]), np.array([[2, 0], [1, 0], [0, 0]])
+        >>> table.add(a); table.add(b)
+        >>> node, _, extra = table.priced(2.0, without=a)
+        >>> node.reshape(3, 3).tolist(), len(extra)
+        ([[0.0, 0.0, 2.0], [0.0, 2.0, 0.0], [2.0, 0.0, 0.0]], 1)
         """
         node = np.multiply(self.node, scale)
         extra: list = []
@@ -156,7 +271,35 @@ class SeparationTable:
         return node, self.edge, extra
 
     def edges(self, scale: float, extra: list) -> ScaledEdges | None:
-        """The kernel's edge prices: ``scale`` times the table plus ``extra``."""
+        """The kernel's edge prices: ``scale`` times the table plus ``extra``.
+
+        Parameters
+        ----------
+        scale : float
+            The price per unit of the table's edge hinges.
+        extra : list of (index, value) arrays
+            Sparse prices added on top (flat positions into ``(T, M, N)``).
+
+        Returns
+        -------
+        ScaledEdges or None
+            The ``edge_penalty`` of :func:`dpcopt.paths.cheapest_path`, never
+            materialised; ``None`` when the table has no edges.
+
+        Examples
+        --------
+        >>> from dpcopt.dpc.penalties import penalty_model
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),
+        ...     Agent("b", (2, 0), (0, 0))), separation=1.0, moves=4, separation_check="steps")
+        >>> table = SeparationTable(penalty_model(s, 2))
+        >>> table.add(np.array([[0, 0], [1, 0], [2, 0]]))
+        >>> edges = table.edges(2.0, [(np.array([0]), np.array([5.0]))])
+        >>> edges.layer(0)[:, 0].tolist()  # step 0 -> 1, into node 0, by each move
+        [5.0, 0.0, 0.0, 2.0, 0.0]
+        >>> table.model.graph.offsets[3].tolist()  # the swap with a's first move, r = 1
+        [-1, 0]
+        """
         if self.edge is None:
             return None
         index = np.concatenate([e[0] for e in extra]) if extra else np.zeros(0, dtype=np.int64)
@@ -164,6 +307,23 @@ class SeparationTable:
         return ScaledEdges(self.edge.reshape(self.shape_edge), scale, index, value)
 
     def copy(self) -> SeparationTable:
+        """A copy with its own :attr:`node` and :attr:`edge` arrays (the model is shared).
+
+        Returns
+        -------
+        SeparationTable
+
+        Examples
+        --------
+        >>> from dpcopt.dpc.penalties import penalty_model
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),
+        ...     Agent("b", (2, 0), (0, 0))), separation=1.0, moves=4, separation_check="steps")
+        >>> table = SeparationTable(penalty_model(s, 2))
+        >>> twin = table.copy(); twin.add(np.array([[0, 0], [1, 0], [2, 0]]))
+        >>> bool(twin.node.any()), bool(table.node.any())
+        (True, False)
+        """
         out = SeparationTable.__new__(SeparationTable)
         out.__dict__.update(self.__dict__)
         out.node = self.node.copy()
