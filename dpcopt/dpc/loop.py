@@ -53,7 +53,33 @@ STALL = 2
 def path_costs(model: PenaltyModel, nodes: np.ndarray, goals: np.ndarray, rule: str) -> np.ndarray:
     """``(K,)`` cost of each agent's node path under ``rule`` (SCENARIO.md).
 
-    ``time``: the step of the last arrival at the goal; ``distance``: length travelled.
+    ``time``: the step of the last arrival at the goal (0 for an agent that
+    never leaves it); ``distance``: the length travelled.
+
+    Parameters
+    ----------
+    model : PenaltyModel
+        Gives the graph (cells and step lengths).
+    nodes : (K, T + 1) int array
+        Every agent's path as graph nodes.
+    goals : (K,) int array
+        Every agent's goal node.
+    rule : {"time", "distance"}
+        The scenario's cost rule (any other value is taken as ``distance``).
+
+    Returns
+    -------
+    (K,) float array
+
+    Examples
+    --------
+    >>> from dpcopt.dpc.penalties import penalty_model
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), moves=4)
+    >>> m = penalty_model(s, 4)
+    >>> nodes = m.graph.nodes(np.array([[[0, 0], [1, 0], [2, 0], [1, 0], [2, 0]]]))
+    >>> path_costs(m, nodes, nodes[:, -1], "time"), path_costs(m, nodes, nodes[:, -1], "distance")
+    (array([4.]), array([4.]))
     """
     if rule == "time":
         away = nodes != goals[:, None]
@@ -69,6 +95,40 @@ class TeamPaths:
 
     ``table`` is the team's :class:`~dpcopt.dpc.table.SeparationTable`, built on
     first use (:meth:`separation_table`) and then kept in sync by :meth:`set_agent`.
+
+    Parameters
+    ----------
+    model : PenaltyModel
+        The scenario's hinge tables at the horizon ``T``.
+    nodes : (K, T + 1) int array
+        Every agent's path as graph nodes (copied).
+    goals : (K,) int array
+        Every agent's goal node.
+    rule : {"time", "distance"}
+        The cost rule.
+
+    Attributes
+    ----------
+    nodes : (K, T + 1) int array
+    cells : (K, T + 1, 2) int array
+    moves : (K, T) int array
+        :func:`~dpcopt.dpc.penalties.path_moves` of ``cells``.
+    costs : (K,) float array
+        :func:`path_costs`; :attr:`cost` is their sum.
+    table : SeparationTable or None
+
+    Examples
+    --------
+    >>> from dpcopt.dpc.penalties import penalty_model
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(4, 1), agents=(Agent("a", (0, 0), (2, 0)),
+    ...     Agent("b", (3, 0), (3, 0))), moves=4)
+    >>> m = penalty_model(s, 2)
+    >>> team = TeamPaths(m, np.array([[0, 1, 2], [3, 3, 3]]), np.array([2, 3]), "time")
+    >>> team.costs.tolist(), team.cost, team.moves.tolist()
+    ([2.0, 0.0], 2.0, [[1, 1], [0, 0]])
+    >>> team.set_agent(1, np.array([3, 2, 3])); team.costs.tolist()
+    [2.0, 2.0]
     """
 
     def __init__(
@@ -82,6 +142,25 @@ class TeamPaths:
         self.table: SeparationTable | None = None
 
     def separation_table(self) -> SeparationTable:
+        """The team's table of separation hinges, built from every path on first call.
+
+        Returns
+        -------
+        SeparationTable
+            :attr:`table`, the same object on later calls (kept in sync by
+            :meth:`set_agent`).
+
+        Examples
+        --------
+        >>> from dpcopt.dpc.penalties import penalty_model
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> s = Scenario(grid=GridMap.empty(4, 1), agents=(Agent("a", (0, 0), (2, 0)),
+        ...     Agent("b", (3, 0), (3, 0))), moves=4, separation=1.0, separation_check="steps")
+        >>> team = TeamPaths(penalty_model(s, 2), np.array([[0, 1, 2], [3, 3, 3]]),
+        ...     np.array([2, 3]), "time")
+        >>> team.separation_table().node.reshape(3, 4).tolist()  # hinge 1 at each agent's cell
+        [[1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0]]
+        """
         if self.table is None:
             self.table = SeparationTable(self.model)
             for k in range(len(self.nodes)):
@@ -89,6 +168,19 @@ class TeamPaths:
         return self.table
 
     def set_agent(self, k: int, nodes: np.ndarray) -> None:
+        """Replace agent ``k``'s path by ``nodes`` (its cells, moves, cost and table entries).
+
+        Parameters
+        ----------
+        k : int
+            The agent.
+        nodes : (T + 1,) int array
+            Its new path as graph nodes.
+
+        Examples
+        --------
+        See :class:`TeamPaths`.
+        """
         if self.table is not None:
             self.table.add(self.cells[k], -1.0)
         self.nodes[k] = nodes
@@ -101,7 +193,23 @@ class TeamPaths:
             self.table.add(self.cells[k])
 
     def copy(self) -> TeamPaths:
-        """A copy of the paths (without the table: copies are kept, rarely replanned)."""
+        """A copy of the paths (without the table: copies are kept, rarely replanned).
+
+        Returns
+        -------
+        TeamPaths
+            Its own arrays, the same model, goals and rule, ``table`` None.
+
+        Examples
+        --------
+        >>> from dpcopt.dpc.penalties import penalty_model
+        >>> from dpcopt.scenario import Agent, GridMap, Scenario
+        >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), moves=4)
+        >>> team = TeamPaths(penalty_model(s, 2), np.array([[0, 1, 2]]), np.array([2]), "time")
+        >>> twin = team.copy(); twin.set_agent(0, np.array([1, 1, 2]))
+        >>> team.nodes.tolist(), twin.nodes.tolist()
+        ([[0, 1, 2]], [[1, 1, 2]])
+        """
         return TeamPaths(self.model, self.nodes, self.goals, self.rule)
 
     @property
@@ -111,7 +219,63 @@ class TeamPaths:
 
 @dataclass
 class Context:
-    """Everything one horizon's iterations share (mutable: history, best plan, rng)."""
+    """Everything one horizon's iterations share (mutable: history, best plan, rng).
+
+    Attributes
+    ----------
+    model : PenaltyModel
+        The hinge tables at this horizon.
+    tegs : tuple of TimeExpandedGraph
+        Each agent's time-expanded graph at this horizon.
+    rule : {"time", "distance"}
+        The cost rule.
+    lower : (K,) float array
+        Each agent's own cheapest cost (its lower bound).
+    settings : Settings
+        The run's options.
+    deadline : Deadline
+        The run's time limit.
+    rng : numpy.random.Generator
+        The run's one random stream (orders, jitter, coins).
+    bar : tqdm or None
+        A progress bar, advanced once per record.
+    history : list of dict
+        The records so far (:mod:`dpcopt.dpc.history`), shared across horizons.
+    best : TeamPaths or None
+        A copy of the best plan recorded: least total violation, then cheapest.
+    best_key : (float, float)
+        Its ``(violation, cost)``; ``(inf, inf)`` before the first record.
+    iteration : int
+        The number of the next record (continues across horizons).
+    best_cost : float or None
+        The lowest cost of a valid plan so far, over every horizon (the anytime curve).
+    cpu_start : float
+        ``time.process_time()`` when the run started.
+
+    Examples
+    --------
+    >>> import inspect
+    >>> from dpcopt.deadline import Deadline
+    >>> from dpcopt.dpc import solve_dpc
+    >>> from dpcopt.dpc.options import Settings
+    >>> from dpcopt.dpc.penalties import pair_violations, penalty_model
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.single import independent_paths
+    >>> s = Scenario(grid=GridMap.from_rows(["@@..@@", "......"]), moves=4, cost="time",
+    ...     separation=1.0, separation_check="steps",
+    ...     agents=(Agent("a", (0, 1), (5, 1)), Agent("b", (5, 1), (0, 1))))
+    >>> tegs, model = time_expanded_graphs(s, 7), penalty_model(s, 7)
+    >>> alone, lower = independent_paths(s, tegs)
+    >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
+    >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
+    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None), np.random.default_rng(0))
+    >>> plan = TeamPaths(model, model.graph.nodes(alone), model.graph.nodes(s.goals), s.cost)
+    >>> ctx.record(plan, pair_violations(model, plan.cells), 0.0, "consensus", 0)
+    >>> h = ctx.history[-1]
+    >>> h["cost"], h["violation"], h["violated_pairs"], h["valid"], ctx.best_key
+    (10.0, 1.0, 1, False, (1.0, 10.0))
+    """
 
     model: PenaltyModel
     tegs: tuple[TimeExpandedGraph, ...]
@@ -137,7 +301,31 @@ class Context:
         phase: str,
         replanned: int,
     ) -> None:
-        """Append one history record (:mod:`dpcopt.dpc.history`) and keep the best plan."""
+        """Append one history record (:mod:`dpcopt.dpc.history`) and keep the best plan.
+
+        Also lowers :attr:`best_cost` for a valid plan, advances the bar and
+        :attr:`iteration`.
+
+        Parameters
+        ----------
+        plan : TeamPaths
+            The plan after the iteration (copied into :attr:`best` when it
+            beats :attr:`best_key`).
+        violation : (K, K, T + 1) array or float
+            The plan's :func:`~dpcopt.dpc.penalties.pair_violations`, or its
+            total violation when already known (then ``violated_pairs`` is 0
+            for 0 and -1, unknown, otherwise).
+        weights : (K, K, T + 1) array or float
+            The weights, or their largest value.
+        phase : {"start", "consensus", "improve"}
+            What produced the plan.
+        replanned : int
+            How many agents computed a best response.
+
+        Examples
+        --------
+        See :class:`Context`.
+        """
         if isinstance(violation, np.ndarray):
             total = float(violation.sum()) / 2.0  # V is symmetric: count each pair once
             pairs = int(np.count_nonzero(np.triu(violation.any(axis=2), 1)))
@@ -191,6 +379,53 @@ def best_response(
     and step, below ``settings.jitter`` summed over a path, breaks ties between
     equal-cost paths, so that symmetric agents do not mirror each other and
     conflicts do not sit still.
+
+    Parameters
+    ----------
+    ctx : Context
+        Gives the model, the agent's time-expanded graph, the rule, the
+        jitter size and the rng.
+    plan : TeamPaths
+        The team's current paths; its separation table is built if needed.
+    k : int
+        The agent replanning.
+    weights : (K, T + 1) float array
+        ``W[k]``; row ``k`` is ignored.
+    jitter : bool
+        Add the random tie-breaking prices (when ``settings.jitter > 0``).
+    avoid : float
+        The price added to every weight (:data:`HARD_WEIGHT`: hard constraints).
+
+    Returns
+    -------
+    (T + 1,) int array
+        The path as graph nodes (empty when the agent has none).
+
+    Examples
+    --------
+    Two agents swap the ends of a corridor with a passing place (horizon 7), each
+    on its own cheapest path: they meet head on.
+
+    >>> import inspect
+    >>> from dpcopt.deadline import Deadline
+    >>> from dpcopt.dpc import solve_dpc
+    >>> from dpcopt.dpc.options import Settings
+    >>> from dpcopt.dpc.penalties import pair_violations, penalty_model
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.single import independent_paths
+    >>> s = Scenario(grid=GridMap.from_rows(["@@..@@", "......"]), moves=4, cost="time",
+    ...     separation=1.0, separation_check="steps",
+    ...     agents=(Agent("a", (0, 1), (5, 1)), Agent("b", (5, 1), (0, 1))))
+    >>> tegs, model = time_expanded_graphs(s, 7), penalty_model(s, 7)
+    >>> alone, lower = independent_paths(s, tegs)
+    >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
+    >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
+    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None), np.random.default_rng(0))
+    >>> plan = TeamPaths(model, model.graph.nodes(alone), model.graph.nodes(s.goals), s.cost)
+    >>> nodes = best_response(ctx, plan, 0, np.full((2, 8), 10.0), jitter=False)
+    >>> model.graph.cells[nodes].tolist()  # a ducks into the passing place
+    [[0, 1], [1, 1], [2, 1], [2, 0], [2, 1], [3, 1], [4, 1], [5, 1]]
     """
     table = plan.separation_table()
     node, _, extra = table.priced(2.0 * avoid, without=plan.cells[k])
@@ -209,7 +444,24 @@ def best_response(
 
 
 def violating_agents(violation: np.ndarray) -> np.ndarray:
-    """The agents with a violation in ``V`` (``(K, K, T + 1)``), as an index array."""
+    """The agents with a violation in ``V`` (``(K, K, T + 1)``), as an index array.
+
+    Parameters
+    ----------
+    violation : (K, K, T + 1) float array
+        ``V`` (:func:`~dpcopt.dpc.penalties.pair_violations`).
+
+    Returns
+    -------
+    int array
+        The agents ``k`` with some ``V[k, l, t] > 0``, increasing.
+
+    Examples
+    --------
+    >>> v = np.zeros((3, 3, 2)); v[0, 2, 1] = v[2, 0, 1] = 0.5
+    >>> violating_agents(v).tolist()
+    [0, 2]
+    """
     return np.flatnonzero(violation.any(axis=(1, 2)))
 
 
@@ -227,8 +479,18 @@ def consensus(
 ) -> tuple[TeamPaths, np.ndarray, str, int]:
     """Iterate best responses and weight growth until no violation is left.
 
+    The weights grow (:func:`~dpcopt.dpc.weights.increment_weights`), then
+    the agents replan in the order of ``settings.update``; every iteration,
+    and the starting plan, is one record (:meth:`Context.record`).
+
     Parameters
     ----------
+    ctx : Context
+        The horizon's shared state and options.
+    plan : TeamPaths
+        The starting plan, replanned in place.
+    weights : (K, K, T + 1) float array
+        The starting weights (not changed: the grown ones are returned).
     budget : int
         Most iterations to run.
     patience : int or None
@@ -253,6 +515,33 @@ def consensus(
     plan, weights, why, used
         The last plan and weights, why it stopped (``"valid"``, ``"iterations"``,
         ``"stalled"`` or ``"time"``) and the iterations used.
+
+    Examples
+    --------
+    Two agents swap the ends of a corridor with a passing place (horizon 7), each
+    on its own cheapest path: they meet head on.
+
+    >>> import inspect
+    >>> from dpcopt.deadline import Deadline
+    >>> from dpcopt.dpc import solve_dpc
+    >>> from dpcopt.dpc.options import Settings
+    >>> from dpcopt.dpc.penalties import pair_violations, penalty_model
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.single import independent_paths
+    >>> s = Scenario(grid=GridMap.from_rows(["@@..@@", "......"]), moves=4, cost="time",
+    ...     separation=1.0, separation_check="steps",
+    ...     agents=(Agent("a", (0, 1), (5, 1)), Agent("b", (5, 1), (0, 1))))
+    >>> tegs, model = time_expanded_graphs(s, 7), penalty_model(s, 7)
+    >>> alone, lower = independent_paths(s, tegs)
+    >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
+    >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
+    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None), np.random.default_rng(0))
+    >>> plan = TeamPaths(model, model.graph.nodes(alone), model.graph.nodes(s.goals), s.cost)
+    >>> plan, weights, why, used = consensus(ctx, plan, np.zeros((2, 2, 8)), budget=50,
+    ...     patience=None)
+    >>> why, used, plan.costs.tolist(), ctx.best_key
+    ('valid', 2, [7.0, 5.0], (0.0, 12.0))
     """
     s = ctx.settings
     if violation is None:
