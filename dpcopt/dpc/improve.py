@@ -49,7 +49,54 @@ LNS_PATIENCE = 50
 
 
 def improve(ctx: Context, plan: TeamPaths, weights: np.ndarray, alone: np.ndarray) -> TeamPaths:
-    """Run improvement sweeps on the valid ``plan``; ``alone`` holds each agent's own cheapest path."""
+    """Run improvement sweeps on the valid ``plan``; ``alone`` holds each agent's own cheapest path.
+
+    Sweeps (module docstring) until one changes nothing, after
+    ``settings.max_improve_sweeps`` or at the deadline, one ``improve``
+    record each; then, when ``max_improve_sweeps > 0``, the
+    large-neighbourhood search, one record per improvement.
+
+    Parameters
+    ----------
+    ctx : Context
+        The horizon's state: bounds (``ctx.lower``), settings, rng, deadline, history.
+    plan : TeamPaths
+        A plan without violations, improved in place.
+    weights : (K, K, T + 1) float array
+        The weights (only their largest value is recorded).
+    alone : (K, T + 1) int array
+        Each agent's own cheapest path, as graph nodes.
+
+    Returns
+    -------
+    TeamPaths
+        ``plan`` itself, still valid, no costlier.
+
+    Examples
+    --------
+    Agent ``a`` waits a step for nothing; an alone move takes that back:
+
+    >>> import inspect
+    >>> from dpcopt.deadline import Deadline
+    >>> from dpcopt.dpc import solve_dpc
+    >>> from dpcopt.dpc.options import Settings
+    >>> from dpcopt.dpc.penalties import penalty_model
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.single import independent_paths
+    >>> s = Scenario(grid=GridMap.empty(3, 3), moves=4, cost="time", separation=1.0,
+    ...     separation_check="steps", agents=(Agent("a", (0, 0), (2, 0)), Agent("b", (0, 2), (2, 2))))
+    >>> tegs, model = time_expanded_graphs(s, 4), penalty_model(s, 4)
+    >>> alone, lower = independent_paths(s, tegs)
+    >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
+    >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
+    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None), np.random.default_rng(0))
+    >>> own = model.graph.nodes(alone)
+    >>> late = own.copy(); late[0] = np.concatenate([own[0][:1], own[0][:-1]])
+    >>> plan = TeamPaths(model, late, model.graph.nodes(s.goals), s.cost)
+    >>> plan.costs.tolist(), improve(ctx, plan, np.zeros((2, 2, 5)), own).costs.tolist()
+    ([3.0, 2.0], [2.0, 2.0])
+    """
     s = ctx.settings
     k_all = plan.nodes.shape[0]
     for _ in range(s.max_improve_sweeps):

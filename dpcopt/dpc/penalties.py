@@ -352,6 +352,7 @@ def penalty_arrays(
     edge_penalty : (T, N, M) array or None
         The same for the edge hinges, indexed as :func:`dpcopt.paths.cheapest_path`
         expects (by arrival node and move); ``None`` when there are none.
+
     Examples
     --------
     ``b`` stands still at ``(1, 0)``; a weight at step 1 prices ``a`` being

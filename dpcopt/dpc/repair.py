@@ -34,6 +34,28 @@ def neighbourhood(
 ) -> np.ndarray:
     """The agents of a repair step (module docstring), sorted.
 
+    One violated agent is drawn, with the agents it violates against; then,
+    breadth first, each member's communication partners, the agents it ever
+    had a weight against and those it violates against join, in random
+    order, until ``size`` agents.
+
+    Parameters
+    ----------
+    ctx : Context
+        Gives the partners (``ctx.model.partners``) and the rng.
+    violation : (K, K, T + 1) float array
+        ``V`` of the current plan.
+    weights : (K, K, T + 1) float array
+        The weights (``W[k, l] > 0`` somewhere: ``k`` and ``l`` conflicted before).
+    size : int
+        The most agents (default :data:`MAX_NEIGHBOURHOOD`); the violated
+        agent's own conflicts always join, even beyond it.
+
+    Returns
+    -------
+    int array
+        The group, increasing; empty when nothing is violated.
+
     Examples
     --------
     A violated pair whose agents have no partners and no past conflicts is
@@ -73,7 +95,51 @@ def replan_group(
     """A copy of ``plan`` with ``group`` replanned one by one, hard against everyone placed.
 
     Agents of ``group`` not yet replanned are out of the plan: they constrain no
-    one. ``jitter`` adds the seeded tie-breaking prices of ``settings.jitter``.
+    one. The order: the agent with the most partners already placed first,
+    ties at random. An agent that finds no path keeps its old one.
+
+    Parameters
+    ----------
+    ctx : Context
+        The horizon's state (model, graphs, rule, settings, rng).
+    plan : TeamPaths
+        The current plan (not changed; its table is built if needed).
+    group : int array
+        The agents to replan.
+    jitter : bool
+        Add the seeded tie-breaking prices of ``settings.jitter`` (default True).
+
+    Returns
+    -------
+    TeamPaths
+        The trial plan, with its separation table in sync.
+
+    Examples
+    --------
+    Two agents swap the ends of a corridor with a passing place (horizon 7),
+    each on its own cheapest path: they meet head on.
+
+    >>> import inspect
+    >>> from dpcopt.deadline import Deadline
+    >>> from dpcopt.dpc import solve_dpc
+    >>> from dpcopt.dpc.loop import Context, TeamPaths
+    >>> from dpcopt.dpc.options import Settings
+    >>> from dpcopt.dpc.penalties import pair_violations, penalty_model
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.single import independent_paths
+    >>> s = Scenario(grid=GridMap.from_rows(["@@..@@", "......"]), moves=4, cost="time",
+    ...     separation=1.0, separation_check="steps",
+    ...     agents=(Agent("a", (0, 1), (5, 1)), Agent("b", (5, 1), (0, 1))))
+    >>> tegs, model = time_expanded_graphs(s, 7), penalty_model(s, 7)
+    >>> alone, lower = independent_paths(s, tegs)
+    >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
+    >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
+    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None), np.random.default_rng(0))
+    >>> plan = TeamPaths(model, model.graph.nodes(alone), model.graph.nodes(s.goals), s.cost)
+    >>> trial = replan_group(ctx, plan, np.array([1]))
+    >>> trial.costs.tolist(), plan.costs.tolist()  # b ducks, plan unchanged
+    ([5.0, 7.0], [5.0, 5.0])
     """
     model = ctx.model
     k_all, tau = plan.nodes.shape[0], model.horizon
@@ -117,7 +183,55 @@ def _next_agent(ctx: Context, pending: set[int]) -> int:
 
 
 def repair_step(ctx: Context, plan: TeamPaths, violation: np.ndarray, weights: np.ndarray) -> int:
-    """One destroy-and-replan step on ``plan`` (in place); returns the agents replanned (0: rejected)."""
+    """One destroy-and-replan step on ``plan`` (in place); returns the agents replanned (0: rejected).
+
+    The group (:func:`neighbourhood`) is replanned by :func:`replan_group`;
+    its paths are kept when the group's total violation does not grow.
+
+    Parameters
+    ----------
+    ctx : Context
+        The horizon's state.
+    plan : TeamPaths
+        The current plan, changed in place when the step is kept.
+    violation : (K, K, T + 1) float array
+        ``V`` of ``plan``.
+    weights : (K, K, T + 1) float array
+        The current weights (who conflicted before).
+
+    Returns
+    -------
+    int
+        The size of the group replanned, 0 when nothing is violated or the
+        step was rejected.
+
+    Examples
+    --------
+    Two agents swap the ends of a corridor with a passing place (horizon 7),
+    each on its own cheapest path: they meet head on.
+
+    >>> import inspect
+    >>> from dpcopt.deadline import Deadline
+    >>> from dpcopt.dpc import solve_dpc
+    >>> from dpcopt.dpc.loop import Context, TeamPaths
+    >>> from dpcopt.dpc.options import Settings
+    >>> from dpcopt.dpc.penalties import pair_violations, penalty_model
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.single import independent_paths
+    >>> s = Scenario(grid=GridMap.from_rows(["@@..@@", "......"]), moves=4, cost="time",
+    ...     separation=1.0, separation_check="steps",
+    ...     agents=(Agent("a", (0, 1), (5, 1)), Agent("b", (5, 1), (0, 1))))
+    >>> tegs, model = time_expanded_graphs(s, 7), penalty_model(s, 7)
+    >>> alone, lower = independent_paths(s, tegs)
+    >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
+    >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
+    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None), np.random.default_rng(0))
+    >>> plan = TeamPaths(model, model.graph.nodes(alone), model.graph.nodes(s.goals), s.cost)
+    >>> v = pair_violations(model, plan.cells)
+    >>> repair_step(ctx, plan, v, np.zeros_like(v)), bool(pair_violations(model, plan.cells).any())
+    (2, False)
+    """
     group = neighbourhood(ctx, violation, weights)
     if len(group) == 0:
         return 0

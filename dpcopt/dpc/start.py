@@ -40,6 +40,17 @@ def own_horizon(teg: TimeExpandedGraph) -> int:
     ``d`` layers plus slack; only when no violation-free path arrives by
     then does it get the team's (the horizon grows only where it has to).
 
+    Parameters
+    ----------
+    teg : TimeExpandedGraph
+        The agent's time-expanded graph at the team's horizon.
+
+    Returns
+    -------
+    int
+        ``d + max(2, ceil(d / 4))``, at most the team's horizon (the team's
+        horizon itself when the goal is unreachable).
+
     Examples
     --------
     >>> from dpcopt.graph import grid_graph, time_expanded_graph
@@ -68,6 +79,21 @@ def priority_order(
     placed after a partner (in a tree, after exactly one, its parent), so it
     can always follow it, where a free order could leave it between two placed
     partners that drift apart.
+
+    Parameters
+    ----------
+    lower : (K,) float array
+        Each agent's own cheapest cost.
+    rng : numpy.random.Generator
+        Breaks ties (one draw per agent, always).
+    partners : tuple of int arrays, optional
+        ``partners[k]``: the agents ``k`` is ever constrained to stay near
+        (:attr:`~dpcopt.dpc.penalties.PenaltyModel.partners`); none by default.
+
+    Returns
+    -------
+    (K,) int array
+        Every agent once, in planning order.
 
     Examples
     --------
@@ -106,8 +132,54 @@ def priority_order(
 def prioritized_paths(ctx: Context, plan: TeamPaths, order: np.ndarray) -> int:
     """Replace ``plan``'s paths by prioritized planning in ``order`` (in place).
 
+    Each agent plans by its exact cheapest path under prohibitive prices
+    (:data:`HARD_WEIGHT`) on its hinges against the agents placed before it,
+    first arriving by its :func:`own_horizon`, else over the team's horizon.
     Agents not reached before the deadline keep their paths (and count as
-    not placed: they constrain no one). Returns the number of agents placed.
+    not placed: they constrain no one). The plan gets the new table only
+    when every agent was placed (otherwise its table is None).
+
+    Parameters
+    ----------
+    ctx : Context
+        Gives the model, the agents' time-expanded graphs, the rule and the deadline.
+    plan : TeamPaths
+        The starting paths, replaced in place.
+    order : (K,) int array
+        The planning order (:func:`priority_order`).
+
+    Returns
+    -------
+    int
+        The number of agents placed (``K`` unless the deadline struck).
+
+    Examples
+    --------
+    Two agents swap the ends of a corridor with a passing place (horizon 7),
+    each on its own cheapest path: they meet head on.
+
+    >>> import inspect
+    >>> from dpcopt.deadline import Deadline
+    >>> from dpcopt.dpc import solve_dpc
+    >>> from dpcopt.dpc.loop import Context, TeamPaths
+    >>> from dpcopt.dpc.options import Settings
+    >>> from dpcopt.dpc.penalties import pair_violations, penalty_model
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.single import independent_paths
+    >>> s = Scenario(grid=GridMap.from_rows(["@@..@@", "......"]), moves=4, cost="time",
+    ...     separation=1.0, separation_check="steps",
+    ...     agents=(Agent("a", (0, 1), (5, 1)), Agent("b", (5, 1), (0, 1))))
+    >>> tegs, model = time_expanded_graphs(s, 7), penalty_model(s, 7)
+    >>> alone, lower = independent_paths(s, tegs)
+    >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
+    >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
+    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None), np.random.default_rng(0))
+    >>> plan = TeamPaths(model, model.graph.nodes(alone), model.graph.nodes(s.goals), s.cost)
+    >>> prioritized_paths(ctx, plan, priority_order(lower, ctx.rng, model.partners))
+    2
+    >>> plan.costs.tolist(), bool(pair_violations(model, plan.cells).any())
+    ([7.0, 5.0], False)
     """
     model = ctx.model
     k_all, tau = plan.nodes.shape[0], model.horizon
