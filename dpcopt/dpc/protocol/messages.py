@@ -41,7 +41,30 @@ def _mask_bytes(m: int) -> int:
 
 @dataclass(frozen=True)
 class State:
-    """``origin``'s path ``cells`` (version ``version``), its ``announce`` vector and ``support``."""
+    """``origin``'s path ``cells`` (version ``version``), its ``announce`` vector and ``support``.
+
+    Attributes
+    ----------
+    origin : int
+        The agent that originated the message (``< 2**16``).
+    seq : int
+        The origin's broadcast number, growing by one per broadcast (``< 2**32``).
+    version : int
+        The version of the origin's path, growing when it changes (``< 2**32``).
+    cells : tuple of (int, int)
+        The path, one cell ``(x, y)`` per step (``int16`` on the wire).
+    announce : tuple of int or None
+        The version vector the origin announces (one version per agent), or None.
+    support : int
+        Bit mask of the agents the origin knows to have announced the same
+        vector (bit ``i``: agent ``i``); 0 without an announcement (default).
+
+    Examples
+    --------
+    >>> m = State(origin=0, seq=1, version=1, cells=((0, 0),), announce=None)
+    >>> State.decode(m.encode()) == m, len(m.encode())  # header and one cell
+    (True, 19)
+    """
 
     origin: int
     seq: int
@@ -51,6 +74,25 @@ class State:
     support: int = 0
 
     def encode(self) -> bytes:
+        """The message's bytes in the wire format (module docstring).
+
+        Returns
+        -------
+        bytes
+            ``15 + 4 * len(cells) + 4 * m + ceil(m / 8)`` bytes, ``m`` the
+            length of ``announce`` (0 when None).
+
+        Raises
+        ------
+        struct.error
+            When a header field does not fit its width.
+
+        Examples
+        --------
+        >>> raw = State(2, 7, 3, ((1, 1), (1, 2)), (1, 1, 3), support=0b101).encode()
+        >>> len(raw), State.body(raw)[1:]
+        (36, ((1, 1, 3), 5))
+        """
         vector = () if self.announce is None else self.announce
         head = HEADER.pack(
             KIND_STATE, self.origin, self.seq, self.version, len(self.cells), len(vector)
@@ -61,13 +103,40 @@ class State:
 
     @staticmethod
     def peek(raw: bytes) -> tuple[int, int, int]:
-        """``(origin, seq, version)`` from the header alone (to skip duplicates cheaply)."""
+        """``(origin, seq, version)`` from the header alone (to skip duplicates cheaply).
+
+        Parameters
+        ----------
+        raw : bytes
+            An encoded message (at least its 15-byte header).
+
+        Returns
+        -------
+        (int, int, int)
+        """
         _, origin, seq, version, _, _ = HEADER.unpack_from(raw)
         return origin, seq, version
 
     @staticmethod
     def body(raw: bytes) -> tuple[np.ndarray, tuple[int, ...] | None, int]:
-        """The path as an ``(n, 2)`` int array, the announcement and the support mask."""
+        """The path as an ``(n, 2)`` int array, the announcement and the support mask.
+
+        Parameters
+        ----------
+        raw : bytes
+            An encoded message.
+
+        Returns
+        -------
+        cells : (n, 2) int64 array
+        announce : tuple of int or None
+        support : int
+
+        Raises
+        ------
+        ValueError
+            When ``raw`` is not a state message of the length its header announces.
+        """
         kind, _, _, _, n, m = HEADER.unpack_from(raw)
         if kind != KIND_STATE or len(raw) != HEADER.size + 4 * n + 4 * m + _mask_bytes(m):
             raise ValueError("not a DPC state message")
@@ -79,6 +148,22 @@ class State:
 
     @classmethod
     def decode(cls, raw: bytes) -> State:
+        """The :class:`State` encoded in ``raw`` (the inverse of :meth:`encode`).
+
+        Parameters
+        ----------
+        raw : bytes
+            An encoded message.
+
+        Returns
+        -------
+        State
+
+        Raises
+        ------
+        ValueError
+            As :meth:`body`.
+        """
         origin, seq, version = cls.peek(raw)
         cells, announce, support = cls.body(raw)
         return cls(origin, seq, version, tuple(map(tuple, cells.tolist())), announce, support)

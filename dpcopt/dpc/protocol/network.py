@@ -53,6 +53,20 @@ class DelayModel:
     (always ``d``), ``"uniform:A-B"`` (an integer uniformly in ``A..B``), or a
     mapping ``{rounds: weight}`` (a discrete distribution, weights normalised).
 
+    Attributes
+    ----------
+    values : tuple of int
+        The possible extra rounds, each ``>= 0`` (increasing when parsed).
+    weights : tuple of float
+        Their probabilities, ``>= 0``, summing to 1.
+
+    Raises
+    ------
+    ValueError
+        At construction, for lengths that differ, no value, a negative value
+        or weight, or weights that do not sum to 1 (:meth:`parse` raises an
+        :class:`~dpcopt.errors.OptionError` instead).
+
     Examples
     --------
     >>> DelayModel.parse(2).values, DelayModel.parse("uniform:0-3").values
@@ -83,12 +97,48 @@ class DelayModel:
         return len(self.values) == 1
 
     def draw(self, rng: np.random.Generator) -> int:
+        """One hop's extra rounds.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The network's stream (not drawn from for a constant delay).
+
+        Returns
+        -------
+        int
+            One of :attr:`values`, with probability its weight.
+
+        Examples
+        --------
+        >>> DelayModel.parse("uniform:2-3").draw(np.random.default_rng(0)) in (2, 3)
+        True
+        """
         if self.constant:
             return self.values[0]
         return int(self.values[int(rng.choice(len(self.values), p=self.weights))])
 
     @classmethod
     def parse(cls, spec: Any) -> DelayModel:
+        """The delay model of the ``delay`` option (class docstring).
+
+        Parameters
+        ----------
+        spec : int, str or mapping
+            An integer ``>= 0``, ``"uniform:A-B"`` with ``0 <= A <= B``, or a
+            non-empty mapping ``{rounds: weight}`` with integer rounds
+            ``>= 0`` (or their decimal strings) and finite weights ``>= 0``
+            summing to more than 0.
+
+        Returns
+        -------
+        DelayModel
+
+        Raises
+        ------
+        OptionError
+            For anything else, naming ``delay``.
+        """
         bad = OptionError(
             'expected an integer >= 0, "uniform:A-B" or a mapping {rounds: weight}',
             key="delay",
@@ -124,6 +174,18 @@ class DelayModel:
         raise bad
 
     def describe(self) -> str:
+        """The model in words, as the ``delay`` option would spell it where it can.
+
+        Returns
+        -------
+        str
+            ``"d"``, ``"uniform:A-B"`` or ``"v: w, ..."`` (weights to 3 digits).
+
+        Examples
+        --------
+        >>> [DelayModel.parse(d).describe() for d in (1, "uniform:0-2", {0: 3, 4: 1})]
+        ['1', 'uniform:0-2', '0: 0.75, 4: 0.25']
+        """
         if self.constant:
             return str(self.values[0])
         if all(math.isclose(w, self.weights[0]) for w in self.weights) and list(
@@ -138,7 +200,31 @@ def _count(x: Any) -> bool:
 
 
 def check_loss(loss: Any) -> float:
-    """A probability in ``[0, 1]``, else an :class:`OptionError` naming ``loss``."""
+    """A probability in ``[0, 1]``, else an :class:`OptionError` naming ``loss``.
+
+    Parameters
+    ----------
+    loss : object
+        The ``loss`` option: a finite real number (not a bool).
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    OptionError
+        When ``loss`` is not a number in ``[0, 1]``.
+
+    Examples
+    --------
+    >>> check_loss(0), check_loss(0.25)
+    (0.0, 0.25)
+    >>> check_loss(1.5)
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.OptionError: loss: expected a probability in [0, 1] (got 1.5)
+    """
     ok = isinstance(loss, (int, float, np.floating, np.integer)) and not isinstance(loss, bool)
     if not ok or not math.isfinite(loss) or not 0 <= loss <= 1:
         raise OptionError("expected a probability in [0, 1]", key="loss", value=loss)
@@ -157,6 +243,15 @@ class Topology:
         ``children[origin][k]``: whom ``k`` relays ``origin``'s messages to.
     rule : str
         How the graph was chosen (for reports).
+
+    Examples
+    --------
+    Three agents on a line, every one linked to every other:
+
+    >>> t = Topology(((1, 2), (0, 2), (0, 1)), (((1, 2), (), ()), ((), (0, 2), ()),
+    ...     ((), (), (0, 1))), "complete")
+    >>> t.num_agents, t.num_links, t.diameter
+    (3, 3, 1)
     """
 
     neighbors: tuple[tuple[int, ...], ...]
@@ -215,6 +310,19 @@ def _trees(neighbors) -> tuple[tuple[tuple[int, ...], ...], ...]:
 def topology(scenario: Scenario) -> Topology:
     """The communication graph of ``scenario``'s start positions (module docstring).
 
+    Parameters
+    ----------
+    scenario : Scenario
+        Its start positions and communication windows (the largest window
+        ``distance`` is the range).
+
+    Returns
+    -------
+    Topology
+        The range graph of the starts, or the complete graph when the
+        scenario has no communication window or the range graph is
+        disconnected (``rule`` says which).
+
     Examples
     --------
     >>> from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
@@ -244,7 +352,24 @@ def topology(scenario: Scenario) -> Topology:
 
 @dataclass
 class Tally:
-    """Hop transmissions: ``sent = delivered + lost + in_flight``, and bytes sent."""
+    """Hop transmissions: ``sent = delivered + lost + in_flight``, and bytes sent.
+
+    Attributes
+    ----------
+    sent : int
+        Hop transmissions handed to the network (default 0).
+    delivered : int
+        Those read by their receiver.
+    lost : int
+        Those dropped (``loss``).
+    bytes : int
+        The payload bytes of every transmission sent (lost ones included).
+
+    Examples
+    --------
+    >>> Tally(sent=5, delivered=3, lost=1, bytes=120).in_flight
+    1
+    """
 
     sent: int = 0
     delivered: int = 0
@@ -256,6 +381,18 @@ class Tally:
         return self.sent - self.delivered - self.lost
 
     def to_dict(self) -> dict[str, int]:
+        """The counts as a plain dict (``extra["messages"]``), ``in_flight`` included.
+
+        Returns
+        -------
+        dict of str to int
+            ``sent``, ``delivered``, ``lost``, ``in_flight`` and ``bytes``.
+
+        Examples
+        --------
+        >>> Tally(sent=2, delivered=1).to_dict()
+        {'sent': 2, 'delivered': 1, 'lost': 0, 'in_flight': 1, 'bytes': 0}
+        """
         return {
             "sent": self.sent,
             "delivered": self.delivered,
@@ -273,6 +410,27 @@ class Network:
     agent order and, per agent, in the order the agent produced them, then
     :meth:`deliver` per agent at the start of the next rounds: the same seed
     gives the same losses and delays in either backend.
+
+    Attributes
+    ----------
+    topology : Topology
+        Who may send to whom (a send over a missing link is refused).
+    loss : float
+        Probability that a hop transmission is lost, in ``[0, 1]``.
+    delay : DelayModel
+        Extra rounds per hop.
+    seed : int
+        Seeds the network's own stream of draws (losses and delays).
+    tally : Tally
+        The counts so far (default: a new, empty one).
+
+    Examples
+    --------
+    >>> net = Network(Topology(((1,), (0,)), (((1,), ()), ((), (0,))), "complete"),
+    ...     loss=0.0, delay=DelayModel.parse(1), seed=0)
+    >>> net.send(0, 0, 1, b"hello")
+    >>> net.deliver(1, 1), net.deliver(2, 1), net.tally.to_dict()["delivered"]
+    ([], [b'hello'], 1)
     """
 
     topology: Topology
@@ -288,7 +446,29 @@ class Network:
         self._order = 0
 
     def send(self, now: int, src: int, dst: int, payload: bytes) -> None:
-        """One hop transmission from ``src`` to its neighbour ``dst`` in round ``now``."""
+        """One hop transmission from ``src`` to its neighbour ``dst`` in round ``now``.
+
+        Counted in the tally; lost with probability ``loss``, otherwise due
+        at ``dst`` in round ``now + 1 + delay`` (a fresh draw).
+
+        Parameters
+        ----------
+        now : int
+            The current round.
+        src, dst : int
+            Sender and receiver, linked in the topology.
+        payload : bytes
+            The message.
+
+        Raises
+        ------
+        ValueError
+            When ``dst`` is not a neighbour of ``src``.
+
+        Examples
+        --------
+        See :class:`Network`.
+        """
         if dst not in self.topology.neighbors[src]:
             raise ValueError(f"agent {src} has no link to agent {dst}")
         self.tally.sent += 1
@@ -301,7 +481,26 @@ class Network:
         self._order += 1
 
     def deliver(self, now: int, dst: int) -> list[bytes]:
-        """The payloads due at ``dst`` in round ``now``, in the order they were sent."""
+        """The payloads due at ``dst`` in round ``now``, in the order they were sent.
+
+        They are removed from the queue and counted as delivered.
+
+        Parameters
+        ----------
+        now : int
+            The current round.
+        dst : int
+            The receiver.
+
+        Returns
+        -------
+        list of bytes
+            Empty when nothing is due.
+
+        Examples
+        --------
+        See :class:`Network`.
+        """
         due = self._queue.get(now)
         if not due:
             return []
@@ -312,7 +511,28 @@ class Network:
         return mine
 
     def drop_before(self, now: int) -> None:
-        """Forget rounds before ``now`` (every agent has read them)."""
+        """Forget rounds before ``now`` (every agent has read them).
+
+        Parameters
+        ----------
+        now : int
+            The first round kept.
+
+        Raises
+        ------
+        RuntimeError
+            When a forgotten round still holds a payload (a backend that
+            skipped a delivery).
+
+        Examples
+        --------
+        >>> net = Network(Topology(((1,), (0,)), (((1,), ()), ((), (0,))), "complete"),
+        ...     loss=0.0, delay=DelayModel.parse(0), seed=0)
+        >>> net.send(0, 0, 1, b"x"); net.drop_before(2)
+        Traceback (most recent call last):
+        ...
+        RuntimeError: undelivered messages due in round 1
+        """
         for r in [r for r in self._queue if r < now]:
             if self._queue[r]:
                 raise RuntimeError(f"undelivered messages due in round {r}")

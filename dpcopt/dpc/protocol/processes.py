@@ -72,8 +72,56 @@ def run_processes(
 ) -> int:
     """Run the protocol with one process per agent; returns the last round run.
 
-    ``mission`` is ``(scenario, horizon, settings, topology, resend)``, sent to
-    every agent process with its index.
+    The processes are started (``fork`` where available) and always stopped
+    on return; the scenario is sent without its ``control`` section.
+
+    Parameters
+    ----------
+    mission : tuple
+        ``(scenario, horizon, settings, topology, resend)``, sent to every
+        agent process with its index (the arguments of
+        :class:`~dpcopt.dpc.protocol.agent.Agent`).
+    num_agents : int
+        How many agent processes (the scenario's agents).
+    network : Network
+        The links, applied in this (the parent) process.
+    max_rounds : int
+        The most rounds after round 0.
+    observe : callable
+        ``observe(round, reports)`` as in
+        :func:`~dpcopt.dpc.protocol.simulated.run_simulated`; True stops the run.
+
+    Returns
+    -------
+    int
+        The last round run (``max_rounds`` when ``observe`` never stopped it).
+
+    Raises
+    ------
+    RuntimeError
+        When an agent process fails (with its traceback).
+
+    Examples
+    --------
+    Two agents on rows 0 and 2 of an empty 3 x 3 grid (no conflict), horizon 4:
+
+    >>> import inspect
+    >>> from dpcopt.dpc import solve_dpc
+    >>> from dpcopt.dpc.options import Settings
+    >>> from dpcopt.dpc.protocol.network import topology
+    >>> from dpcopt.scenario import Agent as Vehicle, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 3), moves=4, cost="time", separation=1.0,
+    ...     separation_check="steps",
+    ...     agents=(Vehicle("a", (0, 0), (2, 0)), Vehicle("b", (0, 2), (2, 2))))
+    >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
+    >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
+
+    >>> from dpcopt.dpc.protocol.network import DelayModel, Network
+    >>> topo = topology(s)
+    >>> net = Network(topo, 0.0, DelayModel.parse(0), seed=0)
+    >>> run_processes((s, 4, settings, topo, 4), 2, net, max_rounds=20,
+    ...     observe=lambda now, r: all(x[3] for x in r)), net.tally.sent
+    (2, 6)
     """
     scenario, horizon, settings, topology, resend = mission
     # The control section (a read-only mapping, which pickle refuses) is not the planners' business.

@@ -28,7 +28,46 @@ def run_simulated(
 ) -> int:
     """Run rounds until ``observe(round, reports)`` returns True or ``max_rounds`` pass.
 
-    Returns the last round run.
+    Parameters
+    ----------
+    agents : sequence of Agent
+        Agent ``k`` at index ``k``, not started yet.
+    network : Network
+        The links; its tally counts the run.
+    max_rounds : int
+        The most rounds after round 0.
+    observe : callable
+        ``observe(round, reports)``, called after round 0 and after every
+        round with every agent's :meth:`~dpcopt.dpc.protocol.agent.Agent.report`;
+        True stops the run.
+
+    Returns
+    -------
+    int
+        The last round run (``max_rounds`` when ``observe`` never stopped it).
+
+    Examples
+    --------
+    Two agents on rows 0 and 2 of an empty 3 x 3 grid (no conflict), horizon 4:
+
+    >>> import inspect
+    >>> from dpcopt.dpc import solve_dpc
+    >>> from dpcopt.dpc.options import Settings
+    >>> from dpcopt.dpc.protocol.network import topology
+    >>> from dpcopt.scenario import Agent as Vehicle, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 3), moves=4, cost="time", separation=1.0,
+    ...     separation_check="steps",
+    ...     agents=(Vehicle("a", (0, 0), (2, 0)), Vehicle("b", (0, 2), (2, 2))))
+    >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
+    >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
+
+    >>> from dpcopt.dpc.protocol.agent import Agent
+    >>> from dpcopt.dpc.protocol.network import DelayModel, Network
+    >>> topo = topology(s)
+    >>> agents = [Agent(s, k, 4, settings, topo, resend=4) for k in range(2)]
+    >>> net = Network(topo, 0.0, DelayModel.parse(0), seed=0)
+    >>> run_simulated(agents, net, max_rounds=20, observe=lambda now, r: all(x[3] for x in r))
+    2
     """
     for k, agent in enumerate(agents):
         for dst, raw in agent.start(0):
