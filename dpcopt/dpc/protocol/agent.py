@@ -88,6 +88,33 @@ class Agent:
         The communication graph, for relaying.
     resend : int
         Quiet rounds before the agent broadcasts its state again.
+
+    Raises
+    ------
+    ValueError
+        From :meth:`start`, when the agent has no path at ``horizon``.
+
+    Examples
+    --------
+    Two agents on rows 0 and 2 of an empty 3 x 3 grid (no conflict), horizon 4:
+
+    >>> import inspect
+    >>> from dpcopt.dpc import solve_dpc
+    >>> from dpcopt.dpc.options import Settings
+    >>> from dpcopt.dpc.protocol.network import topology
+    >>> from dpcopt.scenario import Agent as Vehicle, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 3), moves=4, cost="time", separation=1.0,
+    ...     separation_check="steps",
+    ...     agents=(Vehicle("a", (0, 0), (2, 0)), Vehicle("b", (0, 2), (2, 2))))
+    >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
+    >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
+
+    >>> topo = topology(s)
+    >>> a, b = (Agent(s, k, 4, settings, topo, resend=4) for k in range(2))
+    >>> to_b, to_a = a.start(), b.start()
+    >>> _ = a.step(1, [raw for _, raw in to_a]); _ = b.step(1, [raw for _, raw in to_b])
+    >>> a.vector(), a.announce, a.decided  # content with (1, 1), not yet sure b is
+    ((1, 1), (1, 1), False)
     """
 
     def __init__(
@@ -134,7 +161,42 @@ class Agent:
 
     # -- the protocol ------------------------------------------------------
     def start(self, now: int = 0) -> list[tuple[int, bytes]]:
-        """Plan alone (the cheapest path, which is also the agent's bound) and broadcast it."""
+        """Plan alone (the cheapest path, which is also the agent's bound) and broadcast it.
+
+        Parameters
+        ----------
+        now : int
+            The round (default 0).
+
+        Returns
+        -------
+        list of (int, bytes)
+            The hop transmissions: the first hop of the agent's state
+            broadcast, ``(neighbour, payload)``.
+
+        Raises
+        ------
+        ValueError
+            When the agent has no path at this horizon.
+
+        Examples
+        --------
+        >>> import inspect
+        >>> from dpcopt.dpc import solve_dpc
+        >>> from dpcopt.dpc.options import Settings
+        >>> from dpcopt.dpc.protocol.network import topology
+        >>> from dpcopt.scenario import Agent as Vehicle, GridMap, Scenario
+        >>> s = Scenario(grid=GridMap.empty(3, 3), moves=4, cost="time", separation=1.0,
+        ...     separation_check="steps",
+        ...     agents=(Vehicle("a", (0, 0), (2, 0)), Vehicle("b", (0, 2), (2, 2))))
+        >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
+        >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
+
+        >>> topo = topology(s)
+        >>> a, b = (Agent(s, k, 4, settings, topo, resend=4) for k in range(2))
+        >>> [(dst, len(raw)) for dst, raw in a.start()]  # to b: header and 5 cells
+        [(1, 35)]
+        """
         found = cheapest_path(self.teg, self.rule)
         if not found.found:
             raise ValueError(f"agent {self.k} has no path at this horizon")
@@ -144,7 +206,42 @@ class Agent:
         return self._originate(now)
 
     def step(self, now: int, inbox: list[bytes]) -> list[tuple[int, bytes]]:
-        """One round: read ``inbox``, act, announce; returns ``(neighbour, payload)`` to send."""
+        """One round: read ``inbox``, act, announce; returns ``(neighbour, payload)`` to send.
+
+        See the module docstring for what the agent does.
+
+        Parameters
+        ----------
+        now : int
+            The round, ``>= 1``.
+        inbox : list of bytes
+            The payloads the network delivers to this agent in round ``now``.
+
+        Returns
+        -------
+        list of (int, bytes)
+            Relays of the new broadcasts heard, then the agent's own state
+            broadcast when it changed or ``resend`` quiet rounds passed.
+
+        Examples
+        --------
+        >>> import inspect
+        >>> from dpcopt.dpc import solve_dpc
+        >>> from dpcopt.dpc.options import Settings
+        >>> from dpcopt.dpc.protocol.network import topology
+        >>> from dpcopt.scenario import Agent as Vehicle, GridMap, Scenario
+        >>> s = Scenario(grid=GridMap.empty(3, 3), moves=4, cost="time", separation=1.0,
+        ...     separation_check="steps",
+        ...     agents=(Vehicle("a", (0, 0), (2, 0)), Vehicle("b", (0, 2), (2, 2))))
+        >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
+        >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
+
+        >>> topo = topology(s)
+        >>> a, b = (Agent(s, k, 4, settings, topo, resend=4) for k in range(2))
+        >>> to_b, to_a = a.start(), b.start()
+        >>> [(dst, len(raw)) for dst, raw in a.step(1, [raw for _, raw in to_a])]
+        [(1, 44)]
+        """
         out: list[tuple[int, bytes]] = []
         news = False
         for raw in inbox:
@@ -179,6 +276,34 @@ class Agent:
         """The observer's telemetry: ``(version, cells, announce, decided, max_weight, acted)``.
 
         ``cells`` is None when the path has not changed since the last report.
+
+        Returns
+        -------
+        tuple
+            ``version`` (int) of the agent's path, ``cells`` (list of
+            ``[x, y]`` or None), ``announce`` (tuple or None), ``decided``
+            (bool), ``max_weight`` (float, its largest weight) and ``acted``
+            (bool, it replanned this round).
+
+        Examples
+        --------
+        >>> import inspect
+        >>> from dpcopt.dpc import solve_dpc
+        >>> from dpcopt.dpc.options import Settings
+        >>> from dpcopt.dpc.protocol.network import topology
+        >>> from dpcopt.scenario import Agent as Vehicle, GridMap, Scenario
+        >>> s = Scenario(grid=GridMap.empty(3, 3), moves=4, cost="time", separation=1.0,
+        ...     separation_check="steps",
+        ...     agents=(Vehicle("a", (0, 0), (2, 0)), Vehicle("b", (0, 2), (2, 2))))
+        >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
+        >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
+
+        >>> topo = topology(s)
+        >>> a, b = (Agent(s, k, 4, settings, topo, resend=4) for k in range(2))
+        >>> _ = a.start(); a.report()
+        (1, [[0, 0], [1, 0], [2, 0], [2, 0], [2, 0]], None, False, 0.0, False)
+        >>> a.report()[1] is None
+        True
         """
         version = int(self.versions[self.k])
         changed, self._reported = version != self._reported, version
@@ -192,7 +317,31 @@ class Agent:
         )
 
     def vector(self) -> tuple[int, ...] | None:
-        """The versions of the paths in the view, or None while someone is unheard."""
+        """The versions of the paths in the view, or None while someone is unheard.
+
+        Returns
+        -------
+        tuple of int or None
+            One version per agent, in agent order.
+
+        Examples
+        --------
+        >>> import inspect
+        >>> from dpcopt.dpc import solve_dpc
+        >>> from dpcopt.dpc.options import Settings
+        >>> from dpcopt.dpc.protocol.network import topology
+        >>> from dpcopt.scenario import Agent as Vehicle, GridMap, Scenario
+        >>> s = Scenario(grid=GridMap.empty(3, 3), moves=4, cost="time", separation=1.0,
+        ...     separation_check="steps",
+        ...     agents=(Vehicle("a", (0, 0), (2, 0)), Vehicle("b", (0, 2), (2, 2))))
+        >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
+        >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
+
+        >>> topo = topology(s)
+        >>> a, b = (Agent(s, k, 4, settings, topo, resend=4) for k in range(2))
+        >>> _ = a.start(); a.vector() is None
+        True
+        """
         return tuple(self.versions.tolist()) if self.known.all() else None
 
     # -- internals -----------------------------------------------------------

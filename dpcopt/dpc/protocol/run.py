@@ -36,7 +36,42 @@ NETWORK_DEFAULTS = {"loss": 0.0, "delay": 0, "max_rounds": 500, "backend": "simu
 
 
 class NetworkOptions:
-    """The validated network options: ``loss``, ``delay``, ``max_rounds``, ``backend``."""
+    """The validated network options: ``loss``, ``delay``, ``max_rounds``, ``backend``.
+
+    Parameters
+    ----------
+    loss : float
+        Probability that a hop transmission is lost, in ``[0, 1]``
+        (:func:`~dpcopt.dpc.protocol.network.check_loss`).
+    delay : int, str or mapping
+        The ``delay`` option (:meth:`~dpcopt.dpc.protocol.network.DelayModel.parse`).
+    max_rounds : int
+        The most rounds, ``>= 1``.
+    backend : {"simulated", "processes"}
+        Where the agents run (:data:`BACKENDS`).
+
+    Attributes
+    ----------
+    loss : float
+    delay : DelayModel
+    max_rounds : int
+    backend : str
+
+    Raises
+    ------
+    OptionError
+        Naming the first bad option.
+
+    Examples
+    --------
+    >>> net = NetworkOptions(0.1, "uniform:0-2", 100, "simulated")
+    >>> net.loss, net.delay.values, net.max_rounds
+    (0.1, (0, 1, 2), 100)
+    >>> NetworkOptions(0.1, 0, 100, "threads")
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.OptionError: backend: expected one of simulated, processes (got 'threads')
+    """
 
     def __init__(self, loss: Any, delay: Any, max_rounds: Any, backend: Any) -> None:
         self.loss = check_loss(loss)
@@ -52,6 +87,19 @@ class NetworkOptions:
 
 def check_execution(execution: Any, **network: Any) -> NetworkOptions | None:
     """The checked network options for ``distributed``, None for ``centralized``.
+
+    Parameters
+    ----------
+    execution : {"centralized", "distributed"}
+        The ``execution`` option of :func:`dpcopt.dpc.solve_dpc`.
+    **network
+        ``loss``, ``delay``, ``max_rounds`` and ``backend``: exactly the
+        keys of :data:`NETWORK_DEFAULTS`.
+
+    Returns
+    -------
+    NetworkOptions or None
+        The options, or None under ``centralized``.
 
     Raises
     ------
@@ -86,6 +134,19 @@ def resend_period(diameter: int, largest_delay: int) -> int:
     An agent's timer, as a deployment sets its timeout from the links'
     nominal latency: a message crosses at most ``diameter`` hops of at most
     ``1 + largest_delay`` rounds each.
+
+    Parameters
+    ----------
+    diameter : int
+        Hops of the longest shortest path of the communication graph (taken
+        as at least 1).
+    largest_delay : int
+        The largest extra rounds a hop may take.
+
+    Returns
+    -------
+    int
+        ``2 * max(1, diameter) * (1 + largest_delay) + 2``.
 
     Examples
     --------
@@ -200,12 +261,69 @@ def solve_distributed(
 ) -> Outcome:
     """Run DPC as a message-passing protocol at ``horizon`` (see ``docs/dpc.md``).
 
+    The agents (:class:`~dpcopt.dpc.protocol.agent.Agent`) talk over the
+    graph of the start positions (:func:`~dpcopt.dpc.protocol.network.topology`)
+    and re-broadcast after :func:`resend_period` quiet rounds; the run stops
+    when every agent has decided, after ``net.max_rounds`` rounds, or at the
+    time limit (checked once per round). The lower bound is the sum of the
+    agents' own cheapest costs.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The mission, known to every agent.
+    settings : Settings
+        The DPC options (those the agents use: ``step``, ``increment``,
+        ``scope``, ``avoid``, ``jitter``, ``inertia``, ``improve``,
+        ``max_improve_sweeps``; ``seed`` also seeds the network).
+    horizon : int
+        The horizon, not extended.
+    tegs : tuple of TimeExpandedGraph
+        Every agent's time-expanded graph at ``horizon`` (for the bound).
+    net : NetworkOptions
+        Loss, delay, the most rounds and the backend.
+    time_limit : float, optional
+        Seconds (default: none).
+    progress : bool
+        A progress bar over the rounds on stderr (default False).
+
     Returns
     -------
     Outcome
         ``feasible``/``optimal`` only when every agent decided on the same
         announced plan; otherwise ``unknown`` ("no agreement within N rounds")
         with the latest consistent plan an agent announced, if any.
+        ``extra`` has the per-round ``history``, the ``messages`` tally with
+        the ``rounds`` run, ``agreed``, the ``network`` used and
+        ``protocol_time`` (seconds).
+
+    Raises
+    ------
+    RuntimeError
+        When agents decide on different plans (the protocol's safety
+        argument says that cannot happen) or an agent process fails.
+
+    Examples
+    --------
+    Two agents on rows 0 and 2 of an empty 3 x 3 grid (no conflict), horizon 4:
+
+    >>> import inspect
+    >>> from dpcopt.dpc import solve_dpc
+    >>> from dpcopt.dpc.options import Settings
+    >>> from dpcopt.dpc.protocol.network import topology
+    >>> from dpcopt.scenario import Agent as Vehicle, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 3), moves=4, cost="time", separation=1.0,
+    ...     separation_check="steps",
+    ...     agents=(Vehicle("a", (0, 0), (2, 0)), Vehicle("b", (0, 2), (2, 2))))
+    >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
+    >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
+
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> net = check_execution("distributed", **NETWORK_DEFAULTS)
+    >>> out = solve_distributed(s, settings, 4, time_expanded_graphs(s, 4), net)
+    >>> out.status, out.extra["messages"]["rounds"], out.extra["network"]["graph"]
+    ('optimal', 2, 'complete (no communication constraint)')
+
     """
     from tqdm import tqdm
 
