@@ -85,12 +85,14 @@ def improve(ctx: Context, plan: TeamPaths, weights: np.ndarray, alone: np.ndarra
     >>> from dpcopt.scenario import Agent, GridMap, Scenario
     >>> from dpcopt.single import independent_paths
     >>> s = Scenario(grid=GridMap.empty(3, 3), moves=4, cost="time", separation=1.0,
-    ...     separation_check="steps", agents=(Agent("a", (0, 0), (2, 0)), Agent("b", (0, 2), (2, 2))))
+    ...     separation_check="steps",
+    ...     agents=(Agent("a", (0, 0), (2, 0)), Agent("b", (0, 2), (2, 2))))
     >>> tegs, model = time_expanded_graphs(s, 4), penalty_model(s, 4)
     >>> alone, lower = independent_paths(s, tegs)
     >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
     >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
-    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None), np.random.default_rng(0))
+    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None),
+    ...     np.random.default_rng(0))
     >>> own = model.graph.nodes(alone)
     >>> late = own.copy(); late[0] = np.concatenate([own[0][:1], own[0][:-1]])
     >>> plan = TeamPaths(model, late, model.graph.nodes(s.goals), s.cost)

@@ -269,7 +269,8 @@ class Context:
     >>> alone, lower = independent_paths(s, tegs)
     >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
     >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
-    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None), np.random.default_rng(0))
+    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None),
+    ...     np.random.default_rng(0))
     >>> plan = TeamPaths(model, model.graph.nodes(alone), model.graph.nodes(s.goals), s.cost)
     >>> ctx.record(plan, pair_violations(model, plan.cells), 0.0, "consensus", 0)
     >>> h = ctx.history[-1]
@@ -421,7 +422,8 @@ def best_response(
     >>> alone, lower = independent_paths(s, tegs)
     >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
     >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
-    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None), np.random.default_rng(0))
+    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None),
+    ...     np.random.default_rng(0))
     >>> plan = TeamPaths(model, model.graph.nodes(alone), model.graph.nodes(s.goals), s.cost)
     >>> nodes = best_response(ctx, plan, 0, np.full((2, 8), 10.0), jitter=False)
     >>> model.graph.cells[nodes].tolist()  # a ducks into the passing place
@@ -536,7 +538,8 @@ def consensus(
     >>> alone, lower = independent_paths(s, tegs)
     >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
     >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
-    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None), np.random.default_rng(0))
+    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None),
+    ...     np.random.default_rng(0))
     >>> plan = TeamPaths(model, model.graph.nodes(alone), model.graph.nodes(s.goals), s.cost)
     >>> plan, weights, why, used = consensus(ctx, plan, np.zeros((2, 2, 8)), budget=50,
     ...     patience=None)

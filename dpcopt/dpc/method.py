@@ -97,8 +97,9 @@ def solve_dpc(
         step spends only what is left. Distributed runs check the full limit
         once per round.
     progress : bool
-        A tqdm progress bar on stderr, over the iterations (over the rounds
-        when distributed). Default False.
+        A tqdm progress bar on stderr, one tick per history record
+        (iterations and improvement sweeps; rounds when distributed).
+        Default False.
     max_iterations : int
         Consensus iterations in all, shared by every stage and every horizon
         tried, ``>= 0`` (default 200). Improvement sweeps do not count.
@@ -128,14 +129,15 @@ def solve_dpc(
     jitter : float
         A seeded random price per node and step, below ``jitter`` summed over
         a whole path, that breaks ties between equal-cost paths in the
-        consensus; ``>= 0``, 0 disables it (default 1e-3).
+        consensus, its repair steps and the neighbourhood search (and in the
+        distributed agents' replanning); ``>= 0``, 0 disables it (default 1e-3).
     inertia : float
         The probability, in ``[0, 1)``, that an agent keeps its path in a
         round (seeded coin flips; in a synchronous iteration at least one of
-        the agents due replans), which breaks
-        the symmetric oscillation of simultaneous best responses; 0 disables
-        it (default 0.5). Used by ``update="synchronous"`` and by every agent
-        of a distributed run; ignored by sequential updates.
+        the agents due replans), which breaks the symmetric oscillation of
+        simultaneous best responses; 0 disables it (default 0.5). Used by
+        ``update="synchronous"`` and by every agent of a distributed run;
+        ignored by sequential updates.
     seed : int
         Seeds every random draw, ``>= 0`` (default 0): agent orders, jitter,
         coin flips, repair and improvement choices and, when distributed,
@@ -169,9 +171,9 @@ def solve_dpc(
     patience : int
         A stage stops after this many iterations in a row without a new
         lowest total violation, ``>= 1`` (default 50); then the next stage
-        runs, or the next horizon. It does not apply to the last chance
-        (the last stage at the last horizon allowed) while no valid plan
-        exists: that one runs until the iterations or the time run out.
+        runs, or the next horizon. It does not apply at the last horizon
+        allowed (the only one when the scenario fixes it) while no valid plan
+        exists: a stage there runs until the iterations or the time run out.
         Centralized only.
     start : {"both", "prioritized", "independent"}
         The stages (:mod:`dpcopt.dpc.start`). ``prioritized``: prioritized
@@ -214,10 +216,10 @@ def solve_dpc(
     bound : bool
         Centralized only: when the plan is ``feasible`` (valid, above the
         independent bound), spend a bounded time on the stronger lower bound
-        :func:`dpcopt.bounds.team_bound`, which may prove it ``optimal``: at
-        least :data:`dpcopt.bounds.MIN_BOUND_TIME` seconds or twice DPC's own
-        time, and, under a ``time_limit``, at most what is left of it and
-        :data:`dpcopt.bounds.DEFAULT_BOUND_SHARE` of it. Default True.
+        :func:`dpcopt.bounds.team_bound`, which may prove it ``optimal``: the
+        larger of :data:`dpcopt.bounds.MIN_BOUND_TIME` seconds and twice
+        DPC's own time, and, under a ``time_limit``, at most what is left of
+        it and :data:`dpcopt.bounds.DEFAULT_BOUND_SHARE` of it. Default True.
 
     Returns
     -------
@@ -226,9 +228,10 @@ def solve_dpc(
         for another valid plan, ``infeasible`` when no plan exists at the
         first horizon tried (a goal unreachable, the horizon too short, starts
         or goals that break a constraint; a ``horizon`` or ``start_horizon``
-        too short is reported so, not extended), otherwise ``unknown`` with the best plan seen (least
-        total violation, then cheapest), or, distributed without agreement,
-        the latest consistent plan announced (or none). ``lower_bound`` is
+        too short is reported so, not extended), otherwise ``unknown`` with
+        the best plan seen (least total violation, then cheapest) or,
+        distributed without agreement, the latest consistent plan announced
+        (or none). ``lower_bound`` is
         the sum of the agents' own cheapest costs unless ``bound`` improved
         it; ``extra`` holds the ``history`` (:mod:`dpcopt.dpc.history`),
         ``iterations``, ``improve_sweeps``, ``horizons``, ``agent_costs``,

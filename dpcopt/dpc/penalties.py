@@ -88,7 +88,8 @@ class PenaltyModel:
 
     >>> from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
     >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),
-    ...     Agent("b", (1, 0), (1, 0))), communication=(CommunicationWindow(0, None, ((0, 1),), 2.0),))
+    ...     Agent("b", (1, 0), (1, 0))),
+    ...     communication=(CommunicationWindow(0, None, ((0, 1),), 2.0),))
     >>> m = penalty_model(s, 2)
     >>> m.num_agents, [p.tolist() for p in m.partners], m.limits[0, 1].tolist()
     (2, [[1], [0]], [2.0, 2.0, 2.0])
@@ -416,7 +417,8 @@ def add_communication(
 
     >>> from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
     >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (1, 0), (1, 0)),
-    ...     Agent("b", (0, 0), (0, 0))), communication=(CommunicationWindow(0, None, ((0, 1),), 1.0),))
+    ...     Agent("b", (0, 0), (0, 0))),
+    ...     communication=(CommunicationWindow(0, None, ((0, 1),), 1.0),))
     >>> m = penalty_model(s, 1)
     >>> node = np.zeros((2, 3))
     >>> add_communication(node, m, np.array([[[1, 0]] * 2, [[0, 0]] * 2]), 0, np.full((2, 2), 0.5))

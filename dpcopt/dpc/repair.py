@@ -135,7 +135,8 @@ def replan_group(
     >>> alone, lower = independent_paths(s, tegs)
     >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
     >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
-    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None), np.random.default_rng(0))
+    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None),
+    ...     np.random.default_rng(0))
     >>> plan = TeamPaths(model, model.graph.nodes(alone), model.graph.nodes(s.goals), s.cost)
     >>> trial = replan_group(ctx, plan, np.array([1]))
     >>> trial.costs.tolist(), plan.costs.tolist()  # b ducks, plan unchanged
@@ -226,7 +227,8 @@ def repair_step(ctx: Context, plan: TeamPaths, violation: np.ndarray, weights: n
     >>> alone, lower = independent_paths(s, tegs)
     >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
     >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
-    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None), np.random.default_rng(0))
+    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None),
+    ...     np.random.default_rng(0))
     >>> plan = TeamPaths(model, model.graph.nodes(alone), model.graph.nodes(s.goals), s.cost)
     >>> v = pair_violations(model, plan.cells)
     >>> repair_step(ctx, plan, v, np.zeros_like(v)), bool(pair_violations(model, plan.cells).any())

@@ -174,7 +174,8 @@ def prioritized_paths(ctx: Context, plan: TeamPaths, order: np.ndarray) -> int:
     >>> alone, lower = independent_paths(s, tegs)
     >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
     >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
-    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None), np.random.default_rng(0))
+    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None),
+    ...     np.random.default_rng(0))
     >>> plan = TeamPaths(model, model.graph.nodes(alone), model.graph.nodes(s.goals), s.cost)
     >>> prioritized_paths(ctx, plan, priority_order(lower, ctx.rng, model.partners))
     2
