@@ -20,6 +20,19 @@ Each record (a plain dict, so that it serialises as JSON in ``Result.extra``) ha
 - ``valid``: the record's plan has no violation;
 - ``best_cost``: the lowest cost of a valid plan so far (``None`` before the
   first), never increasing: the anytime curve, cost against ``time``.
+
+A distributed run (:mod:`dpcopt.dpc.protocol`) records one per round instead,
+with ``phase`` ``"protocol"``: ``iteration`` and ``round`` (the round),
+``horizon``, ``cost``, ``violation`` and ``violated_pairs`` of the latest
+paths, ``max_weight`` (over the agents), ``replanned``, ``announced`` and
+``decided`` (agent counts), the tally so far (``sent``, ``delivered``,
+``lost``, ``bytes``) and ``time``; it has no ``cpu_time``, ``valid`` or
+``best_cost``.
+
+Examples
+--------
+>>> HISTORY_KEYS[:4]
+('iteration', 'phase', 'horizon', 'cost')
 """
 
 from __future__ import annotations
