@@ -42,7 +42,8 @@ class Settings:
     jitter : float
         Total random tie-breaking price over a path, finite and ``>= 0``.
     inertia : float
-        Probability that an agent keeps its path in a synchronous round, in ``[0, 1)``.
+        Probability that an agent keeps its path in a synchronous iteration
+        or a distributed round, in ``[0, 1)``.
     improve : bool
         Run improvement sweeps on a valid plan (a ``numpy.bool_`` is accepted).
     max_improve_sweeps : int
