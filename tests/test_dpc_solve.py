@@ -269,3 +269,15 @@ def test_weight_scopes_on_the_coupled_corridor():
     assert solve_dpc(COUPLED, scope="pair", max_iterations=60, max_extensions=0).status == "unknown"
     for scope in ("step", "both"):
         assert solve_dpc(COUPLED, scope=scope).status == "optimal"  # by the pair bound
+
+
+def test_horizon_options_mean_what_they_say():
+    # an open horizon: start_horizon below the fewest steps starts at the fewest steps
+    # (it does not "prove" infeasibility), and horizon= fixes the horizon, also when
+    # solve_dpc is called directly
+    s = Scenario(grid=GridMap.empty(6, 1), agents=(Agent("a", (0, 0), (5, 0)),))
+    short = solve_dpc(s, start_horizon=3)
+    assert short.status in ("optimal", "feasible") and short.horizon >= 5
+    fixed = solve_dpc(s, horizon=5)
+    assert fixed.horizon == 5 and fixed.extra["horizons"] == [5]
+    assert solve_dpc(s, horizon=4).status == "infeasible"

@@ -16,7 +16,7 @@ from dpcopt.dpc.penalties import TOLERANCE, pair_violations, penalty_model
 from dpcopt.dpc.repair import repair_step
 from dpcopt.dpc.start import prioritized_paths, priority_order
 from dpcopt.errors import OptionError
-from dpcopt.graph import default_horizon, time_expanded_graphs
+from dpcopt.graph import default_horizon, minimum_horizon, time_expanded_graphs
 from dpcopt.paths import cheapest_path
 from dpcopt.result import Outcome
 from dpcopt.scenario import Scenario
@@ -281,10 +281,10 @@ def solve_dpc(
     from dpcopt.dpc.protocol.run import check_execution
 
     net = check_execution(execution, loss=loss, delay=delay, max_rounds=max_rounds, backend=backend)
-    fixed = scenario.horizon is not None
+    fixed = scenario.horizon is not None or horizon is not None  # a given horizon stays
     if horizon is not None:
         check_count(horizon, "horizon", minimum=0)
-        if fixed and horizon != scenario.horizon:
+        if scenario.horizon is not None and horizon != scenario.horizon:
             raise OptionError(
                 f"the scenario fixes the horizon at {scenario.horizon}",
                 key="horizon",
@@ -294,7 +294,7 @@ def solve_dpc(
         check_count(start_horizon, "start_horizon", minimum=0)
         if fixed:
             raise OptionError(
-                f"the scenario fixes the horizon at {scenario.horizon}",
+                "the horizon is fixed (by the scenario or the horizon option)",
                 key="start_horizon",
                 value=start_horizon,
             )
@@ -305,7 +305,9 @@ def solve_dpc(
     if horizon is not None:
         tau = int(horizon)
     elif start_horizon is not None:
-        tau = int(start_horizon)
+        # below the fewest steps no plan exists: start there instead of proving that
+        fewest = minimum_horizon(scenario)  # inf when a goal is unreachable: proved below
+        tau = int(start_horizon) if math.isinf(fewest) else max(int(start_horizon), int(fewest))
     else:
         tau = default_horizon(scenario)
     tegs = time_expanded_graphs(scenario, tau)
