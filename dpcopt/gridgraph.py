@@ -37,8 +37,14 @@ def _readonly(a: np.ndarray) -> np.ndarray:
 class GridGraph:
     """The free cells of a grid as a graph, stored as arrays.
 
+    Built by :func:`grid_graph`; every array is read-only.
+
     Attributes
     ----------
+    width, height : int
+        The map's columns and rows.
+    moves : {4, 8}
+        The neighbourhood it was built for.
     cells : (N, 2) int array
         ``(x, y)`` of node ``n``.
     index : (H, W) int array
@@ -51,6 +57,17 @@ class GridGraph:
         Node reached by move ``m`` from node ``n``, or ``-1`` if illegal.
     predecessors : (N, M) int array
         Node from which move ``m`` arrives at node ``n``, or ``-1``.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import GridMap
+    >>> g = grid_graph(GridMap.from_rows(["..", ".@"]), moves=8)
+    >>> g.num_nodes, g.num_moves, g.cells.tolist()
+    (3, 9, [[0, 0], [1, 0], [0, 1]])
+    >>> int(g.neighbors[g.node((1, 0)), 6])  # move (-1, +1) would cut the blocked (1, 1)
+    -1
+    >>> int(g.neighbors[g.node((1, 0)), 3])  # move (-1, 0)
+    0
     """
 
     width: int
@@ -75,19 +92,83 @@ class GridGraph:
         return int(self.offsets.shape[0])
 
     def node(self, cell: Cell) -> int:
-        """Node of a free cell; ``ValueError`` for a blocked or outside cell."""
+        """Node of a free cell.
+
+        Parameters
+        ----------
+        cell : (int, int)
+            ``(x, y)``.
+
+        Returns
+        -------
+        int
+            Its node id in ``0..N-1``.
+
+        Raises
+        ------
+        ValueError
+            For a blocked cell or one off the map.
+
+        Examples
+        --------
+        >>> from dpcopt.scenario import GridMap
+        >>> g = grid_graph(GridMap.from_rows([".@."]), moves=4)
+        >>> g.node((2, 0))
+        1
+        >>> g.node((1, 0))
+        Traceback (most recent call last):
+        ...
+        ValueError: cell [1, 0] is not a free cell of the map
+        """
         x, y = int(cell[0]), int(cell[1])
         if not (0 <= x < self.width and 0 <= y < self.height) or self.index[y, x] < 0:
             raise ValueError(f"cell {[x, y]} is not a free cell of the map")
         return int(self.index[y, x])
 
     def nodes(self, cells: np.ndarray) -> np.ndarray:
-        """Nodes of an ``(..., 2)`` array of cells (``-1`` for blocked cells)."""
+        """Nodes of an ``(..., 2)`` array of cells (``-1`` for blocked cells).
+
+        Parameters
+        ----------
+        cells : (..., 2) int array_like
+            Cells ``(x, y)`` on the map. Not bounds-checked: a cell off the map
+            raises ``IndexError`` or, for negative coordinates, wraps around.
+
+        Returns
+        -------
+        (...) int array
+            Node ids, ``-1`` for blocked cells.
+
+        Examples
+        --------
+        >>> from dpcopt.scenario import GridMap
+        >>> g = grid_graph(GridMap.from_rows([".@."]), moves=4)
+        >>> g.nodes([[0, 0], [1, 0], [2, 0]]).tolist()
+        [0, -1, 1]
+        """
         cells = np.asarray(cells, dtype=int)
         return self.index[cells[..., 1], cells[..., 0]]
 
     def move_cost(self, cost_rule: str) -> np.ndarray:
-        """Cost of each move under a rule: Euclidean length, or 1 per step."""
+        """Cost of each move under a rule: Euclidean length, or 1 per step.
+
+        Parameters
+        ----------
+        cost_rule : {"distance", "time"}
+            ``distance``: :attr:`step_length` (the wait costs 0); any other value
+            (``time``): 1 for every move, the wait included.
+
+        Returns
+        -------
+        (M,) float array
+
+        Examples
+        --------
+        >>> from dpcopt.scenario import GridMap
+        >>> g = grid_graph(GridMap.empty(2, 2), moves=4)
+        >>> g.move_cost("distance").tolist(), g.move_cost("time").tolist()
+        ([0.0, 1.0, 1.0, 1.0, 1.0], [1.0, 1.0, 1.0, 1.0, 1.0])
+        """
         return self.step_length if cost_rule == "distance" else np.ones(self.num_moves)
 
     @cached_property
@@ -97,7 +178,25 @@ class GridGraph:
         return src, self.neighbors[src, m], m
 
     def adjacency(self, *, weighted: bool) -> csr_matrix:
-        """Sparse adjacency without waits: move length, or 1 when unweighted."""
+        """Sparse adjacency without waits: move length, or 1 when unweighted.
+
+        Parameters
+        ----------
+        weighted : bool
+            Entries are Euclidean move lengths when True, 1 when False.
+
+        Returns
+        -------
+        (N, N) scipy.sparse.csr_matrix
+            Entry ``[u, v]`` for each legal non-wait move from ``u`` to ``v``.
+
+        Examples
+        --------
+        >>> from dpcopt.scenario import GridMap
+        >>> g = grid_graph(GridMap.empty(2, 2), moves=8)
+        >>> g.adjacency(weighted=True).toarray()[0].round(3).tolist()
+        [0.0, 1.0, 1.0, 1.414]
+        """
         src, dst, m = self._edges
         w = self.step_length[m] if weighted else np.ones(len(m))
         return csr_matrix((w, (src, dst)), shape=(self.num_nodes, self.num_nodes))
@@ -107,8 +206,36 @@ class GridGraph:
     ) -> np.ndarray:
         """``(len(sources), N)`` fewest moves from each source (``inf`` if unreachable).
 
-        ``limit`` stops the search at that many moves (farther nodes read ``inf``);
-        ``deadline`` is checked between the search's levels.
+        Parameters
+        ----------
+        sources : int or (S,) int array_like
+            Source nodes.
+        limit : int or None
+            Stop the search at that many moves (farther nodes read ``inf``);
+            ``None`` searches the whole map.
+        deadline : Deadline or None
+            Checked between the search's levels (not on maps of up to
+            ``SCIPY_NODES`` nodes searched without a ``limit``, where one scipy
+            call is fast).
+
+        Returns
+        -------
+        (S, N) float array
+            ``out[i, v]`` is the fewest moves from ``sources[i]`` to node ``v``.
+
+        Raises
+        ------
+        TimeLimitReached
+            If ``deadline`` expires during the search.
+
+        Examples
+        --------
+        >>> from dpcopt.scenario import GridMap
+        >>> g = grid_graph(GridMap.empty(3, 1), moves=4)
+        >>> g.hops_from([0, 2]).tolist()
+        [[0.0, 1.0, 2.0], [2.0, 1.0, 0.0]]
+        >>> g.hops_from(0, limit=1).tolist()
+        [[0.0, 1.0, inf]]
         """
         sources = np.atleast_1d(np.asarray(sources, dtype=int))
         if limit is None and self.num_nodes <= SCIPY_NODES:  # fast enough to need no deadline
@@ -119,7 +246,26 @@ class GridGraph:
         return out
 
     def lengths_from(self, sources: np.ndarray) -> np.ndarray:
-        """``(len(sources), N)`` shortest Euclidean path lengths."""
+        """``(len(sources), N)`` shortest Euclidean path lengths.
+
+        Parameters
+        ----------
+        sources : int or (S,) int array_like
+            Source nodes.
+
+        Returns
+        -------
+        (S, N) float array
+            Length (in cells) of a shortest path over the legal moves from
+            ``sources[i]`` to node ``v``, ``inf`` if unreachable.
+
+        Examples
+        --------
+        >>> from dpcopt.scenario import GridMap
+        >>> g = grid_graph(GridMap.empty(2, 2), moves=8)
+        >>> g.lengths_from(0).round(3).tolist()
+        [[0.0, 1.0, 1.0, 1.414]]
+        """
         return self._distances(sources, weighted=True)
 
     def _distances(self, sources: np.ndarray, *, weighted: bool) -> np.ndarray:
@@ -137,7 +283,21 @@ class GridGraph:
         )
 
     def to_networkx(self):
-        """The grid as an undirected :class:`networkx.Graph` (nodes are cells)."""
+        """The grid as an undirected :class:`networkx.Graph` (nodes are cells).
+
+        Returns
+        -------
+        networkx.Graph
+            Nodes are cells ``(x, y)`` with attribute ``node`` (the node id);
+            edges are the legal non-wait moves with attribute ``length``.
+
+        Examples
+        --------
+        >>> from dpcopt.scenario import GridMap
+        >>> nxg = grid_graph(GridMap.empty(2, 1), moves=4).to_networkx()
+        >>> sorted(nxg.nodes), nxg.edges[(0, 0), (1, 0)]["length"]
+        ([(0, 0), (1, 0)], 1.0)
+        """
         import networkx as nx
 
         g = nx.Graph()
@@ -167,6 +327,27 @@ def breadth_first_hops(
 
     A level-synchronous search vectorised over each frontier: memory is a few
     arrays of the number of nodes, never an adjacency matrix.
+
+    Parameters
+    ----------
+    neighbors : (N, M) int array
+        A :attr:`GridGraph.neighbors` table (column 0, the wait, is ignored).
+    source : int
+        The source node.
+    limit : int or None
+        Stop after that many moves; ``None`` searches everything reachable.
+    deadline : Deadline or None
+        Checked before each level.
+
+    Returns
+    -------
+    (N,) float array
+        Fewest moves to each node; ``inf`` if unreachable or beyond ``limit``.
+
+    Raises
+    ------
+    TimeLimitReached
+        If ``deadline`` expires.
 
     Examples
     --------
@@ -203,7 +384,34 @@ _GRAPH_CACHE: dict[tuple[int, int], tuple[weakref.ref, GridGraph]] = {}
 
 
 def grid_graph(grid: GridMap, moves: int) -> GridGraph:
-    """The :class:`GridGraph` of a map (cached per map object and ``moves``)."""
+    """The :class:`GridGraph` of a map (cached per map object and ``moves``).
+
+    Parameters
+    ----------
+    grid : GridMap
+        The map; node ids follow its free cells in row-major order.
+    moves : {4, 8}
+        The neighbourhood; a diagonal needs both orthogonal cells free.
+
+    Returns
+    -------
+    GridGraph
+        The same object for repeated calls with the same map object (while it
+        lives) and ``moves``.
+
+    Raises
+    ------
+    ValueError
+        If ``moves`` is not 4 or 8.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import GridMap
+    >>> m = GridMap.from_rows(["...", ".@."])
+    >>> g = grid_graph(m, moves=4)
+    >>> g.num_nodes, grid_graph(m, moves=4) is g
+    (5, True)
+    """
     key = (id(grid), moves)
     hit = _GRAPH_CACHE.get(key)
     if hit is not None and hit[0]() is grid:

@@ -32,6 +32,19 @@ def _readonly(a: np.ndarray) -> np.ndarray:
 class GridMap:
     """An occupancy grid: ``free[y, x]`` is True where a vehicle may be.
 
+    Parameters
+    ----------
+    free : (H, W) array_like of bool
+        Occupancy, indexed ``free[y, x]`` (row ``y``, column ``x``); stored as a
+        read-only boolean copy.
+    name : str, default ""
+        A label (the map's file name, say); compared by ``==``.
+
+    Raises
+    ------
+    ScenarioError
+        If ``free`` is not a non-empty 2-D array (key ``map``).
+
     Examples
     --------
     >>> g = GridMap.from_rows(["..@", "..."])
@@ -70,10 +83,46 @@ class GridMap:
         return hash((self.name, self.free.shape, self.free.tobytes()))
 
     def contains(self, cell: Cell) -> bool:
+        """Whether a cell lies on the map, blocked or not.
+
+        Parameters
+        ----------
+        cell : (int, int)
+            ``(x, y)``: column, row.
+
+        Returns
+        -------
+        bool
+            ``0 <= x < width`` and ``0 <= y < height``.
+
+        Examples
+        --------
+        >>> g = GridMap.empty(3, 2)
+        >>> g.contains((2, 1)), g.contains((3, 0)), g.contains((0, -1))
+        (True, False, False)
+        """
         x, y = cell
         return 0 <= x < self.width and 0 <= y < self.height
 
     def is_free(self, cell: Cell) -> bool:
+        """Whether a cell lies on the map and is not blocked.
+
+        Parameters
+        ----------
+        cell : (int, int)
+            ``(x, y)``: column, row.
+
+        Returns
+        -------
+        bool
+            False for a cell off the map (never an ``IndexError``).
+
+        Examples
+        --------
+        >>> g = GridMap.from_rows([".@"])
+        >>> g.is_free((0, 0)), g.is_free((1, 0)), g.is_free((5, 5))
+        (True, False, False)
+        """
         return self.contains(cell) and bool(self.free[cell[1], cell[0]])
 
     @property
@@ -84,11 +133,57 @@ class GridMap:
 
     @classmethod
     def empty(cls, width: int, height: int, name: str = "") -> GridMap:
+        """A map with every cell free.
+
+        Parameters
+        ----------
+        width, height : int
+            Columns and rows.
+        name : str, default ""
+            The map's label.
+
+        Returns
+        -------
+        GridMap
+
+        Raises
+        ------
+        ScenarioError
+            If ``width`` or ``height`` is below 1.
+
+        Examples
+        --------
+        >>> GridMap.empty(4, 2)
+        GridMap(4x2, 0 blocked)
+        """
         return cls(np.ones((height, width), dtype=bool), name=name)
 
     @classmethod
     def from_rows(cls, rows: Sequence[str], name: str = "") -> GridMap:
-        """Parse rows of ``.``/``G`` (free) and ``@``/``O``/``T``/``W`` (blocked)."""
+        """Parse rows of ``.``/``G`` (free) and ``@``/``O``/``T``/``W`` (blocked).
+
+        Parameters
+        ----------
+        rows : sequence of str
+            Row ``y`` of the map is ``rows[y]``; all rows have the same length.
+        name : str, default ""
+            The map's label.
+
+        Returns
+        -------
+        GridMap
+
+        Raises
+        ------
+        ScenarioError
+            For no rows, rows of different lengths or an unknown character
+            (key ``map.rows``).
+
+        Examples
+        --------
+        >>> GridMap.from_rows([".G", "@T"], name="m")
+        GridMap('m', 2x2, 2 blocked)
+        """
         if not rows:
             raise ScenarioError("expected at least one row", key="map.rows", value=[])
         width = len(rows[0])
@@ -111,4 +206,18 @@ class GridMap:
         return cls(free, name=name)
 
     def to_rows(self) -> list[str]:
+        """The map as rows of ``.`` (free) and ``@`` (blocked).
+
+        Returns
+        -------
+        list of str
+            One string per row, ``y = 0`` first; the inverse of :meth:`from_rows`
+            up to the choice of characters (``G`` reads back as ``.``, ``O``/``T``/``W``
+            as ``@``).
+
+        Examples
+        --------
+        >>> GridMap.from_rows(["G.", "@T"]).to_rows()
+        ['..', '@@']
+        """
         return ["".join("." if f else "@" for f in row) for row in self.free]

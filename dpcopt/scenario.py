@@ -57,7 +57,25 @@ MAX_CELLS = 4_000_000
 
 @dataclass(frozen=True)
 class Agent:
-    """A vehicle with a name, a start cell and a goal cell."""
+    """A vehicle with a name, a start cell and a goal cell.
+
+    Attributes
+    ----------
+    name : str
+        Unique within a scenario (checked by :class:`Scenario`, not here).
+    start, goal : (int, int)
+        Cells ``(x, y)``; lists and integer arrays are converted to tuples of int.
+
+    Raises
+    ------
+    ScenarioError
+        If ``start`` or ``goal`` is not two integers (key ``start`` / ``goal``).
+
+    Examples
+    --------
+    >>> Agent("a", [0, 1], (2, 3))
+    Agent(name='a', start=(0, 1), goal=(2, 3))
+    """
 
     name: str
     start: Cell
@@ -69,6 +87,34 @@ class Agent:
 
 
 def as_cell(value: Any, key: str) -> Cell:
+    """Check and convert a cell given as two integers.
+
+    Parameters
+    ----------
+    value : object
+        A list, tuple or array of exactly two integers (not bools).
+    key : str
+        The key to name in the error message.
+
+    Returns
+    -------
+    (int, int)
+        ``(x, y)`` as Python ints.
+
+    Raises
+    ------
+    ScenarioError
+        If ``value`` is not two integers.
+
+    Examples
+    --------
+    >>> as_cell([3, 4], "start")
+    (3, 4)
+    >>> as_cell([3.0, 4], "start")
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.ScenarioError: start: expected a cell [x, y] of two integers (got [3.0, 4])
+    """
     if (
         isinstance(value, (list, tuple, np.ndarray))
         and len(value) == 2
@@ -84,6 +130,23 @@ class CommunicationWindow:
 
     ``last`` is inclusive. ``None`` means "until the horizon", which is how a
     scenario without a schedule (plain ``pairs``) is represented.
+
+    Attributes
+    ----------
+    first : int
+        First step of the window.
+    last : int or None
+        Last step (inclusive), or ``None`` for "until the horizon".
+    pairs : tuple of (int, int)
+        Agent index pairs ``(k, l)`` that must stay within ``distance``.
+    distance : float
+        ``pi``, in cells (Euclidean); checked ``> 0`` by :class:`Scenario`.
+
+    Examples
+    --------
+    >>> w = CommunicationWindow(first=2, last=4, pairs=((0, 1),), distance=3.0)
+    >>> [t for t in range(6) if w.active(t)]
+    [2, 3, 4]
     """
 
     first: int
@@ -92,6 +155,23 @@ class CommunicationWindow:
     distance: float
 
     def active(self, t: int) -> bool:
+        """Whether the window applies at step ``t``.
+
+        Parameters
+        ----------
+        t : int
+            A step.
+
+        Returns
+        -------
+        bool
+            ``first <= t <= last`` (no upper bound when ``last`` is None).
+
+        Examples
+        --------
+        >>> CommunicationWindow(1, None, (), 1.0).active(1000)
+        True
+        """
         return self.first <= t and (self.last is None or t <= self.last)
 
 
@@ -114,13 +194,37 @@ class Scenario:
     separation : float
         ``r``; 0 means no separation constraint.
     separation_check : {"motion", "steps"}
+        ``motion`` (default): separation along the straight-line motion
+        between steps; ``steps``: at the steps only, plus no two agents
+        swapping cells (SCENARIO.md).
     communication : tuple of CommunicationWindow
         Empty: no communication constraint.
     control : mapping or None
-        The raw ``control:`` section, validated by :mod:`dpcopt.control`.
+        The raw ``control:`` section, validated by :mod:`dpcopt.control`;
+        stored as a read-only mapping, ignored by ``==``.
+    name : str, default ""
+        A label for reports.
+    source : str or None
+        Where the scenario came from (a file path), if anywhere.
     files : tuple of str
         Every file the scenario was read from (itself, its map, its ``.scen``),
-        so that the CLI never writes over one of them.
+        so that the CLI never writes over one of them; ignored by ``==``.
+
+    Raises
+    ------
+    ScenarioError
+        For a bad option, agent or communication window, naming the scenario
+        key (``moves``, ``agents[1].goal``, ``constraints.communication``, ...).
+
+    Examples
+    --------
+    >>> s = Scenario(grid=GridMap.empty(3, 3), agents=(Agent("a", (0, 0), (2, 2)),), moves=4)
+    >>> s.num_agents, s.horizon, s.agent_names
+    (1, None, ('a',))
+    >>> Scenario(grid=GridMap.empty(3, 3), agents=(Agent("a", (0, 0), (5, 5)),))
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.ScenarioError: agents[0].goal: off the 3x3 map (got [5, 5])
     """
 
     grid: GridMap
@@ -279,6 +383,30 @@ class Scenario:
         return tuple(a.name for a in self.agents)
 
     def index_of(self, name: str) -> int:
+        """The index of the agent called ``name``.
+
+        Parameters
+        ----------
+        name : str
+            An agent's name.
+
+        Returns
+        -------
+        int
+            Its position in :attr:`agents`.
+
+        Raises
+        ------
+        KeyError
+            If no agent has that name.
+
+        Examples
+        --------
+        >>> s = Scenario(grid=GridMap.empty(2, 1), agents=(Agent("a", (0, 0), (0, 0)),
+        ...     Agent("b", (1, 0), (1, 0))))
+        >>> s.index_of("b")
+        1
+        """
         for k, a in enumerate(self.agents):
             if a.name == name:
                 return k
@@ -309,6 +437,18 @@ class Scenario:
         The last window of a schedule stays active when ``horizon`` runs past it
         (only possible when the scenario leaves the horizon to the planner).
 
+        Parameters
+        ----------
+        horizon : int
+            ``tau``: the limits cover steps ``0..horizon``.
+
+        Returns
+        -------
+        (horizon + 1, K, K) float array, read-only
+            ``limits[t, k, l]`` is the distance ``pi`` that agents ``k`` and ``l``
+            must keep within at step ``t`` (symmetric in ``k, l``), ``inf`` where
+            no window constrains the pair.
+
         Examples
         --------
         >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (0, 0)),
@@ -330,7 +470,26 @@ class Scenario:
         return limits
 
     def communication_pairs(self, horizon: int) -> list[tuple[int, int, int, float]]:
-        """Every active ``(t, k, l, pi)`` with ``k < l``, in step order."""
+        """Every active ``(t, k, l, pi)`` with ``k < l``, in step order.
+
+        Parameters
+        ----------
+        horizon : int
+            ``tau``: steps ``0..horizon`` are listed.
+
+        Returns
+        -------
+        list of (int, int, int, float)
+            Step ``t``, agents ``k < l`` and their distance limit ``pi``, the
+            finite entries of :meth:`communication_limits`.
+
+        Examples
+        --------
+        >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (0, 0)),
+        ...     Agent("b", (2, 0), (2, 0))), communication=(CommunicationWindow(0, None, ((0, 1),), 2.0),))
+        >>> s.communication_pairs(1)
+        [(0, 0, 1, 2.0), (1, 0, 1, 2.0)]
+        """
         limits = self.communication_limits(horizon)
         t, k, l = np.nonzero(np.isfinite(limits))
         keep = k < l
@@ -340,7 +499,30 @@ class Scenario:
         ]
 
     def with_horizon(self, horizon: int | None) -> Scenario:
-        """The same scenario with another horizon (validated again)."""
+        """The same scenario with another horizon (validated again).
+
+        Parameters
+        ----------
+        horizon : int or None
+            The new ``tau``; ``None`` leaves it to the planner.
+
+        Returns
+        -------
+        Scenario
+            A new value; ``self`` is unchanged.
+
+        Raises
+        ------
+        ScenarioError
+            If the horizon is invalid, or a communication schedule no longer
+            covers steps ``0..horizon`` exactly.
+
+        Examples
+        --------
+        >>> s = Scenario(grid=GridMap.empty(3, 3), agents=(Agent("a", (0, 0), (2, 2)),))
+        >>> s.with_horizon(5).horizon, s.horizon
+        (5, None)
+        """
         return replace(self, horizon=horizon)
 
 
