@@ -91,7 +91,44 @@ def _windowed(
 def time_expanded_graph(
     graph: GridGraph, start: Cell, goal: Cell, horizon: int, *, deadline: Deadline | None = None
 ) -> TimeExpandedGraph:
-    """The pruned time-expanded graph of one agent (``deadline`` checked while building)."""
+    """The pruned time-expanded graph of one agent (``deadline`` checked while building).
+
+    Parameters
+    ----------
+    graph : GridGraph
+        The map's graph (:func:`grid_graph`).
+    start, goal : (int, int)
+        The agent's cells ``(x, y)``; both must be free.
+    horizon : int
+        ``tau``: the graph spans steps ``0..horizon``.
+    deadline : Deadline or None
+        Checked between the levels of the fewest-moves searches (see
+        :meth:`GridGraph.hops_from`).
+
+    Returns
+    -------
+    TimeExpandedGraph
+        Node ``(v, t)`` kept where ``hops(start, v) <= t`` and
+        ``hops(v, goal) <= horizon - t``; empty (``is_empty``) when the goal is
+        not reachable within ``horizon`` moves.
+
+    Raises
+    ------
+    ValueError
+        If ``start`` or ``goal`` is not a free cell.
+    TimeLimitReached
+        If ``deadline`` expires.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import GridMap
+    >>> g = grid_graph(GridMap.empty(3, 1), moves=4)
+    >>> teg = time_expanded_graph(g, (0, 0), (2, 0), horizon=3)
+    >>> [teg.layer(t).tolist() for t in range(4)]
+    [[0], [0, 1], [1, 2], [2]]
+    >>> time_expanded_graph(g, (0, 0), (2, 0), horizon=1).is_empty
+    True
+    """
     s, g = graph.node(start), graph.node(goal)
     hops = graph.hops_from(np.array([s, g]), deadline=deadline)
     return _windowed(graph, s, g, hops[0], hops[1], int(horizon))
@@ -121,6 +158,23 @@ def _agent_hops(
 def agent_moves(scenario: Scenario, *, deadline: Deadline | None = None) -> np.ndarray:
     """``(K,)`` the fewest moves each agent needs alone (``inf`` if its goal is unreachable).
 
+    Parameters
+    ----------
+    scenario : Scenario
+        The problem; its horizon is ignored.
+    deadline : Deadline or None
+        Checked during the fewest-moves searches on large maps.
+
+    Returns
+    -------
+    (K,) float array, read-only
+        Entry ``k`` for agent ``k``, in scenario order.
+
+    Raises
+    ------
+    TimeLimitReached
+        If ``deadline`` expires.
+
     Examples
     --------
     >>> from dpcopt.scenario import Agent, GridMap, Scenario
@@ -134,13 +188,51 @@ def agent_moves(scenario: Scenario, *, deadline: Deadline | None = None) -> np.n
 
 
 def minimum_horizon(scenario: Scenario) -> float:
-    """The fewest steps in which every agent alone can reach its goal (``inf`` if one cannot)."""
+    """The fewest steps in which every agent alone can reach its goal (``inf`` if one cannot).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The problem; its horizon is ignored.
+
+    Returns
+    -------
+    float
+        The largest entry of :func:`agent_moves`: no horizon below it admits a
+        plan.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(5, 2), agents=(Agent("a", (0, 0), (4, 0)),
+    ...     Agent("b", (0, 1), (1, 1))))
+    >>> minimum_horizon(s)
+    4.0
+    """
     _, _, goals, hs, _ = _agent_hops(scenario)
     return float(hs[np.arange(len(goals)), goals].max())
 
 
 def default_horizon(scenario: Scenario, *, deadline: Deadline | None = None) -> int:
     """The scenario's horizon, or ``H0 + max(2, ceil(H0 / 4))`` (see the module docstring).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The problem; a set ``horizon`` is returned as is.
+    deadline : Deadline or None
+        Checked during the fewest-moves searches on large maps.
+
+    Returns
+    -------
+    int
+        ``H0`` is the largest finite :func:`agent_moves` (0 if no agent can
+        reach its goal): agents that cannot are left out, not ``inf``.
+
+    Raises
+    ------
+    TimeLimitReached
+        If ``deadline`` expires.
 
     Examples
     --------
@@ -163,10 +255,33 @@ def time_expanded_graphs(
 ) -> tuple[TimeExpandedGraph, ...]:
     """Every agent's pruned time-expanded graph at ``horizon`` (default: :func:`default_horizon`).
 
+    Parameters
+    ----------
+    scenario : Scenario
+        The problem.
+    horizon : int or None
+        ``tau``; ``None`` uses :func:`default_horizon` (the scenario's own
+        horizon when it sets one).
+    deadline : Deadline or None
+        Checked between agents and during the searches.
+
+    Returns
+    -------
+    tuple of TimeExpandedGraph
+        One per agent, in scenario order, all sharing one :class:`GridGraph`.
+
     Raises
     ------
     TimeLimitReached
         ``deadline`` ran out while the graphs were being built.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
+    ...     Agent("b", (0, 1), (0, 1))), moves=4)
+    >>> [teg.horizon for teg in time_expanded_graphs(s)], time_expanded_graphs(s, 2)[0].num_nodes
+    ([4, 4], 3)
     """
     tau = default_horizon(scenario) if horizon is None else int(horizon)
     graph, starts, goals, hs, hg = _agent_hops(scenario, deadline)
@@ -183,6 +298,25 @@ def shortest_path_costs(scenario: Scenario) -> np.ndarray:
 
     Under ``distance`` it is the Euclidean shortest path length; under ``time``
     the fewest moves. Their sum bounds the optimum below at every horizon.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The problem; its ``cost`` rule picks the metric, its horizon is ignored.
+
+    Returns
+    -------
+    (K,) float array
+        Entry ``k`` for agent ``k``, in scenario order.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 3), agents=(Agent("a", (0, 0), (2, 2)),))
+    >>> shortest_path_costs(s).round(3).tolist()
+    [2.828]
+    >>> shortest_path_costs(Scenario(grid=s.grid, agents=s.agents, cost="time")).tolist()
+    [2.0]
     """
     graph = grid_graph(scenario.grid, scenario.moves)
     starts = graph.nodes(scenario.starts)

@@ -29,6 +29,40 @@ class TimeExpandedGraph:
     with the map. A dense ``(tau + 1, N)`` table can be given instead (the 5th
     argument, e.g. a graph trimmed further); :attr:`reach` builds the dense
     table on demand for the callers that index it.
+
+    Usually built by :func:`dpcopt.graph.time_expanded_graph`.
+
+    Parameters
+    ----------
+    graph : GridGraph
+        The map's graph.
+    horizon : int
+        ``tau``: steps ``0..horizon``.
+    start, goal : int
+        The agent's start and goal nodes.
+    dense : (horizon + 1, N) bool array_like or None
+        ``dense[t, v]``: node ``(v, t)`` is kept. When given, ``window``,
+        ``earliest`` and ``latest`` are derived from it (and any passed are
+        replaced).
+    window : (W,) int array or None
+        The nodes used at some step.
+    earliest, latest : (W,) int arrays or None
+        Node ``window[i]`` is kept at steps ``earliest[i] <= t <= latest[i]``.
+
+    Raises
+    ------
+    ValueError
+        If ``dense`` has the wrong shape, or neither ``dense`` nor all three of
+        ``window``, ``earliest`` and ``latest`` are given.
+
+    Examples
+    --------
+    >>> from dpcopt.graph import grid_graph
+    >>> from dpcopt.scenario import GridMap
+    >>> g = grid_graph(GridMap.empty(3, 1), moves=4)
+    >>> teg = TimeExpandedGraph(g, 2, 0, 2, [[1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    >>> teg.window.tolist(), teg.earliest.tolist(), teg.latest.tolist(), teg.num_edges
+    ([0, 1, 2], [0, 1, 2], [0, 1, 2], 2)
     """
 
     graph: GridGraph
@@ -79,13 +113,51 @@ class TimeExpandedGraph:
         return (self.earliest <= t) & (t <= self.latest)
 
     def layer(self, t: int) -> np.ndarray:
-        """Nodes kept at step ``t``."""
+        """Nodes kept at step ``t``.
+
+        Parameters
+        ----------
+        t : int
+            A step in ``0..horizon``.
+
+        Returns
+        -------
+        int array
+            Node ids, ascending.
+
+        Examples
+        --------
+        >>> from dpcopt.graph import grid_graph, time_expanded_graph
+        >>> from dpcopt.scenario import GridMap
+        >>> teg = time_expanded_graph(grid_graph(GridMap.empty(3, 1), 4), (0, 0), (2, 0), 3)
+        >>> teg.layer(1).tolist()
+        [0, 1]
+        """
         if self._dense is not None:
             return np.flatnonzero(self._dense[t])
         return self.window[self._active(t)]
 
     def mask(self, t: int) -> np.ndarray:
-        """``(N,)`` bool: the nodes kept at step ``t``."""
+        """``(N,)`` bool: the nodes kept at step ``t``.
+
+        Parameters
+        ----------
+        t : int
+            A step in ``0..horizon``.
+
+        Returns
+        -------
+        (N,) bool array
+            True at the nodes of :meth:`layer`.
+
+        Examples
+        --------
+        >>> from dpcopt.graph import grid_graph, time_expanded_graph
+        >>> from dpcopt.scenario import GridMap
+        >>> teg = time_expanded_graph(grid_graph(GridMap.empty(3, 1), 4), (0, 0), (2, 0), 3)
+        >>> teg.mask(1).tolist()
+        [True, True, False]
+        """
         if self._dense is not None:
             return self._dense[t]
         out = np.zeros(self.graph.num_nodes, dtype=bool)
@@ -103,7 +175,27 @@ class TimeExpandedGraph:
         return self._dense
 
     def edges(self, t: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Edges from step ``t`` to ``t + 1``: arrays ``(src, dst, move)``."""
+        """Edges from step ``t`` to ``t + 1``: arrays ``(src, dst, move)``.
+
+        Parameters
+        ----------
+        t : int
+            A step in ``0..horizon - 1``.
+
+        Returns
+        -------
+        src, dst, move : int arrays of equal length
+            Edge ``i`` goes from node ``src[i]`` at ``t`` to ``dst[i]`` at
+            ``t + 1`` by move index ``move[i]`` (0 is the wait).
+
+        Examples
+        --------
+        >>> from dpcopt.graph import grid_graph, time_expanded_graph
+        >>> from dpcopt.scenario import GridMap
+        >>> teg = time_expanded_graph(grid_graph(GridMap.empty(3, 1), 4), (0, 0), (2, 0), 3)
+        >>> [a.tolist() for a in teg.edges(1)]
+        [[0, 1, 1], [1, 1, 2], [1, 0, 1]]
+        """
         src = self.layer(t)
         nb = self.graph.neighbors[src]
         ok = nb >= 0
@@ -122,7 +214,22 @@ class TimeExpandedGraph:
         return sum(len(self.edges(t)[0]) for t in range(self.horizon))
 
     def to_networkx(self):
-        """A :class:`networkx.DiGraph` with nodes ``((x, y), t)`` and edge ``length``."""
+        """A :class:`networkx.DiGraph` with nodes ``((x, y), t)`` and edge ``length``.
+
+        Returns
+        -------
+        networkx.DiGraph
+            Edges from step ``t`` to ``t + 1``; ``length`` is the move's
+            Euclidean length (0 for a wait).
+
+        Examples
+        --------
+        >>> from dpcopt.graph import grid_graph, time_expanded_graph
+        >>> from dpcopt.scenario import GridMap
+        >>> teg = time_expanded_graph(grid_graph(GridMap.empty(3, 1), 4), (0, 0), (2, 0), 2)
+        >>> sorted(teg.to_networkx().edges(data="length"))
+        [(((0, 0), 0), ((1, 0), 1), 1.0), (((1, 0), 1), ((2, 0), 2), 1.0)]
+        """
         import networkx as nx
 
         g = nx.DiGraph()
