@@ -20,7 +20,26 @@ __all__ = ["ScenRow", "parse_map", "read_map", "parse_scen", "read_scen"]
 
 @dataclass(frozen=True)
 class ScenRow:
-    """One agent of a ``.scen`` file."""
+    """One agent of a ``.scen`` file.
+
+    Attributes
+    ----------
+    line : int
+        Its 1-based line number in the file.
+    map_name : str
+        The map file named on the line (field 2).
+    width, height : int
+        The map size the line declares (not checked here).
+    start, goal : (int, int)
+        Cells ``(x, y)``.
+    optimal_length : float
+        The file's optimal single-agent path length (octile distance).
+
+    Examples
+    --------
+    >>> ScenRow(2, "m.map", 8, 8, (1, 2), (3, 4), 2.8).goal
+    (3, 4)
+    """
 
     line: int
     map_name: str
@@ -33,6 +52,27 @@ class ScenRow:
 
 def parse_map(text: str, *, file: str | None = None, name: str = "") -> GridMap:
     """Parse the text of a MovingAI ``.map`` file.
+
+    Parameters
+    ----------
+    text : str
+        The whole file: four header lines, then ``height`` rows of ``width``
+        characters (``.``/``G`` free, ``@``/``O``/``T``/``W`` blocked); trailing
+        blank lines are ignored.
+    file : str or None
+        The file's path, named in error messages.
+    name : str, default ""
+        The map's label (:attr:`GridMap.name`).
+
+    Returns
+    -------
+    GridMap
+
+    Raises
+    ------
+    ScenarioError
+        For a malformed header, more than ``MAX_CELLS`` cells, a wrong number or
+        length of rows, or an unknown character (key ``map``, with the line).
 
     Examples
     --------
@@ -78,13 +118,60 @@ def parse_map(text: str, *, file: str | None = None, name: str = "") -> GridMap:
 
 
 def read_map(path: str | Path) -> GridMap:
-    """Read a MovingAI ``.map`` file."""
+    """Read a MovingAI ``.map`` file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.map`` file.
+
+    Returns
+    -------
+    GridMap
+        Named after the file's stem.
+
+    Raises
+    ------
+    ScenarioError
+        If the file cannot be read (see :func:`dpcopt.readers.read_input_text`,
+        key ``map.file``) or does not parse (:func:`parse_map`).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     p = pathlib.Path(d, "tiny.map")
+    ...     _ = p.write_text("type octile\\nheight 1\\nwidth 2\\nmap\\n.@\\n")
+    ...     read_map(p)
+    GridMap('tiny', 2x1, 1 blocked)
+    """
     path = Path(path)
     return parse_map(read_input_text(path, key="map.file"), file=str(path), name=path.stem)
 
 
 def parse_scen(text: str, *, file: str | None = None) -> list[ScenRow]:
     """Parse the text of a MovingAI ``.scen`` file.
+
+    Parameters
+    ----------
+    text : str
+        The whole file: a ``version`` line, then one agent per line of nine
+        tab-separated fields (bucket, map, width, height, start x, start y,
+        goal x, goal y, optimal length); lines split on any whitespace are
+        accepted too, blank lines are skipped.
+    file : str or None
+        The file's path, named in error messages.
+
+    Returns
+    -------
+    list of ScenRow
+        In file order.
+
+    Raises
+    ------
+    ScenarioError
+        For a missing ``version`` line or a line without nine numeric fields
+        (key ``agents.scen``).
 
     Examples
     --------
@@ -132,6 +219,31 @@ def parse_scen(text: str, *, file: str | None = None) -> list[ScenRow]:
 
 
 def read_scen(path: str | Path) -> list[ScenRow]:
-    """Read a MovingAI ``.scen`` file."""
+    """Read a MovingAI ``.scen`` file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.scen`` file.
+
+    Returns
+    -------
+    list of ScenRow
+
+    Raises
+    ------
+    ScenarioError
+        If the file cannot be read (key ``agents.scen``) or does not parse
+        (:func:`parse_scen`).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     p = pathlib.Path(d, "tiny.scen")
+    ...     _ = p.write_text("version 1\\n0\\ttiny.map\\t2\\t1\\t0\\t0\\t1\\t0\\t1\\n")
+    ...     [(r.line, r.start, r.goal, r.optimal_length) for r in read_scen(p)]
+    [(2, (0, 0), (1, 0), 1.0)]
+    """
     path = Path(path)
     return parse_scen(read_input_text(path, key="agents.scen"), file=str(path))

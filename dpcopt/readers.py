@@ -57,11 +57,18 @@ def read_input_text(
     Parameters
     ----------
     path : str or Path
-    key : str
+        The file to read.
+    key : str, default "file"
         The key that named the file (``map.file``, ``agents.scen``...), for the message.
-    error : type of InputError
+    error : type of InputError, default ScenarioError
         The error raised (``ScenarioError`` for scenario files, ``PlanError`` for plans).
-    max_bytes : int
+    max_bytes : int, default MAX_INPUT_BYTES
+        The largest size accepted, in bytes (64 MiB).
+
+    Returns
+    -------
+    str
+        The decoded text.
 
     Raises
     ------
@@ -117,9 +124,47 @@ _FLOAT_12 = re.compile(
 
 
 class StrictLoader(yaml.SafeLoader):
-    """PyYAML's safe loader with YAML 1.2 floats and no repeated keys."""
+    """PyYAML's safe loader with YAML 1.2 floats and no repeated keys.
+
+    ``1e0`` reads as a float (YAML 1.1 reads it as a string); a key repeated in
+    one mapping is an error naming both lines (``<<`` merges are exempt). Use it
+    through :func:`parse_yaml`.
+
+    Examples
+    --------
+    >>> import yaml
+    >>> yaml.load("r: 1e0", Loader=StrictLoader)
+    {'r': 1.0}
+    """
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        """Build a mapping, refusing a key repeated within it.
+
+        Parameters
+        ----------
+        node : yaml.MappingNode
+            The node being constructed.
+        deep : bool, default False
+            Passed on to :meth:`yaml.SafeLoader.construct_mapping`.
+
+        Returns
+        -------
+        dict
+
+        Raises
+        ------
+        yaml.constructor.ConstructorError
+            For a repeated key, naming the lines of both occurrences.
+
+        Examples
+        --------
+        >>> import yaml
+        >>> yaml.load("a: 1\\na: 2", Loader=StrictLoader)
+        Traceback (most recent call last):
+        ...
+        yaml.constructor.ConstructorError: duplicate key 'a' at lines 1 and 2
+        ...
+        """
         seen: dict[Any, int] = {}
         for key_node, _ in node.value:
             if key_node.tag == "tag:yaml.org,2002:merge":
@@ -146,6 +191,25 @@ StrictLoader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_12, list("-
 
 def parse_yaml(text: str, *, file: str | None = None, key: str = "file") -> Any:
     """Parse YAML with :class:`StrictLoader`; errors name the file and line.
+
+    Parameters
+    ----------
+    text : str
+        The YAML document.
+    file : str or None
+        The file's path, named in error messages.
+    key : str, default "file"
+        The key named in error messages.
+
+    Returns
+    -------
+    object
+        The document: dicts, lists, str, int, float, bool or None.
+
+    Raises
+    ------
+    ScenarioError
+        For a syntax error, a repeated key or nesting too deep for the parser.
 
     Examples
     --------
@@ -226,8 +290,31 @@ def parse_json(
 ) -> Any:
     """Parse JSON, rejecting a key repeated in one object (naming both lines).
 
+    Parameters
+    ----------
+    text : str
+        The JSON document.
+    file : str or None
+        The file's path, named in error messages.
+    key : str, default "file"
+        The key named in error messages.
+    error : type of InputError, default ScenarioError
+        The error raised.
+
+    Returns
+    -------
+    object
+        The document as :func:`json.loads` returns it.
+
+    Raises
+    ------
+    InputError
+        ``error``, for a syntax error, a repeated key or nesting too deep.
+
     Examples
     --------
+    >>> parse_json('{"moves": 4, "cost": "time"}')
+    {'moves': 4, 'cost': 'time'}
     >>> parse_json('{"moves": 4,\\n "moves": 8}', file="s.json")
     Traceback (most recent call last):
     ...
