@@ -26,7 +26,35 @@ LISTED_DEFAULTS = {"moves": 8, "cost": "distance", "separation": 0.0, "separatio
 
 
 def read_structured(path: str | Path, *, key: str = "file") -> Any:
-    """Parse a YAML or JSON file (see :mod:`dpcopt.readers`); errors name the file and line."""
+    """Parse a YAML or JSON file (see :mod:`dpcopt.readers`); errors name the file and line.
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.json`` file is parsed as JSON (case-insensitive suffix), any other
+        as YAML.
+    key : str, default "file"
+        The key named in error messages.
+
+    Returns
+    -------
+    object
+        The parsed document (for a scenario: a mapping).
+
+    Raises
+    ------
+    ScenarioError
+        If the file cannot be read or does not parse (a repeated key included).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     p = pathlib.Path(d, "x.json")
+    ...     _ = p.write_text('{"moves": 4}')
+    ...     read_structured(p)
+    {'moves': 4}
+    """
     path = Path(path)
     text = read_input_text(path, key=key)
     if path.suffix.lower() == ".json":
@@ -37,12 +65,32 @@ def read_structured(path: str | Path, *, key: str = "file") -> Any:
 def load_scenario(path: str | Path) -> Scenario:
     """Load a scenario file (``.yaml``, ``.yml`` or ``.json``).
 
+    Parameters
+    ----------
+    path : str or Path
+        The scenario file (format: ``shared/spec/SCENARIO.md``). Relative
+        ``map.file`` and ``agents.scen`` paths in it are read relative to its
+        directory.
+
+    Returns
+    -------
+    Scenario
+        With ``source`` set to ``path`` and ``files`` listing every file read.
+
+    Raises
+    ------
+    ScenarioError
+        If the file, its map or its ``.scen`` cannot be read, or a key is
+        unknown, missing or has a bad value (the message names file, key and
+        value).
+
     Examples
     --------
-    >>> import tempfile, os
-    >>> d = tempfile.mkdtemp(); p = os.path.join(d, "s.yaml")
-    >>> _ = open(p, "w").write("map: {size: [4, 4]}\\nagents: [{name: a, start: [0, 0], goal: [3, 3]}]\\n")
-    >>> load_scenario(p).agents[0].goal
+    >>> import tempfile, pathlib
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     p = pathlib.Path(d, "s.yaml")
+    ...     _ = p.write_text("map: {size: [4, 4]}\\nagents: [{name: a, start: [0, 0], goal: [3, 3]}]\\n")
+    ...     load_scenario(p).agents[0].goal
     (3, 3)
     """
     path = Path(path)
@@ -53,7 +101,46 @@ def load_scenario(path: str | Path) -> Scenario:
 def scenario_from_mapping(
     data: Any, *, file: str | None = None, base_dir: str | Path | None = None
 ) -> Scenario:
-    """Build a scenario from the parsed contents of a scenario file."""
+    """Build a scenario from the parsed contents of a scenario file.
+
+    Agents read from a MovingAI ``.scen`` take the MAPF defaults (``moves: 4``,
+    ``cost: time``, ``separation: 1``, ``separation_check: steps``); listed
+    agents take ``moves: 8``, ``cost: distance``, no separation, ``motion``.
+
+    Parameters
+    ----------
+    data : object
+        The parsed file: a mapping with the keys of SCENARIO.md (``map`` and
+        ``agents`` required).
+    file : str or None
+        The file it came from: named in errors, stored as ``source`` and in
+        ``files``.
+    base_dir : str or Path or None
+        The directory relative ``map.file`` / ``agents.scen`` paths (and the
+        ``control`` section's files) are read from; ``None``: the current
+        directory.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ScenarioError
+        For an unknown, missing or bad key, or a file it names that cannot be
+        read (the message names the key and value, and ``file`` when given).
+
+    Examples
+    --------
+    >>> s = scenario_from_mapping({"map": {"rows": ["...", ".@."]},
+    ...     "agents": [{"name": "a", "start": [0, 0], "goal": [2, 1]}]})
+    >>> s.moves, s.cost, s.grid.height
+    (8, 'distance', 2)
+    >>> scenario_from_mapping({"map": {"size": [2, 2]}, "agents": [], "mvoes": 4}, file="s.yaml")
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.ScenarioError: s.yaml: mvoes: unknown key (expected one of agents, ...) (got 4)
+    """
     base = Path(base_dir) if base_dir is not None else Path.cwd()
     try:
         return _build(data, file, base)
