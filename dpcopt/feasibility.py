@@ -32,7 +32,23 @@ TOLERANCE = 1e-9  # the contract's tolerance on distances
 
 
 def step_length_bound(moves: int) -> float:
-    """The farthest one agent moves in one step (Euclidean): 1, or sqrt(2) with diagonals."""
+    """The farthest one agent moves in one step (Euclidean): 1, or sqrt(2) with diagonals.
+
+    Parameters
+    ----------
+    moves : {4, 8}
+        The neighbourhood; any value but 8 reads as 4.
+
+    Returns
+    -------
+    float
+        In cells.
+
+    Examples
+    --------
+    >>> step_length_bound(4), round(step_length_bound(8), 4)
+    (1.0, 1.4142)
+    """
     return math.sqrt(2.0) if moves == 8 else 1.0
 
 
@@ -69,7 +85,33 @@ def quick_infeasibility(scenario: Scenario, horizon: int | None = None) -> str |
 
 
 def endpoint_infeasibility(scenario: Scenario, horizon: int | None = None) -> str | None:
-    """The tests of :func:`quick_infeasibility` that read only the endpoints (no search)."""
+    """The tests of :func:`quick_infeasibility` that read only the endpoints (no search).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The problem.
+    horizon : int or None
+        The horizon planned for; ``None`` skips the tests that need it (the
+        step-count bound on an open map, and the communication test at the end
+        of a scheduled window). Unlike :func:`quick_infeasibility`, ``None``
+        does not fall back to ``scenario.horizon``.
+
+    Returns
+    -------
+    str or None
+        The first reason found (separation at the starts and goals,
+        communication, a horizon below the Chebyshev / Manhattan distance), or
+        ``None``.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (1, 0)),
+    ...     Agent("b", (1, 0), (2, 0))), separation=1.5)
+    >>> endpoint_infeasibility(s)
+    "the starts of 'a' and 'b' are 1 apart (at step 0), closer than r = 1.5"
+    """
     return (
         _separation(scenario)
         or _communication(scenario, horizon)
@@ -84,6 +126,33 @@ def reach_infeasibility(
 
     One search per start, the one every method needs for its graphs (cached
     in :mod:`dpcopt.graph`, so the method does not search again).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The problem.
+    horizon : int or None
+        The horizon planned for; ``None`` tests reachability only.
+    deadline : Deadline or None
+        Checked during the searches on large maps.
+
+    Returns
+    -------
+    str or None
+        The reason for the first agent found (unreachable goals before short
+        horizons), or ``None``.
+
+    Raises
+    ------
+    TimeLimitReached
+        If ``deadline`` expires during the search.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.from_rows([".@."]), agents=(Agent("a", (0, 0), (2, 0)),))
+    >>> reach_infeasibility(s)
+    "the goal of agent 'a' is unreachable from its start"
     """
     need = agent_moves(scenario, deadline=deadline)
     names = scenario.agent_names
@@ -191,10 +260,33 @@ def preflight(
     """What the front door checks before any method runs.
 
     Returns :func:`quick_infeasibility`'s reason (the result is then
-    ``infeasible``), or ``None`` (always ``None`` when ``infeasibility`` is False). Before the method allocates anything, the
-    memory estimate of :func:`dpcopt.memory.check_memory` is checked twice:
-    first at a horizon bound read off the endpoints (no search at all, so a
-    hopeless 2000x2000 solve is refused at once), then at the real horizon.
+    ``infeasible``), or ``None`` (always ``None`` when ``infeasibility`` is
+    False). Before the method allocates anything, the memory estimate of
+    :func:`dpcopt.memory.check_memory` is checked twice: first at a horizon
+    bound read off the endpoints (no search at all, so a hopeless 2000x2000
+    solve is refused at once), then at the real horizon.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The problem.
+    method : str
+        The method's name (``dpc``, ``milp``, ``lp``, ...), which picks the
+        memory model (see :func:`dpcopt.memory.estimate_memory`); for ``milp``
+        and ``lp`` the time-expanded graphs are built to count their nodes.
+    memory_limit : float or None
+        The most memory the solve may need, in GB; ``None``: 4 GB.
+    deadline : Deadline or None
+        Checked during the searches on large maps.
+    infeasibility : bool, default True
+        Run the infeasibility tests; False checks memory only.
+
+    Returns
+    -------
+    str or None
+        The reason no valid plan exists, or ``None``. Here the endpoint and
+        reach tests run without a horizon (as with ``horizon=None`` above), so
+        a fixed horizon that is too short is not reported.
 
     Raises
     ------
@@ -203,6 +295,15 @@ def preflight(
     TimeLimitReached
         ``deadline`` ran out while searching a large map (small maps are
         searched in one call that does not check it).
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(4, 1), agents=(Agent("a", (0, 0), (3, 0)),))
+    >>> preflight(s, "dpc") is None
+    True
+    >>> preflight(Scenario(grid=GridMap.from_rows([".@."]), agents=(Agent("a", (0, 0), (2, 0)),)), "dpc")
+    "the goal of agent 'a' is unreachable from its start"
     """
     if memory_limit is not None:
         check_limit(memory_limit)

@@ -26,6 +26,33 @@ def solve_independent(
     ``progress`` is accepted for uniformity; the method is a single pass of
     shortest paths. ``time_limit`` is checked while the graphs are built and at
     every step of the searches: when it runs out the outcome is ``unknown``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The problem; its pairwise constraints are ignored.
+    time_limit : float or None
+        Seconds; ``None``: no limit.
+    progress : bool, default False
+        Ignored (no progress bar).
+
+    Returns
+    -------
+    Outcome
+        ``optimal`` with the paths (``(K, tau + 1, 2)``), ``lower_bound`` the sum
+        of the agents' costs and ``extra["agent_costs"]``: the method's claim,
+        which the front door (:func:`dpcopt.solve`) turns into ``unknown`` when
+        the plan breaks a pairwise constraint. ``infeasible`` when an agent has
+        no path within the horizon (:func:`dpcopt.graph.default_horizon`);
+        ``unknown`` when ``time_limit`` runs out.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),), moves=4)
+    >>> out = solve_independent(s)
+    >>> out.status, out.horizon, out.lower_bound, out.paths[0].tolist()
+    ('optimal', 4, 2.0, [[0, 0], [1, 0], [2, 0], [2, 0], [2, 0]])
     """
     deadline = Deadline(time_limit)
     try:

@@ -44,7 +44,27 @@ GB = 1e9
 
 @dataclass(frozen=True)
 class MemoryEstimate:
-    """An estimate of a solve's peak memory, with what it was computed from."""
+    """An estimate of a solve's peak memory, with what it was computed from.
+
+    Attributes
+    ----------
+    method : str
+        The method priced.
+    bytes : float
+        The estimated peak, in bytes.
+    cells : int
+        The map's free cells ``N``.
+    horizon : int
+        ``tau``.
+    agents : int
+        ``K``.
+
+    Examples
+    --------
+    >>> e = MemoryEstimate("dpc", 2.5e9, 1000, 10, 2)
+    >>> e.gigabytes
+    2.5
+    """
 
     method: str
     bytes: float
@@ -57,6 +77,18 @@ class MemoryEstimate:
         return self.bytes / GB
 
     def describe(self) -> str:
+        """The estimate in words, for error messages.
+
+        Returns
+        -------
+        str
+            The size in GB (3 significant digits) and what it was computed from.
+
+        Examples
+        --------
+        >>> MemoryEstimate("dpc", 2.5e9, 1000, 10, 2).describe()
+        'about 2.5 GB for dpc (1,000 free cells x horizon 10 x 2 agents)'
+        """
         return (
             f"about {self.gigabytes:.3g} GB for {self.method}"
             f" ({self.cells:,} free cells x horizon {self.horizon} x {self.agents} agents)"
@@ -71,12 +103,19 @@ def estimate_memory(
     Parameters
     ----------
     scenario : Scenario
+        The problem (its map, agents, moves and constraints are read).
     method : str
         A method name; unknown methods are priced like ``dpc``.
     horizon : int
+        ``tau``.
     graph_nodes : int, optional
         The number of nodes of all agents' pruned time-expanded graphs, when
         known; otherwise the dense ``agents x (horizon + 1) x cells`` bound.
+        Used for ``milp`` and ``lp`` only.
+
+    Returns
+    -------
+    MemoryEstimate
 
     Examples
     --------
@@ -118,10 +157,34 @@ def check_memory(
 ) -> MemoryEstimate:
     """Refuse a solve whose estimated memory exceeds ``limit_gb`` (default 4 GB).
 
+    Parameters
+    ----------
+    scenario, method, horizon, graph_nodes
+        As for :func:`estimate_memory`.
+    limit_gb : float or None
+        The cap in GB (10^9 bytes); ``None``: :data:`DEFAULT_MEMORY_LIMIT_GB`.
+
+    Returns
+    -------
+    MemoryEstimate
+        The estimate, when it is within the limit.
+
     Raises
     ------
     InputError
-        Naming the estimate, the limit and the option that raises it (exit 2).
+        Naming the estimate, the limit and the option that raises it (exit 2);
+        also for a ``limit_gb`` that is not a finite number > 0.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(10, 10), agents=(Agent("a", (0, 0), (9, 9)),))
+    >>> check_memory(s, "dpc", 12).cells
+    100
+    >>> check_memory(s, "dpc", 12, limit_gb=1e-6)
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.InputError: memory_limit: this solve needs about ... GB for dpc ...
     """
     limit = DEFAULT_MEMORY_LIMIT_GB if limit_gb is None else check_limit(limit_gb)
     est = estimate_memory(scenario, method, horizon, graph_nodes=graph_nodes)
