@@ -32,7 +32,20 @@ __all__ = ["PathSearch", "ScaledEdges", "cheapest_path"]
 
 @dataclass(frozen=True)
 class PathSearch:
-    """A cheapest path: ``nodes[t]`` for ``t = 0..tau`` and its priced cost."""
+    """A cheapest path: ``nodes[t]`` for ``t = 0..tau`` and its priced cost.
+
+    Attributes
+    ----------
+    nodes : (tau + 1,) int array
+        Node ids of the :class:`GridGraph` per step (empty when none was found).
+    cost : float
+        The path's price (move costs plus penalties); ``inf`` when none was found.
+
+    Examples
+    --------
+    >>> PathSearch(np.array([0, 1]), 1.0).found, PathSearch(np.empty(0, int), float("inf")).found
+    (True, False)
+    """
 
     nodes: np.ndarray
     cost: float
@@ -50,6 +63,26 @@ class ScaledEdges:
     amounts added there (an agent's own hinges removed, its per-pair weights).
     The kernel scales one layer at a time, so a best response reads the table
     once instead of copying it.
+
+    Parameters
+    ----------
+    base : (tau, M, N) float array
+        The shared prices, not copied; entry ``[t, m, v]`` is for the move ``m``
+        arriving at node ``v`` at step ``t + 1``.
+    scale : float
+        The factor on ``base``.
+    index : int array
+        Flat positions into ``(tau, M, N)`` (``t * M * N + m * N + v``), in any
+        order; repeats add up.
+    value : float array
+        The amounts added at ``index`` (same length).
+
+    Examples
+    --------
+    >>> base = np.ones((2, 1, 3))
+    >>> e = ScaledEdges(base, 2.0, index=np.array([4, 1, 4]), value=np.array([10.0, 5.0, 1.0]))
+    >>> e.layer(0).tolist(), e.layer(1).tolist()
+    ([[2.0, 7.0, 2.0]], [[2.0, 13.0, 2.0]])
     """
 
     def __init__(self, base: np.ndarray, scale: float, index: np.ndarray, value: np.ndarray):
@@ -62,7 +95,25 @@ class ScaledEdges:
         self._buffer = np.empty((m, n))
 
     def layer(self, t: int) -> np.ndarray:
-        """``(M, N)`` prices of layer ``t`` (a reused buffer: consume before the next call)."""
+        """``(M, N)`` prices of layer ``t`` (a reused buffer: consume before the next call).
+
+        Parameters
+        ----------
+        t : int
+            A step in ``0..tau - 1``: the moves from ``t`` to ``t + 1``.
+
+        Returns
+        -------
+        (M, N) float array
+            ``scale * base[t]`` plus the sparse amounts of that layer; the same
+            buffer on every call, overwritten by the next.
+
+        Examples
+        --------
+        >>> e = ScaledEdges(np.ones((1, 2, 2)), 0.5, index=np.array([3]), value=np.array([1.0]))
+        >>> e.layer(0).tolist()
+        [[0.5, 0.5], [0.5, 1.5]]
+        """
         out = np.multiply(self.base[t], self.scale, out=self._buffer)
         a, b = self.bounds[t], self.bounds[t + 1]
         if b > a:
@@ -70,7 +121,26 @@ class ScaledEdges:
         return out
 
     def column(self, t: int, v: int) -> np.ndarray:
-        """``(M,)`` prices of the moves arriving at node ``v`` at step ``t + 1``."""
+        """``(M,)`` prices of the moves arriving at node ``v`` at step ``t + 1``.
+
+        Parameters
+        ----------
+        t : int
+            A step in ``0..tau - 1``.
+        v : int
+            A node.
+
+        Returns
+        -------
+        (M,) float array
+            Column ``v`` of :meth:`layer` ``(t)``, computed alone (a new array).
+
+        Examples
+        --------
+        >>> e = ScaledEdges(np.ones((1, 2, 2)), 0.5, index=np.array([3]), value=np.array([1.0]))
+        >>> e.column(0, 1).tolist(), e.column(0, 0).tolist()
+        ([0.5, 1.5], [0.5, 0.5])
+        """
         out = self.scale * self.base[t, :, v]
         a, b = self.bounds[t], self.bounds[t + 1]
         local = self.index[a:b] - t * self.layer_size
@@ -95,7 +165,10 @@ def cheapest_path(
     Parameters
     ----------
     teg : TimeExpandedGraph
+        The agent's pruned graph: start, goal, horizon ``tau`` and kept nodes.
     cost_rule : {"distance", "time"}
+        Move costs (:meth:`GridGraph.move_cost`); ``time`` also keeps the
+        "done" state whose waits at the goal are free.
     node_penalty : (tau + 1, N) array, optional
         Added when the path is at node ``v`` at step ``t``.
     edge_penalty : (tau, N, M) array, optional
