@@ -50,6 +50,7 @@ def validate_plan(scenario: Scenario, paths: Any, *, horizon: int | None = None)
     Parameters
     ----------
     scenario : Scenario
+        The problem the plan claims to solve.
     paths : mapping or array_like
         ``name -> sequence of [x, y]``, or an int array ``(K, T+1, 2)`` (or a
         list of paths) in agent order. Malformed paths are violations, not errors.
@@ -71,6 +72,24 @@ def validate_plan(scenario: Scenario, paths: Any, *, horizon: int | None = None)
     further; one with a wrong length is checked on its own (start, goal at its
     last cell, cells, moves) but left out of the pairwise rules, which need
     paths aligned in time.
+
+    Raises
+    ------
+    TypeError
+        If ``scenario`` is not a :class:`Scenario` or ``horizon`` is not an
+        integer.
+    ValueError
+        If ``horizon`` is negative.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.from_rows(["..", ".@"]), agents=(Agent("a", (0, 1), (1, 0)),))
+    >>> check = validate_plan(s, {"a": [[0, 1], [1, 0]]})
+    >>> check.valid, [str(v) for v in check.violations]
+    (False, ['corner: a at t=0: (0, 1) -> (1, 0) cuts the blocked corner (1, 1)'])
+    >>> validate_plan(s, {"a": [[0, 1], [0, 0], [1, 0]]}).cost
+    2.0
     """
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario: expected a Scenario, got {type(scenario).__name__}")
@@ -129,8 +148,25 @@ def plan_cost(scenario: Scenario, paths: Any, rule: str | None = None) -> float:
     smallest T with p(t) = goal for all t >= T (waits at the goal before a later
     departure count).
 
+    Parameters
+    ----------
+    scenario : Scenario
+        The problem (its agents, goals and default rule).
+    paths : mapping or array_like
+        As for :func:`validate_plan`; no rule of the contract is checked, and
+        unknown agents are ignored.
+    rule : {"distance", "time"} or None
+        The cost rule; ``None``: ``scenario.cost``.
+
+    Returns
+    -------
+    float
+        Cells travelled (``distance``) or steps (``time``), summed over agents.
+
     Raises
     ------
+    TypeError
+        If ``scenario`` is not a :class:`Scenario`.
     ValueError
         An unknown rule, an agent missing or malformed, or (``time``) a path
         that does not end at its goal.

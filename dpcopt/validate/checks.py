@@ -46,6 +46,30 @@ def cell_violations(
     ``cells[i]`` is the ``(n_i, 2)`` path of agent ``names[i]``; lengths may
     differ (a wrong length is reported elsewhere, the other rules still apply).
     ``start``/``goal`` violations measure the distance to the required cell.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The map, moves and each agent's start and goal.
+    names : list of str
+        Agents of the scenario (any subset, any order).
+    cells : list of (n_i, 2) int arrays
+        ``cells[i]``: the cells ``(x, y)`` of agent ``names[i]`` per step.
+
+    Returns
+    -------
+    list of Violation
+        ``start``, ``goal``, ``off_map``, ``blocked``, ``move`` and ``corner``
+        violations (grouped by kind in that order, by agent and step within a
+        kind); empty paths are skipped.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.from_rows(["...", ".@."]), agents=(Agent("a", (0, 0), (2, 0)),),
+    ...     moves=4)
+    >>> [str(v) for v in cell_violations(s, ["a"], [np.array([[0, 0], [1, 1], [2, 1]])])]
+    ['goal: a at t=2: at (2, 1), expected its goal (2, 0)', 'blocked: a at t=1: cell (1, 1) is blocked', 'move: a at t=0: (0, 0) -> (1, 1) is not a wait or a 4-neighbour move']
     """
     index = {a.name: k for k, a in enumerate(scenario.agents)}
     free = scenario.grid.free
@@ -128,6 +152,30 @@ def separation_violations(
     (``t -> t+1``) whose closest approach is below ``r``; with a horizon of 0,
     the single step itself. ``steps``: one ``separation`` per pair and step
     closer than ``r``, one ``swap`` per pair and step ``t`` where they trade cells.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Supplies ``separation`` (``r``) and ``separation_check``.
+    names : list of str
+        The agents of ``paths``, in order.
+    paths : (K, T+1, 2) int array
+        Cells ``(x, y)`` per agent and step.
+
+    Returns
+    -------
+    list of Violation
+        ``separation`` violations by step then pair (``value`` the distance or
+        closest approach, ``bound`` ``r``), then ``swap`` violations; empty when
+        ``r`` is 0 (within :data:`TOL`) or there are fewer than two agents.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(2, 1), agents=(Agent("a", (0, 0), (1, 0)),
+    ...     Agent("b", (1, 0), (0, 0))), separation=1.0, separation_check="steps")
+    >>> [str(v) for v in separation_violations(s, ["a", "b"], np.array([[[0, 0], [1, 0]], [[1, 0], [0, 0]]]))]
+    ['swap: a, b at t=0: swap cells (0, 0) <-> (1, 0) between t=0 and t=1']
     """
     r = scenario.separation
     k, n = paths.shape[0], paths.shape[1]
@@ -193,6 +241,28 @@ def communication_limits(scenario: Scenario, horizon: int) -> np.ndarray:
     active on steps ``first..last`` inclusive, ``last = None`` means to the
     horizon, and the last window of a schedule stays active past its end when
     the plan's horizon runs beyond it.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Supplies the agents and communication windows.
+    horizon : int
+        ``tau``: the limits cover steps ``0..horizon``.
+
+    Returns
+    -------
+    (horizon + 1, K, K) float array
+        ``limits[t, k, l]``: the distance ``pi`` agents ``k`` and ``l`` must keep
+        within at step ``t`` (symmetric), ``inf`` where no window applies.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, CommunicationWindow, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (0, 0)),
+    ...     Agent("b", (2, 0), (2, 0))), communication=(CommunicationWindow(0, 0, ((0, 1),), 2.0),
+    ...     CommunicationWindow(1, 1, (), 2.0)), horizon=1)
+    >>> communication_limits(s, 2)[:, 0, 1].tolist()
+    [2.0, inf, inf]
     """
     k = scenario.num_agents
     limits = np.full((horizon + 1, k, k), np.inf)
@@ -214,6 +284,29 @@ def communication_violations(
     """Rule 4: one violation per active pair and step farther apart than pi(t) + TOL.
 
     ``limits`` is ``(T+1, K, K)`` for the agents of ``paths`` (``(K, T+1, 2)``).
+
+    Parameters
+    ----------
+    names : list of str
+        The agents of ``paths``, in order.
+    paths : (K, T+1, 2) int array
+        Cells ``(x, y)`` per agent and step.
+    limits : (T+1, K, K) float array
+        ``pi_kl(t)``, ``inf`` where unconstrained (:func:`communication_limits`);
+        only the upper triangle ``k < l`` is read.
+
+    Returns
+    -------
+    list of Violation
+        ``communication`` violations by step then pair, ``value`` the distance
+        and ``bound`` ``pi``.
+
+    Examples
+    --------
+    >>> limits = np.full((2, 2, 2), 1.5)
+    >>> paths = np.array([[[0, 0], [0, 0]], [[1, 0], [2, 0]]])
+    >>> [str(v) for v in communication_violations(["a", "b"], paths, limits)]
+    ['communication: a, b at t=1: distance 2 > 1.5']
     """
     first, second = np.triu_indices(paths.shape[0], 1)
     bound = limits[:, first, second]  # (T+1, pairs)
@@ -239,7 +332,23 @@ def communication_violations(
 
 
 def distance_cost(cells: list[np.ndarray]) -> float:
-    """Sum over agents of the Euclidean length travelled (waiting is free)."""
+    """Sum over agents of the Euclidean length travelled (waiting is free).
+
+    Parameters
+    ----------
+    cells : list of (n_i, 2) int arrays
+        Each agent's cells per step (lengths may differ).
+
+    Returns
+    -------
+    float
+        In cells; 0.0 when no path has two cells.
+
+    Examples
+    --------
+    >>> distance_cost([np.array([[0, 0], [1, 1], [1, 1]]), np.array([[3, 0], [3, 1]])])
+    2.414213562373095
+    """
     moving = [c for c in cells if len(c) > 1]
     if not moving:
         return 0.0
@@ -256,6 +365,26 @@ def time_cost(cells: list[np.ndarray], goals: np.ndarray) -> float | None:
     """MAPF sum of costs: per agent the smallest T with p(t) = goal for all t >= T.
 
     None when some agent's path does not end at its goal (or is empty).
+
+    Parameters
+    ----------
+    cells : list of (n_i, 2) int arrays
+        Each agent's cells per step (lengths may differ); at least one agent.
+    goals : (K, 2) int array
+        Agent ``k``'s goal ``goals[k]``.
+
+    Returns
+    -------
+    float or None
+        Steps, summed over agents; an agent that never leaves its goal pays 0.
+
+    Examples
+    --------
+    >>> goals = np.array([[1, 0], [2, 0]])
+    >>> time_cost([np.array([[1, 0], [0, 0], [1, 0]]), np.array([[2, 0], [2, 0], [2, 0]])], goals)
+    2.0
+    >>> time_cost([np.array([[0, 0]]), np.array([[2, 0]])], goals) is None
+    True
     """
     if any(len(c) == 0 for c in cells):
         return None

@@ -32,6 +32,22 @@ def parse_paths(scenario: Scenario, paths: Any) -> tuple[list[np.ndarray | None]
     two integers: NaN, infinite, fractional, text, a boolean, a scalar, three
     numbers). ``off_map`` is left to the rules: it means a cell outside the map.
 
+    Parameters
+    ----------
+    scenario : Scenario
+        Supplies the agents' names and order.
+    paths : mapping or array_like
+        ``name -> sequence of [x, y]`` (keys compared as ``str``), or a
+        sequence / array of paths in agent order (extra entries are
+        ``unknown_agent`` violations). Anything else is reported, not raised.
+
+    Returns
+    -------
+    cells : list of (n, 2) int64 array or None
+        One entry per scenario agent, in scenario order.
+    violations : list of Violation
+        What was wrong with the input itself.
+
     Examples
     --------
     >>> from dpcopt.scenario import Agent, GridMap, Scenario

@@ -118,7 +118,18 @@ class Violation:
         return v
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready: ``{"kind", "agents", "step", "value", "bound"}`` (non-finite -> None)."""
+        """JSON-ready: ``{"kind", "agents", "step", "value", "bound"}`` (non-finite -> None).
+
+        Returns
+        -------
+        dict
+            ``agents`` as a list; ``detail`` is left out.
+
+        Examples
+        --------
+        >>> Violation("length", (), None, 3, float("inf")).to_dict()
+        {'kind': 'length', 'agents': [], 'step': None, 'value': 3.0, 'bound': None}
+        """
 
         def clean(x: float | None) -> float | None:
             return x if x is not None and math.isfinite(x) else None
@@ -197,17 +208,64 @@ class PlanCheck:
         return not self.violations
 
     def of_kind(self, kind: str) -> tuple[Violation, ...]:
-        """The violations of one kind (``kind`` must be one of :data:`KINDS`)."""
+        """The violations of one kind (``kind`` must be one of :data:`KINDS`).
+
+        Parameters
+        ----------
+        kind : str
+            One of :data:`KINDS`.
+
+        Returns
+        -------
+        tuple of Violation
+            In the check's order; empty when there are none of that kind.
+
+        Raises
+        ------
+        ValueError
+            If ``kind`` is not one of :data:`KINDS`.
+
+        Examples
+        --------
+        >>> check = PlanCheck((Violation("goal", ("a",), 2, 1.0, 0.0),), 2, None, None, None)
+        >>> len(check.of_kind("goal")), check.of_kind("swap")
+        (1, ())
+        """
         if kind not in KINDS:
             raise ValueError(f"expected one of {', '.join(KINDS)}, got {kind!r}")
         return tuple(v for v in self.violations if v.kind == kind)
 
     def kinds(self) -> set[str]:
-        """The set of kinds present."""
+        """The set of kinds present.
+
+        Returns
+        -------
+        set of str
+            Empty for a valid plan.
+
+        Examples
+        --------
+        >>> PlanCheck((Violation("goal", ("a",), 2, 1.0, 0.0),), 2, None, None, None).kinds()
+        {'goal'}
+        """
         return {v.kind for v in self.violations}
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready summary: valid, horizon, the three costs and the violations."""
+        """JSON-ready summary: valid, horizon, the three costs and the violations.
+
+        Returns
+        -------
+        dict
+            Keys ``valid``, ``horizon``, ``cost``, ``cost_distance``,
+            ``cost_time`` and ``violations`` (a list of :meth:`Violation.to_dict`).
+
+        Examples
+        --------
+        >>> check = PlanCheck((Violation("goal", ("a",), 2, 1.0, 0.0),), 2, None, 3.0, None)
+        >>> d = check.to_dict()
+        >>> d["valid"], d["cost_distance"], d["violations"][0]["kind"]
+        (False, 3.0, 'goal')
+        """
         return {
             "valid": self.valid,
             "horizon": self.horizon,
