@@ -60,6 +60,33 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run one ``dpcopt`` command and return its exit code.
+
+    Parameters
+    ----------
+    argv : sequence of str or None
+        The arguments after ``dpcopt`` (``["solve", "s.yaml"]``); ``None``
+        reads ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The command's own code (0 success, 1 no valid plan or an invalid one);
+        2 for bad input (an :class:`~dpcopt.errors.InputError`, or running out
+        of memory), written to stderr as one line; 0 when stdout is closed
+        early (a broken pipe); 130 when interrupted.
+
+    Raises
+    ------
+    SystemExit
+        From argparse: code 2 for a usage error (one line on stderr), 0 for
+        ``--help`` and ``--version``.
+
+    Examples
+    --------
+    >>> main(["validate", "no-such-scenario.yaml", "no-such-plan.json"])
+    2
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
