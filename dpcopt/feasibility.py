@@ -259,9 +259,9 @@ def preflight(
 ) -> str | None:
     """What the front door checks before any method runs.
 
-    Returns :func:`quick_infeasibility`'s reason (the result is then
-    ``infeasible``), or ``None`` (always ``None`` when ``infeasibility`` is
-    False). Before the method allocates anything, the memory estimate of
+    Returns the reason of the horizon-free tests of
+    :func:`quick_infeasibility` (the result is then ``infeasible``), or
+    ``None`` (always ``None`` when ``infeasibility`` is False). Before the method allocates anything, the memory estimate of
     :func:`dpcopt.memory.check_memory` is checked twice: first at a horizon
     bound read off the endpoints (no search at all, so a hopeless 2000x2000
     solve is refused at once), then at the real horizon.
@@ -284,9 +284,9 @@ def preflight(
     Returns
     -------
     str or None
-        The reason no valid plan exists, or ``None``. Here the endpoint and
-        reach tests run without a horizon (as with ``horizon=None`` above), so
-        a fixed horizon that is too short is not reported.
+        The reason no valid plan exists, or ``None``. The endpoint and reach
+        tests run with ``horizon=None`` even when the scenario fixes one, so a
+        fixed horizon that is too short is left to the method to report.
 
     Raises
     ------

@@ -170,8 +170,9 @@ def parse_scen(text: str, *, file: str | None = None) -> list[ScenRow]:
     Raises
     ------
     ScenarioError
-        For a missing ``version`` line or a line without nine numeric fields
-        (key ``agents.scen``).
+        For a missing ``version`` line, or a line that is not nine fields with
+        integer sizes and coordinates and a numeric length (key
+        ``agents.scen``).
 
     Examples
     --------
