@@ -1,4 +1,4 @@
-"""Lower bounds (issue 12): strength, MAPF at 100 agents, and the exact MILP they speed up.
+"""Lower bounds: strength, MAPF at 100 agents, and the exact MILP they speed up.
 
     python benchmarks/bench_bounds.py --part strength        # examples + generated scenarios
     python benchmarks/bench_bounds.py --part mapf --agents 100 --instances 1 2 3 4 5

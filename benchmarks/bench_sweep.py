@@ -1,4 +1,4 @@
-"""Benchmarks of the Dask sweep engine (issue 11). Not timed tests: numbers to report.
+"""Benchmarks of the Dask sweep engine. Not timed tests: numbers to report.
 
     python benchmarks/bench_sweep.py speedup    # 40 DPC tasks: serial vs --workers 2, back to back
     python benchmarks/bench_sweep.py overhead   # 200 tiny tasks: the engine's cost per task

@@ -1,4 +1,4 @@
-"""DPC's scale machinery against brute force and the dense reference prices (issue 13).
+"""DPC's scale machinery against brute force and the dense reference prices.
 
 - the team's separation table with lazily scaled edges prices exactly what
   :func:`dpcopt.dpc.penalties.penalty_arrays` prices densely;
