@@ -11,6 +11,7 @@ tracking error is ``desired - position`` (:meth:`SimulationResult.tracking_error
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -186,16 +187,15 @@ class SimulationResult:
         """
         return int(np.argmin(np.abs(self.t - time)))
 
-    def plot(self, *, ax=None, **kw):
+    def plot(self, *, ax: Any = None) -> Any:
         """:func:`dpcopt.plotting.plot_simulation` of this run (paths, space-time, errors).
 
         Parameters
         ----------
         ax : sequence of matplotlib.axes.Axes, optional
-            Passed on to :func:`~dpcopt.plotting.plot_simulation`; None: a new figure.
-        **kw
-            Passed on to :func:`~dpcopt.plotting.plot_simulation`, which takes
-            no other keyword today (so any raises ``TypeError``).
+            ``2 + d`` axes (the second one 3-D), a numpy array of them, or None
+            (a new figure): the only option :func:`~dpcopt.plotting.plot_simulation`
+            takes, so the signatures match and a misspelt keyword names itself.
 
         Returns
         -------
@@ -217,4 +217,4 @@ class SimulationResult:
         """
         from dpcopt.plotting.simulation import plot_simulation
 
-        return plot_simulation(self, ax=ax, **kw)
+        return plot_simulation(self, ax=ax)
