@@ -13,6 +13,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 __all__ = ["Panels", "new_axes", "new_figure", "panel_axes", "save_figure"]
 
 
@@ -77,11 +79,29 @@ class Panels:
 def panel_axes(
     ax: Any, names: Sequence[str], make: Any, *, what: str
 ) -> tuple[Any, tuple[Any, ...]]:
-    """``(figure, axes)``: the caller's sequence of ``len(names)`` axes, or ``make()``'s new ones."""
+    """``(figure, axes)``: the caller's ``len(names)`` axes, or ``make()``'s new ones.
+
+    ``ax`` may be a sequence, a :class:`Panels`, or the numpy array of Axes that
+    ``plt.subplots(rows, cols)`` returns (flattened in row-major order).
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> fig, grid = plt.subplots(2, 2)
+    >>> f, axes = panel_axes(grid, "abcd", None, what="demo")
+    >>> f is fig, axes == tuple(grid.flat)
+    (True, True)
+    >>> plt.close(fig)
+    """
     if ax is None:
         fig, axes = make()
         return fig, tuple(axes)
-    axes = tuple(ax) if isinstance(ax, (Sequence, Panels)) else (ax,)
+    if isinstance(ax, (Sequence, Panels)):
+        axes = tuple(ax)
+    elif isinstance(ax, np.ndarray):
+        axes = tuple(ax.flat)
+    else:
+        axes = (ax,)
     if len(axes) != len(names):
         raise ValueError(f"{what} draws {len(names)} panels ({', '.join(names)}): got {len(axes)}")
     return axes[0].figure, axes
