@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from dpcopt.bounds import endpoint_conflict
-from dpcopt.deadline import Deadline
+from dpcopt.deadline import Deadline, TimeLimitReached
 from dpcopt.errors import OptionError
 from dpcopt.graph import default_horizon, time_expanded_graphs
 from dpcopt.result import Outcome
@@ -86,31 +86,33 @@ def solve_lp(
     reason = endpoint_conflict(scenario, tau)
     if reason is not None:  # a cheap proof: no model needed
         return Outcome("infeasible", horizon=tau, message=reason)
-    model = build_model(scenario, tau)
+    try:
+        model = build_model(scenario, tau, deadline=deadline)
+    except TimeLimitReached as stop:
+        return _out_of_time(scenario, tegs, tau, str(stop), {})
     if verbose:
         interface = "highspy"  # HiGHS' log on stderr; cvxpy's verbose output goes to stdout
-    if deadline.expired():
-        run = None
-    else:
-        run = run_highs(
-            model,
-            integral=False,
-            deadline=deadline,
-            interface=interface,
-            progress=progress,
-            verbose=verbose,
-            label="lp",
+    left = deadline.remaining()
+    # Handing the model to HiGHS cannot be interrupted and costs about as much as
+    # building it (4.3 s against 6.3 s at 6.3M columns): do not start what cannot end in time.
+    if left is not None and left < model.build_time:
+        return _out_of_time(
+            scenario,
+            tegs,
+            tau,
+            f"time limit reached: {left:.1f} s left, passing the model to HiGHS takes "
+            f"about as long as its build ({model.build_time:.1f} s)",
+            {"model": model.sizes()},
         )
-    if run is None:
-        _, alone = independent_paths(scenario, tegs)
-        return Outcome(
-            "unknown",
-            lower_bound=float(alone.sum()),
-            horizon=tau,
-            message="time limit reached while building the model",
-            extra={"model": model.sizes()},
-            bound_source="independent",
-        )
+    run = run_highs(
+        model,
+        integral=False,
+        deadline=deadline,
+        interface=interface,
+        progress=progress,
+        verbose=verbose,
+        label="lp",
+    )
     extra = {
         "model": model.sizes(),
         "solve_time": round(run.solve_time, 6),
@@ -125,15 +127,7 @@ def solve_lp(
             extra=extra,
         )
     if run.kind != "optimal" or run.objective is None:
-        _, alone = independent_paths(scenario, tegs)
-        return Outcome(
-            "unknown",
-            lower_bound=float(alone.sum()),
-            horizon=tau,
-            message=message,
-            extra=extra,
-            bound_source="independent",
-        )
+        return _out_of_time(scenario, tegs, tau, message, extra)
     bound = float(math.ceil(run.objective - 1e-6)) if scenario.cost == "time" else run.objective
     extra["lp_value"] = run.objective
     integral = model.is_integral(run.x)
@@ -149,4 +143,17 @@ def solve_lp(
         message=f"the relaxation is fractional ({fractional} variables); {message}",
         extra=extra,
         bound_source="lp",
+    )
+
+
+def _out_of_time(scenario: Scenario, tegs, tau: int, message: str, extra: dict) -> Outcome:
+    """``unknown`` with the independent bound (each agent alone), which costs milliseconds."""
+    _, alone = independent_paths(scenario, tegs)
+    return Outcome(
+        "unknown",
+        lower_bound=float(alone.sum()),
+        horizon=tau,
+        message=message,
+        extra=extra,
+        bound_source="independent",
     )

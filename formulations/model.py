@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from dpcopt.deadline import Deadline
 from dpcopt.graph import (
     GridGraph,
     TimeExpandedGraph,
@@ -135,6 +136,7 @@ def build_model(
     *,
     caps: np.ndarray | None = None,
     total: float | None = None,
+    deadline: Deadline | None = None,
 ) -> LinearModel:
     """The exact linear model of ``scenario`` at ``horizon`` (default: the scenario's).
 
@@ -144,6 +146,11 @@ def build_model(
     ``total``, also the row ``cost <= total``.
     Every agent's graph must be non-empty (check with
     :func:`dpcopt.independent.infeasibility_reason` first).
+
+    With ``deadline``, the build stops between its stages (each takes at most
+    a few seconds on 50 agents of a 32x32 map) by raising
+    :class:`dpcopt.deadline.TimeLimitReached`: a build of millions of columns
+    cannot otherwise be interrupted, and would overrun the method's time limit.
     """
     from formulations.budget import capped_graphs
     from formulations.rows import communication_rows, separation_rows
@@ -162,12 +169,18 @@ def build_model(
             f"agent {empty[0]} has no path at horizon {tau}: check infeasibility first"
         )
     graph: GridGraph = tegs[0].graph
-    agents = [_agent_arcs(teg, scenario.cost, ok) for teg, ok in zip(tegs, move_ok)]
+    check = deadline.check if deadline is not None else (lambda stage="": None)
+    agents = []
+    for teg, ok in zip(tegs, move_ok):
+        check("model building (arcs)")
+        agents.append(_agent_arcs(teg, scenario.cost, ok))
     offsets = np.concatenate([[0], np.cumsum([len(a.kind) for a in agents])]).astype(np.int64)
     flows = [_flow_block(a) for a in agents]
+    check("model building (flows)")
     coords, link = _coordinates(agents, offsets, tegs)
     n = coords.occupancy.shape[1]
     n_arcs = int(offsets[-1])
+    check("model building (coordinates)")
     flow_eq = sp.block_diag([f[0] for f in flows], format="csr")
     a_eq = sp.vstack([sp.hstack([flow_eq, sp.csr_matrix((flow_eq.shape[0], n - n_arcs))]), link])
     b_eq = np.concatenate([*(f[1] for f in flows), np.zeros(link.shape[0])])
@@ -178,11 +191,13 @@ def build_model(
         ("communication", communication_rows(scenario, tegs, coords)),
         ("budget", _budget_rows(agents, offsets, n, caps, total)),
     ):
+        check(f"model building ({name} rows)")
         blocks_ub.append(a)
         rhs_ub.append(b)
         blocks[name] = a.shape[0]
     a_ub = sp.vstack([sp.csr_matrix((0, n)), *blocks_ub], format="csr")
     b_ub = np.concatenate([np.zeros(0), *rhs_ub])
+    check("model building (lookups)")
     keys, move_vars, enter_vars, done_vars = _lookups(agents, offsets, graph, tau)
     c = np.zeros(n)
     c[:n_arcs] = np.concatenate([a.cost for a in agents])
