@@ -24,6 +24,7 @@ Examples
 
 from __future__ import annotations
 
+import html
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -146,6 +147,39 @@ class Comparison:
             "rows": [r.to_dict() for r in self.rows],
             "notes": list(self.notes),
         }
+
+    def __repr__(self) -> str:
+        """The table of :func:`comparison_table` under a title line (one row per method).
+
+        Examples
+        --------
+        >>> row = ComparisonRow("milp", "optimal", 10.0, 10.0, 0.0, 0.0, 0.5, 6)
+        >>> Comparison("demo", 6, (row,), 10.0, "milp", notes=("a note",))
+        Comparison of 'demo' at horizon 6:
+        method  status   cost     lower bound  gap    gap to best  time (s)
+        milp    optimal  10.0000  10.0000      0.00%  0.00%        0.50
+        best proved bound at horizon 6: 10.0000 (milp)
+        note: a note
+        """
+        return f"Comparison of {self.scenario!r} at horizon {self.horizon}:\n" + comparison_table(
+            self
+        )
+
+    def _repr_html_(self) -> str:
+        """The same table as HTML for Jupyter: a caption, a header row, the bound and notes below."""
+        head, body, footer = _table_parts(self)
+
+        def row(cells: list[str], tag: str) -> str:
+            return (
+                "<tr>"
+                + "".join(f"<{tag} style='text-align:left'>{html.escape(x)}</{tag}>" for x in cells)
+                + "</tr>"
+            )
+
+        caption = html.escape(f"dpcopt.Comparison: {self.scenario} at horizon {self.horizon}")
+        rows = row(head, "th") + "".join(row(cells, "td") for cells in body)
+        below = "".join(f"<li>{html.escape(line)}</li>" for line in footer)
+        return f"<table><caption>{caption}</caption>{rows}</table><ul>{below}</ul>"
 
 
 def _num(x: Any) -> Any:
@@ -315,11 +349,20 @@ def comparison_table(c: Comparison) -> str:
     method  status  cost  lower bound  gap  gap to best  time (s)
     best proved bound at horizon 4: -
     """
+    head, body, footer = _table_parts(c)
+    lines = [head, *body]
+    widths = [max(len(row[i]) for row in lines) for i in range(len(head))]
+    text = ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in lines]
+    return "\n".join(text + footer)
+
+
+def _table_parts(c: Comparison) -> tuple[list[str], list[list[str]], list[str]]:
+    """Header, one row of cells per method, and the lines below (bound, energy, notes)."""
     energy = any(r.energy is not None for r in c.rows) or c.energy_bound is not None
     head = ["method", "status", "cost", "lower bound", "gap", "gap to best", "time (s)"]
     if energy:
         head.append("energy")
-    lines = [head]
+    body = []
     for r in c.rows:
         cells = [
             r.method,
@@ -332,18 +375,17 @@ def comparison_table(c: Comparison) -> str:
         ]
         if energy:
             cells.append(_f(r.energy))
-        lines.append(cells)
-    widths = [max(len(row[i]) for row in lines) for i in range(len(head))]
-    text = ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in lines]
+        body.append(cells)
+    footer = []
     where = f" ({c.best_bound_method})" if c.best_bound_method else ""
     if any(n.startswith("proved infeasible") for n in c.notes):
-        text.append(f"no plan exists at horizon {c.horizon}: nothing to bound")
+        footer.append(f"no plan exists at horizon {c.horizon}: nothing to bound")
     else:
-        text.append(f"best proved bound at horizon {c.horizon}: {_f(c.best_bound)}{where}")
+        footer.append(f"best proved bound at horizon {c.horizon}: {_f(c.best_bound)}{where}")
     if c.energy_bound is not None:
-        text.append(f"energy bound (qp): {_f(c.energy_bound)}")
-    text.extend(f"note: {n}" for n in c.notes)
-    return "\n".join(text)
+        footer.append(f"energy bound (qp): {_f(c.energy_bound)}")
+    footer.extend(f"note: {n}" for n in c.notes)
+    return head, body, footer
 
 
 def _f(x: float | None) -> str:
