@@ -21,7 +21,36 @@ from __future__ import annotations
 import math
 from typing import Any
 
-__all__ = ["plot_gaps"]
+__all__ = ["gap_text", "plot_gaps"]
+
+
+def gap_text(gap: float) -> str:
+    """A gap (a fraction) in percent, with the digits a small gap needs to not read as 0.
+
+    Parameters
+    ----------
+    gap : float
+        ``(cost - best_bound) / cost``, >= 0.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> [gap_text(g) for g in (0.0, 0.0018, 0.00004, 0.034, 0.25)]
+    ['0%', '0.18%', '0.004%', '3.4%', '25%']
+    """
+    pct = 100.0 * gap
+    if pct == 0.0:
+        return "0%"
+    if pct >= 10.0:
+        return f"{pct:.0f}%"
+    if pct >= 1.0:
+        return f"{pct:.2g}%"
+    if pct >= 0.01:
+        return f"{pct:.2f}%"
+    return f"{pct:.1g}%"  # one significant digit, never "0.00%"
 
 
 def plot_gaps(comparison: Any, *, ax: Any = None, **kw: Any) -> Any:
@@ -39,7 +68,10 @@ def plot_gaps(comparison: Any, *, ax: Any = None, **kw: Any) -> Any:
     Returns
     -------
     matplotlib.axes.Axes
-        The y-axis starts at 0; the legend sits outside the axes, so it hides no marker.
+        The y-axis starts at 0, so bars are honest; above each bar, its status and
+        its gap to the best bound in percent (small gaps keep their digits:
+        ``0.18%``), on a white box over the best-bound line. The legend sits
+        outside the axes, so it hides no marker.
 
     Examples
     --------
@@ -66,16 +98,27 @@ def plot_gaps(comparison: Any, *, ax: Any = None, **kw: Any) -> Any:
     ax.plot(xs, bounds, "v", color="C0", markersize=9, linestyle="none", label="lower bound")
     if c.best_bound is not None:
         ax.axhline(c.best_bound, color="C3", lw=1, ls="--", label="best proved bound")
+    line_z = max((a.get_zorder() for a in (*ax.lines, *ax.patches)), default=2.0)
     for x, r in zip(xs, c.rows):
-        label = r.status if r.gap_to_best is None else f"{r.status}\n{100 * r.gap_to_best:.1f}%"
+        label = r.status if r.gap_to_best is None else f"{r.status}\ngap {gap_text(r.gap_to_best)}"
         top = r.cost if r.cost is not None else (r.lower_bound or 0.0)
+        # Above the bar, clear of the bound's marker, on an opaque box over the
+        # best-bound line: with small gaps all three sit at almost the same height.
         ax.annotate(
-            label, (x, top), textcoords="offset points", xytext=(0, 3), ha="center", fontsize=8
+            label,
+            (x, top),
+            textcoords="offset points",
+            xytext=(0, 7),
+            ha="center",
+            va="bottom",
+            fontsize=9,
+            zorder=line_z + 1,
+            bbox={"boxstyle": "round,pad=0.2", "facecolor": "white", "edgecolor": "none"},
         )
     ax.set_xticks(xs, names)
     finite = [v for v in costs + bounds if not math.isnan(v)]
     top = max(finite) if finite else 1.0
-    ax.set_ylim(0.0, 1.2 * top if top > 0 else 1.0)  # room for the status labels
+    ax.set_ylim(0.0, 1.25 * top if top > 0 else 1.0)  # room for the two-line labels
     ax.set_ylabel("cost")
     ax.set_title(f"{c.scenario or 'scenario'}: cost and bound per method (horizon {c.horizon})")
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
