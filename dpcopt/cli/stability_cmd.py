@@ -15,21 +15,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
-from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
 from dpcopt.cli.figures import save_plot
+from dpcopt.control.stability import ScenarioLoop, scenario_loop
 from dpcopt.errors import InputError
-from dpcopt.formation.stability import PinnedLoopReport, StabilityReport, analyze
-from dpcopt.formation.switching import SwitchingStabilityReport, analyze_switching
-from dpcopt.formation.topology import (
-    SwitchingTopology,
-    Topology,
-    switching_topology_from_scenario,
-    topology_from_scenario,
-)
+from dpcopt.formation.stability import PinnedLoopReport, StabilityReport
+from dpcopt.formation.switching import SwitchingStabilityReport
 from dpcopt.formation.topology_files import load_topology
 from dpcopt.outputs import PLOT_SUFFIXES, check_output
 
@@ -73,50 +65,15 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     return p
 
 
-@dataclass(frozen=True)
-class _Input:
-    topology: Topology | SwitchingTopology
-    gamma: float | None
-    pinning: np.ndarray | None = None
-    source: str = "topology file"
-
-
-def _load(args: argparse.Namespace) -> _Input:
+def _load(args: argparse.Namespace) -> ScenarioLoop:
     """The topology, the gain (``--gamma``, else ``control.gamma``) and the controller's pinning."""
     if (args.scenario is None) == (args.topology is None):
         raise InputError("expected a SCENARIO or --topology FILE, not both or neither", key="input")
     if args.topology is not None:
-        return _Input(load_topology(args.topology), args.gamma)
+        return ScenarioLoop(load_topology(args.topology), args.gamma, None, "topology file")
     from dpcopt.loading import load_scenario
 
-    scenario = load_scenario(args.scenario)
-    if scenario.control is not None:
-        return _control_input(scenario, args.gamma)
-    if scenario.is_scheduled:
-        return _Input(switching_topology_from_scenario(scenario), args.gamma, None, "schedule")
-    return _Input(topology_from_scenario(scenario), args.gamma, None, "communication pairs")
-
-
-def _control_input(scenario: Any, gamma: float | None) -> _Input:
-    """What :mod:`dpcopt.control` runs: its topology, its pinning (the leader's), its gain.
-
-    The section is read by the controller's own parser, so every topology
-    form it accepts is honoured and a bad section is bad input here too. A
-    range topology has no fixed graph: its links at the start positions are
-    analysed.
-    """
-    from dpcopt.control import RangeTopology, config_from_scenario
-
-    cfg = config_from_scenario(scenario)
-    topology = cfg.topology
-    source = "control.topology"
-    if isinstance(topology, RangeTopology):
-        topology = Topology(cfg.names, topology.adjacency(cfg.position))
-        source = "control.topology range, links at the start positions"
-    if gamma is None and "gamma" in scenario.control:
-        gamma = float(cfg.gamma)
-    pinning = np.asarray(cfg.pinning, dtype=float)
-    return _Input(topology, gamma, pinning if np.any(pinning > 0) else None, source)
+    return scenario_loop(load_scenario(args.scenario), gamma=args.gamma)
 
 
 def _fmt(value: float | None) -> str:
@@ -182,7 +139,6 @@ def _switching_lines(s: SwitchingStabilityReport) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     given = _load(args)
-    topology, gamma, pinning = given.topology, given.gamma, given.pinning
     plot = check_output(
         args.plot,
         option="--plot",
@@ -190,15 +146,10 @@ def run(args: argparse.Namespace) -> int:
         force=args.force,
         suffixes=PLOT_SUFFIXES,
     )
-    if isinstance(topology, SwitchingTopology):
-        report: StabilityReport | SwitchingStabilityReport = analyze_switching(
-            topology, gamma=gamma, beta=args.beta, pinning=pinning, numeric=args.numeric
-        )
+    report = given.analyze(beta=args.beta, numeric=args.numeric)
+    if isinstance(report, SwitchingStabilityReport):
         lines = _switching_lines(report)
     else:
-        report = analyze(
-            topology, gamma=gamma, beta=args.beta, pinning=pinning, numeric=args.numeric
-        )
         lines = _summary_lines(report)
     lines.insert(0, f"topology from {given.source}")
     if plot is not None:

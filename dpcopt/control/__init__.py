@@ -26,6 +26,7 @@ __all__ = [
     "PiecewiseLinearReference",
     "RangeTopology",
     "SimulationResult",
+    "analyze_scenario",
     "config_from_scenario",
     "potential",
     "potential_gradient",
@@ -40,6 +41,10 @@ def __getattr__(name: str):
         from dpcopt.control.parse import config_from_scenario
 
         return config_from_scenario
+    if name == "analyze_scenario":
+        from dpcopt.control.stability import analyze_scenario
+
+        return analyze_scenario
     if name == "run_metrics":
         from dpcopt.control.metrics import run_metrics
 
