@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 
+from dpcopt.deadline import TimeLimitReached
 from dpcopt.graph import time_expanded_graphs
 from dpcopt.paths import cheapest_path
 from dpcopt.result import Outcome
@@ -159,8 +160,23 @@ class Search:
         if self.deadline.expired():
             self.state = "limit"
             return
-        model = build_model(self.scenario, self.tau)
-        self._settle(self._solve(model, None), model, math.inf)
+        model = self._build()
+        if model is not None:
+            self._settle(self._solve(model, None), model, math.inf)
+
+    def _build(
+        self, caps: np.ndarray | None = None, total: float | None = None
+    ) -> LinearModel | None:
+        """:func:`build_model` held to the deadline; None (state ``limit``) when it runs out."""
+        try:
+            model = build_model(
+                self.scenario, self.tau, caps=caps, total=total, deadline=self.deadline
+            )
+        except TimeLimitReached:
+            self.state = "limit"
+            return None
+        self.last_build = model.build_time
+        return model
 
     def budget(self) -> None:
         """Visit the possible total costs in increasing order (see the module docstring)."""
@@ -277,8 +293,9 @@ class Search:
                 self.state = "limit"
                 return True
             caps = self.alone + np.array(extra)
-            model = build_model(self.scenario, self.tau, caps=caps, total=self.floor + level)
-            self.last_build = model.build_time
+            model = self._build(caps, self.floor + level)
+            if model is None:
+                return True
             run = self._solve(model, level, any_plan=True)
             if run.kind == "optimal" and run.x is not None:
                 # Lower levels are empty, so this plan costs exactly floor + level.
@@ -304,10 +321,11 @@ class Search:
             top = min(top, self.best_cost - self.floor)
         top = max(top, level)
         caps = self.alone + top
-        model = build_model(self.scenario, self.tau, caps=caps)
-        if model.binding:
-            model = build_model(self.scenario, self.tau, caps=caps, total=self.floor + top)
-        self.last_build = model.build_time
+        model = self._build(caps)
+        if model is not None and model.binding:
+            model = self._build(caps, self.floor + top)
+        if model is None:
+            return None
         run = self._solve(model, top)  # without caps that bind, this is the full model
         if run.kind == "optimal" and run.x is not None:
             bound = run.bound if run.bound is not None else run.objective

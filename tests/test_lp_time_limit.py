@@ -68,3 +68,20 @@ def test_without_a_limit_the_same_scenario_is_solved():
     if r.paths is not None:
         check = dpcopt.validate.validate_plan(SCENARIO, r.paths)
         assert not check.violations and check.cost == pytest.approx(r.cost)
+
+
+@pytest.mark.parametrize("strategy", ["budget", "direct"])
+def test_milp_stops_when_a_build_runs_out_of_time(monkeypatch, strategy):
+    import formulations.search as search
+
+    seen = []
+
+    def out_of_time(*args, deadline, **kwargs):
+        seen.append(deadline)
+        raise TimeLimitReached("time limit of 60 s reached during model building (arcs)")
+
+    monkeypatch.setattr(search, "build_model", out_of_time)
+    r = dpcopt.solve(SCENARIO, method="milp", time_limit=60, warm_start=None, strategy=strategy)
+    assert seen and all(d is not None for d in seen)  # every build is given the deadline
+    assert r.status == "unknown" and r.paths is None and "time limit" in r.message
+    assert r.lower_bound >= _alone() - 1e-9
