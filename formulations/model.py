@@ -175,29 +175,33 @@ def build_model(
         check("model building (arcs)")
         agents.append(_agent_arcs(teg, scenario.cost, ok))
     offsets = np.concatenate([[0], np.cumsum([len(a.kind) for a in agents])]).astype(np.int64)
-    flows = [_flow_block(a) for a in agents]
     check("model building (flows)")
+    flows = [_flow_block(a) for a in agents]
+    check("model building (coordinates)")
     coords, link = _coordinates(agents, offsets, tegs)
     n = coords.occupancy.shape[1]
     n_arcs = int(offsets[-1])
-    check("model building (coordinates)")
+    check("model building (equalities)")
     flow_eq = sp.block_diag([f[0] for f in flows], format="csr")
     a_eq = sp.vstack([sp.hstack([flow_eq, sp.csr_matrix((flow_eq.shape[0], n - n_arcs))]), link])
     b_eq = np.concatenate([*(f[1] for f in flows), np.zeros(link.shape[0])])
+    check("model building (separation rows)")
+    separation = separation_rows(scenario, tegs, coords)
+    check("model building (communication rows)")
+    communication = communication_rows(scenario, tegs, coords)
     blocks_ub, rhs_ub = [], []
     blocks = {"flow": flow_eq.shape[0], "occupancy": link.shape[0]}
     for name, (a, b) in (
-        *separation_rows(scenario, tegs, coords).items(),
-        ("communication", communication_rows(scenario, tegs, coords)),
+        *separation.items(),
+        ("communication", communication),
         ("budget", _budget_rows(agents, offsets, n, caps, total)),
     ):
-        check(f"model building ({name} rows)")
         blocks_ub.append(a)
         rhs_ub.append(b)
         blocks[name] = a.shape[0]
     a_ub = sp.vstack([sp.csr_matrix((0, n)), *blocks_ub], format="csr")
     b_ub = np.concatenate([np.zeros(0), *rhs_ub])
-    check("model building (lookups)")
+    check("model building (lookups)")  # after the stacking of the inequalities
     keys, move_vars, enter_vars, done_vars = _lookups(agents, offsets, graph, tau)
     c = np.zeros(n)
     c[:n_arcs] = np.concatenate([a.cost for a in agents])
