@@ -46,8 +46,29 @@ GRACE = 1.5  # seconds HiGHS gets to honour an interrupt before it is abandoned
 class SolverRun:
     """What came back from HiGHS, before the contract's reading of it.
 
-    ``raw_status`` is HiGHS's model status name (highspy) or cvxpy's status
-    string; ``bound`` is the proved dual bound (MIP) or the LP optimum.
+    Attributes
+    ----------
+    interface : {"highspy", "cvxpy"}
+        How HiGHS was called.
+    raw_status : str
+        HiGHS's model status name (highspy) or cvxpy's status string, mapped to a
+        contract status through :func:`formulations.status.kind_of` (``kind``).
+    x : ndarray or None
+        The primal solution over the model's columns, when there is one.
+    objective : float or None
+        Its objective value.
+    bound : float or None
+        The proved dual bound (MIP) or the LP optimum.
+    solve_time : float
+        Seconds spent in HiGHS.
+    nodes : int or None
+        Branch-and-bound nodes (MIP only).
+
+    Examples
+    --------
+    >>> run = SolverRun("highspy", "Optimal", None, 3.0, 3.0, 0.01)
+    >>> run.kind, run.bound
+    ('optimal', 3.0)
     """
 
     interface: str
@@ -60,6 +81,7 @@ class SolverRun:
 
     @property
     def kind(self) -> str:
+        """The contract's reading of ``raw_status`` (:func:`formulations.status.kind_of`)."""
         return kind_of(self.raw_status)
 
 

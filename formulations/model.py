@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from dpcopt.deadline import Deadline
 from dpcopt.graph import (
     GridGraph,
     TimeExpandedGraph,
@@ -135,6 +136,7 @@ def build_model(
     *,
     caps: np.ndarray | None = None,
     total: float | None = None,
+    deadline: Deadline | None = None,
 ) -> LinearModel:
     """The exact linear model of ``scenario`` at ``horizon`` (default: the scenario's).
 
@@ -156,6 +158,10 @@ def build_model(
         slack is added to each row).
     total : float, optional
         A cap on the team's total cost (also with 1e-7 of slack).
+    deadline : Deadline, optional
+        Checked between the build's stages (each takes at most a few seconds on 50
+        agents of a 32x32 map): a build of millions of columns cannot otherwise be
+        interrupted, and would overrun the method's time limit.
 
     Returns
     -------
@@ -167,6 +173,8 @@ def build_model(
     ------
     ValueError
         If some agent has no path at this horizon (within its cap, with ``caps``).
+    TimeLimitReached
+        ``deadline`` ran out between two stages.
 
     Examples
     --------
@@ -199,20 +207,31 @@ def build_model(
             f"agent {empty[0]} has no path at horizon {tau}: check infeasibility first"
         )
     graph: GridGraph = tegs[0].graph
-    agents = [_agent_arcs(teg, scenario.cost, ok) for teg, ok in zip(tegs, move_ok)]
+    check = deadline.check if deadline is not None else (lambda stage="": None)
+    agents = []
+    for teg, ok in zip(tegs, move_ok):
+        check("model building (arcs)")
+        agents.append(_agent_arcs(teg, scenario.cost, ok))
     offsets = np.concatenate([[0], np.cumsum([len(a.kind) for a in agents])]).astype(np.int64)
+    check("model building (flows)")
     flows = [_flow_block(a) for a in agents]
+    check("model building (coordinates)")
     coords, link = _coordinates(agents, offsets, tegs)
     n = coords.occupancy.shape[1]
     n_arcs = int(offsets[-1])
+    check("model building (equalities)")
     flow_eq = sp.block_diag([f[0] for f in flows], format="csr")
     a_eq = sp.vstack([sp.hstack([flow_eq, sp.csr_matrix((flow_eq.shape[0], n - n_arcs))]), link])
     b_eq = np.concatenate([*(f[1] for f in flows), np.zeros(link.shape[0])])
+    check("model building (separation rows)")
+    separation = separation_rows(scenario, tegs, coords)
+    check("model building (communication rows)")
+    communication = communication_rows(scenario, tegs, coords)
     blocks_ub, rhs_ub = [], []
     blocks = {"flow": flow_eq.shape[0], "occupancy": link.shape[0]}
     for name, (a, b) in (
-        *separation_rows(scenario, tegs, coords).items(),
-        ("communication", communication_rows(scenario, tegs, coords)),
+        *separation.items(),
+        ("communication", communication),
         ("budget", _budget_rows(agents, offsets, n, caps, total)),
     ):
         blocks_ub.append(a)
@@ -220,6 +239,7 @@ def build_model(
         blocks[name] = a.shape[0]
     a_ub = sp.vstack([sp.csr_matrix((0, n)), *blocks_ub], format="csr")
     b_ub = np.concatenate([np.zeros(0), *rhs_ub])
+    check("model building (lookups)")  # after the stacking of the inequalities
     keys, move_vars, enter_vars, done_vars = _lookups(agents, offsets, graph, tau)
     c = np.zeros(n)
     c[:n_arcs] = np.concatenate([a.cost for a in agents])
