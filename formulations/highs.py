@@ -66,7 +66,7 @@ class SolverRun:
 
     Examples
     --------
-    >>> run = SolverRun("highspy", "Optimal", None, 3.0, 3.0, 0.01)
+    >>> run = SolverRun("highspy", "kOptimal", None, 3.0, 3.0, 0.01)
     >>> run.kind, run.bound
     ('optimal', 3.0)
     """
