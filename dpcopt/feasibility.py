@@ -259,9 +259,10 @@ def preflight(
 ) -> str | None:
     """What the front door checks before any method runs.
 
-    Returns the reason of the horizon-free tests of
-    :func:`quick_infeasibility` (the result is then ``infeasible``), or
-    ``None`` (always ``None`` when ``infeasibility`` is False). Before the method allocates anything, the memory estimate of
+    Returns the reason of the tests of :func:`quick_infeasibility` (at the
+    scenario's horizon when it fixes one; the result is then ``infeasible``), or
+    ``None`` (always ``None`` when ``infeasibility`` is False). Before the method
+    allocates anything, the memory estimate of
     :func:`dpcopt.memory.check_memory` is checked twice: first at a horizon
     bound read off the endpoints (no search at all, so a hopeless 2000x2000
     solve is refused at once), then at the real horizon.
@@ -284,9 +285,8 @@ def preflight(
     Returns
     -------
     str or None
-        The reason no valid plan exists, or ``None``. The endpoint and reach
-        tests run with ``horizon=None`` even when the scenario fixes one, so a
-        fixed horizon that is too short is left to the method to report.
+        The reason no valid plan exists, or ``None``. A fixed horizon shorter
+        than some agent's fewest moves is such a reason.
 
     Raises
     ------
@@ -307,7 +307,8 @@ def preflight(
     """
     if memory_limit is not None:
         check_limit(memory_limit)
-    reason = endpoint_infeasibility(scenario) if infeasibility else None
+    fixed = scenario.horizon  # a fixed horizon is part of the problem: check it too
+    reason = endpoint_infeasibility(scenario, fixed) if infeasibility else None
     if reason is not None:
         return reason
     if scenario.horizon is not None:
@@ -317,7 +318,7 @@ def preflight(
         h0 = int((d.max(axis=1) if scenario.moves == 8 else d.sum(axis=1)).max())
         tau = h0 + max(2, math.ceil(h0 / 4))  # default_horizon's rule, at a lower bound of H0
     check_memory(scenario, method, tau, limit_gb=memory_limit)
-    reason = reach_infeasibility(scenario, deadline=deadline) if infeasibility else None
+    reason = reach_infeasibility(scenario, fixed, deadline=deadline) if infeasibility else None
     if reason is not None:
         return reason
     if scenario.horizon is None:

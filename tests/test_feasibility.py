@@ -159,3 +159,10 @@ def test_a_raised_limit_lets_a_solve_through():
     with pytest.raises(InputError, match="memory_limit"):
         dpcopt.solve(s, method="independent", memory_limit=1e-4)
     assert dpcopt.solve(s, method="independent", memory_limit=1.0).status == "optimal"
+
+
+def test_the_front_door_proves_a_too_short_fixed_horizon_before_any_method():
+    s = Scenario(grid=GridMap.empty(6, 1), agents=(Agent("a", (0, 0), (5, 0)),), horizon=3)
+    assert preflight(s, "milp") is not None
+    r = dpcopt.solve(s, method="milp")
+    assert r.status == "infeasible" and "model" not in (r.message or "")
