@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 
 import pytest
 import yaml
@@ -142,3 +143,69 @@ def test_movingai_payload_keeps_the_mapf_conventions(tmp_path):
         20,
     )
     assert "file" not in json.dumps(spec.payload)
+
+
+@pytest.mark.parametrize(
+    ("entry", "key", "words"),
+    [
+        ({"method": "external"}, "methods[1].options.command", ["missing"]),
+        (
+            {"method": "external", "options": {"command": "  "}},
+            "methods[1].options.command",
+            ["non-empty"],
+        ),
+        (
+            {"method": "external", "options": {"command": "x {map}", "format": "json"}},
+            "methods[1].options.format",
+            ["lacam", "'json'"],
+        ),
+        (
+            {"method": "external", "options": {"command": "x {map}", "optimal": "yes"}},
+            "methods[1].options.optimal",
+            ["'yes'"],
+        ),
+        (
+            {"method": "external", "options": {"command": "x {map}", "binary": "lacam"}},
+            "methods[1].options.binary",
+            ["unknown option"],
+        ),
+    ],
+)
+def test_bad_peer_options_exit_2_before_any_task(tmp_path, capsys, entry, key, words):
+    _bad(tmp_path, capsys, _suite(tmp_path, methods=["independent", entry]), key, *words)
+
+
+def test_cbs_without_pymapf_is_bad_input(tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "pymapf", None)  # import pymapf now raises ImportError
+    _bad(tmp_path, capsys, _suite(tmp_path, methods=["cbs"]), "methods[0].method", "pymapf")
+
+
+def test_good_peer_options_load(tmp_path):
+    entry = {"method": "external", "options": {"command": "x {map}", "format": "eecbs"}}
+    suite = load_suite(_suite(tmp_path, methods=[entry]))
+    assert suite.methods[0].options == {"command": "x {map}", "format": "eecbs"}
+
+
+def test_two_sources_of_one_family_get_distinct_stable_ids(tmp_path):
+    chain = {"family": "chain", "agents": 2, "size": [6, 6], "count": 2}
+    other = {"family": "formation", "agents": 2, "size": [6, 6]}
+    suite = load_suite(
+        _suite(
+            tmp_path,
+            methods=["independent"],
+            scenarios=[
+                {"generate": chain},
+                {"generate": other},
+                {"generate": {**chain, "seed": 5}},
+            ],
+        )
+    )
+    ids = [s.id for s in suite.scenarios]
+    assert ids == ["chain-0-0", "chain-0-1", "formation-0", "chain-2-0", "chain-2-1"]
+    assert [s.payload["name"] for s in suite.scenarios] == ids
+    # the two chain sources differ by seed: their scenarios differ too
+    assert suite.scenarios[0].payload != suite.scenarios[3].payload
+    # one source per family: the ids of SUITE.md, unchanged (finished sweeps still resume)
+    single = load_suite(_suite(tmp_path, methods=["independent"], scenarios=[{"generate": chain}]))
+    assert [s.id for s in single.scenarios] == ["chain-0", "chain-1"]
+    assert single.scenarios[0].payload == {**suite.scenarios[0].payload, "name": "chain-0"}

@@ -29,10 +29,19 @@ from typing import Any
 import numpy as np
 
 from dpcopt.bench._proc import die_with_parent
+from dpcopt.errors import OptionError
 from dpcopt.result import Outcome
 from dpcopt.scenario import Scenario
 
-__all__ = ["PEERS", "peer", "peer_options", "solve_cbs", "solve_external", "parse_paths_file"]
+__all__ = [
+    "PEERS",
+    "check_peer_options",
+    "peer",
+    "peer_options",
+    "solve_cbs",
+    "solve_external",
+    "parse_paths_file",
+]
 
 FORMATS = ("lacam", "eecbs")
 
@@ -145,8 +154,9 @@ def solve_external(
 
     Raises
     ------
-    ValueError
-        ``format`` is not one of ``lacam``, ``eecbs``, or ``command`` is empty.
+    OptionError
+        A bad option value (:func:`check_peer_options`): ``command`` empty,
+        ``format`` not one of ``lacam``, ``eecbs``, ``optimal`` not a bool.
     RuntimeError
         The binary cannot be started.
 
@@ -157,14 +167,11 @@ def solve_external(
     >>> solve_external(s).status
     Traceback (most recent call last):
     ...
-    ValueError: command: an external solver needs a command template
+    dpcopt.errors.OptionError: command: an external solver needs a non-empty command template (got '')
     >>> solve_external(s, command="true {map}").message
     'a MAPF solver needs moves 4, cost time, separation_check steps'
     """
-    if format not in FORMATS:
-        raise ValueError(f"format: expected one of {', '.join(FORMATS)}, got {format!r}")
-    if not command:
-        raise ValueError("command: an external solver needs a command template")
+    check_peer_options("external", {"command": command, "format": format, "optimal": optimal})
     reason = _mapf_reason(scenario)
     if reason:
         return Outcome("unknown", message=reason)
@@ -360,3 +367,73 @@ def peer_options(name: str) -> dict[str, Any]:
         for p in sig.parameters.values()
         if p.kind is inspect.Parameter.KEYWORD_ONLY
     }
+
+
+def check_peer_options(name: str, options: dict[str, Any]) -> None:
+    """Check a peer's option values before any task runs; the peers check with it too.
+
+    The one place a peer's options are judged: a suite calls it when it loads
+    (so a bad entry is bad input, exit 2) and :func:`solve_external` calls it
+    on its own arguments. Option names are checked against
+    :func:`peer_options` (``time_limit`` and ``progress`` are the suite's).
+
+    Parameters
+    ----------
+    name : {"cbs", "external"}
+        A key of :data:`PEERS`.
+    options : mapping
+        The options the suite gives the peer.
+
+    Raises
+    ------
+    OptionError
+        ``key`` is the option's name (or ``method`` when the peer cannot run
+        here: ``cbs`` without pymapf): an unknown option, ``external`` without
+        a non-empty ``command`` string, a ``format`` not in :data:`FORMATS`,
+        an ``optimal`` that is not a bool.
+    KeyError
+        ``name`` is not a peer.
+
+    Examples
+    --------
+    >>> check_peer_options("external", {"command": "lacam -m {map}", "format": "eecbs"})
+    >>> check_peer_options("external", {"format": "lacam"})
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.OptionError: command: missing (an external solver needs a command template)
+    >>> check_peer_options("external", {"command": "x", "format": "json"})
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.OptionError: format: expected one of lacam, eecbs (got 'json')
+    """
+    valid = peer_options(name)
+    for k, v in options.items():
+        if k not in valid:
+            raise OptionError(
+                f"unknown option for method {name!r} (valid: {', '.join(sorted(valid))})",
+                key=k,
+                value=v,
+            )
+    try:
+        peer(name)
+    except ImportError as exc:
+        raise OptionError(
+            f"the {name!r} peer cannot run here ({exc}; pip install pymapf, the bench extra)",
+            key="method",
+            value=name,
+        ) from None
+    if name != "external":
+        return
+    if "command" not in options:
+        raise OptionError("missing (an external solver needs a command template)", key="command")
+    command = options["command"]
+    if not isinstance(command, str) or not command.strip():
+        raise OptionError(
+            "an external solver needs a non-empty command template", key="command", value=command
+        )
+    if options.get("format", "lacam") not in FORMATS:
+        raise OptionError(
+            f"expected one of {', '.join(FORMATS)}", key="format", value=options["format"]
+        )
+    if not isinstance(options.get("optimal", False), bool):
+        raise OptionError("expected true or false", key="optimal", value=options["optimal"])

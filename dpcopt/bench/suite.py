@@ -36,6 +36,7 @@ SUITE_KEYS = {"name", "time_limit", "seeds", "scenarios", "methods", "hard_limit
 MOVINGAI_KEYS = {"map", "scens", "counts", "horizon", "moves", "cost", "constraints"}
 SET_BY_SUITE = {"time_limit", "progress", "seed"}
 _NAME = re.compile(r"^[A-Za-z0-9_-]+$")
+_NO_VALUE = object()
 
 
 class SuiteError(InputError):
@@ -85,7 +86,9 @@ class ScenarioSpec:
     id : str
         The ``scenario`` column: the file's path relative to the suite file
         (``files``), ``<scen stem>-k<count>`` (``movingai``) or
-        ``<family>-<index>`` (``generate``); unique in a suite.
+        ``<family>-<index>`` (``generate``; ``<family>-<source>-<index>``
+        when several sources name the family, ``<source>`` the position in
+        ``scenarios``); unique in a suite.
     map : str
         The ``map`` column: the map's name, or ``grid-WxH`` for an unnamed
         grid, ``random-W-H`` for a generated random grid.
@@ -323,7 +326,9 @@ def suite_from_mapping(data: Any, *, file: str | None = None, base_dir: str | Pa
     """
     base = Path(base_dir)
 
-    def bad(key: str, msg: str, value: Any = None) -> SuiteError:
+    def bad(key: str, msg: str, value: Any = _NO_VALUE) -> SuiteError:
+        if value is _NO_VALUE:  # a missing key has no value to show
+            return SuiteError(msg, file=file, key=key)
         return SuiteError(msg, file=file, key=key, value=value)
 
     if not isinstance(data, Mapping):
@@ -405,6 +410,8 @@ def _methods(value: Any, bad) -> list[MethodSpec]:
                     f"unknown option for method {method!r} (valid: {choices})",
                     options[k],
                 )
+        if method in PEERS:
+            _check_peer(method, dict(options), key, bad)
         label = entry.get("label", method)
         if not isinstance(label, str) or not _NAME.match(label):
             raise bad(f"{key}.label", "expected letters, digits, '-' and '_'", label)
@@ -417,11 +424,30 @@ def _methods(value: Any, bad) -> list[MethodSpec]:
     return out
 
 
+def _check_peer(method: str, options: dict[str, Any], key: str, bad) -> None:
+    # The peers' own check (the one a peer runs on its arguments), keyed into the suite file.
+    # dpcopt's methods check their option values only when they run: the front door has no
+    # hook that judges values without a scenario to solve.
+    from dpcopt.bench.peers import check_peer_options
+    from dpcopt.errors import OptionError
+
+    try:
+        check_peer_options(method, options)
+    except OptionError as exc:
+        where = f"{key}.method" if exc.key == "method" else f"{key}.options.{exc.key}"
+        if exc.key == "method":
+            given = method
+        else:
+            given = options.get(exc.key, _NO_VALUE)
+        raise bad(where, exc.reason, given) from None
+
+
 # -- scenarios ------------------------------------------------------------------
 def _scenarios(value: Any, base: Path, file: str | None, bad) -> list[ScenarioSpec]:
     if not isinstance(value, list) or not value:
         raise bad("scenarios", "expected a non-empty list of sources", value)
     out: list[ScenarioSpec] = []
+    repeated = _repeated_families(value)
     for i, src in enumerate(value):
         key = f"scenarios[{i}]"
         if not isinstance(src, Mapping) or len(src) != 1:
@@ -434,7 +460,11 @@ def _scenarios(value: Any, base: Path, file: str | None, bad) -> list[ScenarioSp
         elif kind == "generate":
             from dpcopt.generate import generate_family
 
-            for sid, data in generate_family(body, base_dir=base, file=file):
+            for j, (sid, data) in enumerate(generate_family(body, base_dir=base, file=file)):
+                if body["family"] in repeated:
+                    # a family named by several sources: the source's position keeps ids apart
+                    sid = f"{body['family']}-{i}-{j}"
+                    data = {**data, "name": sid}
                 s = scenario_from_mapping(data, file=file)
                 out.append(ScenarioSpec(sid, _generated_map(body, s), s.num_agents, data))
         else:
@@ -447,6 +477,18 @@ def _scenarios(value: Any, base: Path, file: str | None, bad) -> list[ScenarioSp
             )
         seen.add(s.id)
     return out
+
+
+def _repeated_families(sources: list) -> set[str]:
+    """The families named by more than one ``generate`` source (their ids carry the source)."""
+    seen: list[str] = [
+        src["generate"]["family"]
+        for src in sources
+        if isinstance(src, Mapping)
+        and isinstance(src.get("generate"), Mapping)
+        and isinstance(src["generate"].get("family"), str)
+    ]
+    return {f for f in seen if seen.count(f) > 1}
 
 
 def _generated_map(body: Mapping, s) -> str:
