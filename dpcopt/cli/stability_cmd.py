@@ -6,7 +6,9 @@ accepts; a range topology by its links at the start positions), else its
 communication pairs (undirected; a ``schedule`` gives a switching topology).
 Prints the three gain thresholds of the consensus loop on ``L``, those of the
 pinned loop on ``L + B`` when a leader is pinned, and the verdicts at
-``--gamma`` (see ``docs/stability.md``). Exit code 0 when the analysis ran,
+``--gamma`` (see ``docs/stability.md``). With ``--plan PLAN.json`` the pinning
+is the one ``dpcopt simulate --plan PLAN.json`` runs (every agent with
+``control.plan.followers: paths``). Exit code 0 when the analysis ran,
 whatever the verdict; 2 on bad input.
 """
 
@@ -47,6 +49,11 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("scenario", nargs="?", metavar="SCENARIO", help="scenario file (YAML or JSON)")
     p.add_argument("--topology", metavar="FILE", help="topology file instead of a scenario")
     p.add_argument(
+        "--plan",
+        metavar="PLAN.json",
+        help="analyse the loop dpcopt simulate --plan runs with this plan (its pinning)",
+    )
+    p.add_argument(
         "--gamma",
         type=_gain,
         metavar="G",
@@ -70,10 +77,15 @@ def _load(args: argparse.Namespace) -> ScenarioLoop:
     if (args.scenario is None) == (args.topology is None):
         raise InputError("expected a SCENARIO or --topology FILE, not both or neither", key="input")
     if args.topology is not None:
+        if args.plan is not None:
+            raise InputError("--plan needs a SCENARIO, not --topology", key="--plan")
         return ScenarioLoop(load_topology(args.topology), args.gamma, None, "topology file")
     from dpcopt.loading import load_scenario
+    from dpcopt.plan_io import read_plan
 
-    return scenario_loop(load_scenario(args.scenario), gamma=args.gamma)
+    scenario = load_scenario(args.scenario)
+    plan = None if args.plan is None else read_plan(args.plan, scenario)
+    return scenario_loop(scenario, gamma=args.gamma, plan=plan)
 
 
 def _fmt(value: float | None) -> str:
@@ -137,12 +149,21 @@ def _switching_lines(s: SwitchingStabilityReport) -> list[str]:
     return lines
 
 
+def _sources(given: ScenarioLoop) -> dict[str, str | None]:
+    """The JSON keys that say which loop was analysed."""
+    return {
+        "topology_source": given.source,
+        "pinning_source": given.pinning_source,
+        "pinning_note": given.note,
+    }
+
+
 def run(args: argparse.Namespace) -> int:
     given = _load(args)
     plot = check_output(
         args.plot,
         option="--plot",
-        inputs=[args.scenario, args.topology],
+        inputs=[args.scenario, args.topology, args.plan],
         force=args.force,
         suffixes=PLOT_SUFFIXES,
     )
@@ -151,13 +172,14 @@ def run(args: argparse.Namespace) -> int:
         lines = _switching_lines(report)
     else:
         lines = _summary_lines(report)
-    lines.insert(0, f"topology from {given.source}")
+    head = [f"topology from {given.source}", f"pinning: {given.pinning_source}"]
+    lines[:0] = head + ([] if given.note is None else [f"note: {given.note}"])
     if plot is not None:
         from dpcopt.plotting import plot_stability
 
         save_plot(plot, lambda: plot_stability(report), option="--plot")
     if args.json:
-        print(json.dumps({**report.to_dict(), "topology_source": given.source}))
+        print(json.dumps({**report.to_dict(), **_sources(given)}))
     else:
         print("\n".join(lines))
         if args.plot:
