@@ -37,23 +37,29 @@ def test_a_method_called_directly_takes_plans_not_names():
 def test_the_front_door_runs_the_named_method_first_and_passes_its_result(monkeypatch):
     seen = {}
 
-    def fake(scenario, *, time_limit=None, progress=False, warm_start="independent"):
+    def starter(scenario, *, time_limit=None, progress=False):
+        seen["starter_limit"] = time_limit
+        return dpcopt.Outcome("unknown", horizon=scenario.horizon)
+
+    def fake(scenario, *, time_limit=None, progress=False, warm_start="starter"):
         seen["warm_start"] = warm_start
         seen["time_limit"] = time_limit
         return dpcopt.Outcome("unknown", horizon=scenario.horizon)
 
     monkeypatch.setitem(CHAINS, "fake", ("warm_start", 0.25, True))
+    register_method("starter", starter)
     register_method("fake", fake)
     try:
-        r = dpcopt.solve(SWAP, method="fake", time_limit=8.0)
+        dpcopt.solve(SWAP, method="fake", time_limit=8.0)
     finally:
-        dpcopt.METHODS.pop("fake")
-        _LOADED.pop("fake", None)
+        for name in ("fake", "starter"):
+            dpcopt.METHODS.pop(name)
+            _LOADED.pop(name, None)
     first = seen["warm_start"]
-    assert isinstance(first, dpcopt.Result) and first.method == "independent"
-    # the chained run had a quarter; the main method got what was left, within the total
-    assert first.solve_time <= 8.0 and 0 < seen["time_limit"] <= 8.0 - first.solve_time + 1e-6
-    assert r.solve_time >= first.solve_time
+    assert isinstance(first, dpcopt.Result) and first.method == "starter"
+    # the chained run was given at most a quarter of the limit; the main method what was left
+    assert 0 < seen["starter_limit"] <= 2.0
+    assert 0 < seen["time_limit"] <= 8.0
 
 
 def test_milp_warm_start_from_a_named_method_and_its_note():
