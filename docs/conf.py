@@ -35,6 +35,10 @@ _TOUR.mkdir(exist_ok=True)
 for nb in sorted((REPO / "notebooks").glob("*.ipynb")):
     shutil.copyfile(nb, _TOUR / nb.name)
 
+# autosummary writes api/generated/ anew on every build; pages of names the API no
+# longer lists would otherwise linger and fail the build ("not in any toctree").
+shutil.rmtree(DOCS / "api" / "generated", ignore_errors=True)
+
 nb_execution_mode = "off"
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence", "deflist"]
 myst_heading_anchors = 3
