@@ -24,9 +24,10 @@ import json
 import math
 from dataclasses import dataclass, field
 
-from dpcopt.bounds import BOUND_METHODS, endpoint_conflict, team_bound
+from dpcopt.bounds import BOUND_METHODS, team_bound
 from dpcopt.deadline import Deadline
 from dpcopt.errors import OptionError
+from dpcopt.feasibility import endpoint_infeasibility
 from dpcopt.graph import default_horizon, time_expanded_graphs
 from dpcopt.independent import infeasibility_reason
 from dpcopt.scenario import Scenario
@@ -205,7 +206,7 @@ def lower_bounds(
     deadline = Deadline(time_limit)
     tau = default_horizon(scenario)
     graphs = time_expanded_graphs(scenario, tau)
-    reason = infeasibility_reason(scenario, graphs) or endpoint_conflict(scenario, tau)
+    reason = infeasibility_reason(scenario, graphs) or endpoint_infeasibility(scenario, tau)
     if reason is not None:
         return BoundReport(None, None, {}, deadline.elapsed(), tau, True, reason)
     share = 0.5 if "lp" in methods else 1.0

@@ -23,9 +23,9 @@ import math
 
 import numpy as np
 
-from dpcopt.bounds import endpoint_conflict
 from dpcopt.deadline import Deadline, TimeLimitReached
 from dpcopt.errors import OptionError
+from dpcopt.feasibility import endpoint_infeasibility
 from dpcopt.graph import default_horizon, time_expanded_graphs
 from dpcopt.result import Outcome
 from dpcopt.scenario import Scenario
@@ -83,7 +83,7 @@ def solve_lp(
     reason = infeasibility_reason(scenario, tegs)
     if reason is not None:
         return Outcome("infeasible", horizon=tau, message=reason)
-    reason = endpoint_conflict(scenario, tau)
+    reason = endpoint_infeasibility(scenario, tau)
     if reason is not None:  # a cheap proof: no model needed
         return Outcome("infeasible", horizon=tau, message=reason)
     try:

@@ -32,9 +32,9 @@ from typing import Any
 
 import numpy as np
 
-from dpcopt.bounds import endpoint_conflict
 from dpcopt.deadline import Deadline
 from dpcopt.errors import OptionError
+from dpcopt.feasibility import endpoint_infeasibility
 from dpcopt.graph import default_horizon, time_expanded_graphs
 from dpcopt.plan import Plan
 from dpcopt.result import Outcome, Result
@@ -133,7 +133,7 @@ def solve_milp(
     tau = default_horizon(scenario) if horizon is None else int(horizon)
     tegs = time_expanded_graphs(scenario, tau)
     reason = infeasibility_reason(scenario, tegs)
-    reason = reason or endpoint_conflict(scenario, tau)
+    reason = reason or endpoint_infeasibility(scenario, tau)
     if reason is not None:  # cheap proofs first: no model, no HiGHS
         return Outcome("infeasible", horizon=tau, message=reason, extra={"strategy": strategy})
     _, alone = independent_paths(scenario, tegs)

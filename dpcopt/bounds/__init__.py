@@ -23,6 +23,7 @@ from dpcopt.bounds.combine import vertex_cover_bound
 from dpcopt.bounds.lagrange import LagrangeResult, lagrangian_bound
 from dpcopt.bounds.pair import MAX_PAIR_STATES, PairOptimum, pair_optimum
 from dpcopt.deadline import Deadline
+from dpcopt.feasibility import endpoint_infeasibility
 from dpcopt.graph import TimeExpandedGraph, time_expanded_graphs
 from dpcopt.paths import cheapest_path
 from dpcopt.result import Outcome
@@ -33,7 +34,6 @@ __all__ = [
     "team_bound",
     "pair_bounds",
     "conflicting_pairs",
-    "endpoint_conflict",
     "pair_optimum",
     "PairOptimum",
     "vertex_cover_bound",
@@ -165,47 +165,6 @@ def conflicting_pairs(scenario: Scenario, cells: np.ndarray, horizon: int) -> li
     bad |= (d > np.moveaxis(limits, 0, 2) + TOLERANCE).any(axis=2)
     k, l = np.nonzero(np.triu(bad, 1))
     return list(zip(k.tolist(), l.tolist()))
-
-
-def endpoint_conflict(scenario: Scenario, horizon: int) -> str | None:
-    """Why the fixed starts (``t = 0``) or goals (``t = horizon``) already break a pair rule.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The scenario (starts, goals, separation, communication windows).
-    horizon : int
-        The step at which the agents stand at their goals.
-
-    Returns
-    -------
-    str or None
-        The first violation found, in words (starts before goals), or ``None``.
-
-    Examples
-    --------
-    >>> from dpcopt.scenario import Agent, GridMap, Scenario
-    >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (2, 0)),
-    ...     Agent("b", (1, 0), (0, 0))), moves=4, horizon=4, separation=1.5)
-    >>> endpoint_conflict(s, 4)
-    "the starts of 'a' and 'b' are 1 apart, closer than r = 1.5"
-    """
-    limits = scenario.communication_limits(horizon)
-    r = scenario.separation
-    names = scenario.agent_names
-    for what, cells, t in (("starts", scenario.starts, 0), ("goals", scenario.goals, horizon)):
-        c = np.asarray(cells, dtype=float)
-        d = np.linalg.norm(c[:, None] - c[None, :], axis=-1)
-        for k in range(len(c)):
-            for l in range(k + 1, len(c)):
-                if r > 0 and d[k, l] < r - TOLERANCE:
-                    return f"the {what} of {names[k]!r} and {names[l]!r} are {d[k, l]:.4g} apart, closer than r = {r:g}"
-                if d[k, l] > limits[t, k, l] + TOLERANCE:
-                    return (
-                        f"the {what} of {names[k]!r} and {names[l]!r} are {d[k, l]:.4g} apart at step {t},"
-                        f" beyond the communication distance {limits[t, k, l]:g}"
-                    )
-    return None
 
 
 def pair_bounds(
@@ -376,7 +335,7 @@ def team_bound(
     timed = scenario.cost == "time"
     deltas: dict[tuple[int, int], float] = {}
     skipped = 0
-    if endpoint_conflict(scenario, graphs[0].horizon) is not None:
+    if endpoint_infeasibility(scenario, graphs[0].horizon) is not None:
         bounds["pairs"] = math.inf
     elif "pairs" in methods and len(graphs) > 1:
         cells = np.stack([g.graph.cells[s.nodes] for g, s in zip(graphs, searches)])

@@ -16,6 +16,7 @@ from dpcopt.dpc.penalties import TOLERANCE, pair_violations, penalty_model
 from dpcopt.dpc.repair import repair_step
 from dpcopt.dpc.start import prioritized_paths, priority_order
 from dpcopt.errors import OptionError
+from dpcopt.feasibility import endpoint_infeasibility
 from dpcopt.graph import default_horizon, minimum_horizon, time_expanded_graphs
 from dpcopt.paths import cheapest_path
 from dpcopt.result import Outcome
@@ -311,7 +312,7 @@ def solve_dpc(
     else:
         tau = default_horizon(scenario)
     tegs = time_expanded_graphs(scenario, tau)
-    reason = infeasibility_reason(scenario, tegs) or _endpoint_conflict(scenario, tau)
+    reason = infeasibility_reason(scenario, tegs) or endpoint_infeasibility(scenario, tau)
     if reason is not None:
         return Outcome("infeasible", horizon=tau, message=reason)
     if net is not None:
@@ -482,27 +483,3 @@ def _outcome(
         extra=extra,
         bound_source="independent",
     )
-
-
-def _endpoint_conflict(scenario: Scenario, horizon: int) -> str | None:
-    """A constraint broken at ``t = 0`` by the starts or at ``t = horizon`` by the goals.
-
-    Both are fixed, so such a scenario has no plan at this horizon, nor at any
-    longer one (the last communication window stays active past its end).
-    """
-    r = scenario.separation
-    limits = scenario.communication_limits(horizon)
-    names = scenario.agent_names
-    for what, cells, t in (("starts", scenario.starts, 0), ("goals", scenario.goals, horizon)):
-        d = np.hypot(*(cells[:, None, :] - cells[None, :, :]).transpose(2, 0, 1).astype(float))
-        k_all = len(cells)
-        for k in range(k_all):
-            for l in range(k + 1, k_all):
-                if r > 0 and d[k, l] < r - TOLERANCE:
-                    return f"the {what} of {names[k]!r} and {names[l]!r} are {d[k, l]:.4g} apart, closer than r = {r:g}"
-                if d[k, l] > limits[t, k, l] + TOLERANCE:
-                    return (
-                        f"the {what} of {names[k]!r} and {names[l]!r} are {d[k, l]:.4g} apart at step {t},"
-                        f" beyond the communication distance {limits[t, k, l]:g}"
-                    )
-    return None
