@@ -30,7 +30,7 @@ import numpy as np
 
 from dpcopt.plotting.colors import agent_colors
 from dpcopt.plotting.plan import plan_cells, plot_scenario
-from dpcopt.plotting.simulation import SimulationResult, plot_obstacles
+from dpcopt.plotting.simulation import SimulationLike, plot_obstacles
 from dpcopt.scenario import Scenario
 
 __all__ = ["animate_plan", "animate_simulation"]
@@ -193,7 +193,7 @@ def animate_plan(
 
 
 def animate_simulation(
-    result: SimulationResult,
+    result: SimulationLike,
     path: str | Path,
     *,
     frames: int = 120,
@@ -206,7 +206,7 @@ def animate_simulation(
 
     Parameters
     ----------
-    result : SimulationResult
+    result : SimulationLike
         The run (positions, the leader's desired path, obstacles).
     path : str or Path
         The GIF to write.

@@ -19,7 +19,7 @@ from dpcopt.plotting._figure import Panels, new_axes, new_figure, panel_axes
 from dpcopt.plotting.colors import agent_colors
 
 
-class SimulationResult(Protocol):
+class SimulationLike(Protocol):
     """What the figures read of a :class:`dpcopt.control.result.SimulationResult`.
 
     A protocol, not an import: that class imports this module for ``.plot()``,
@@ -93,7 +93,7 @@ class SimulationResult(Protocol):
 
 
 __all__ = [
-    "SimulationResult",
+    "SimulationLike",
     "plot_trajectories",
     "plot_space_time",
     "plot_tracking_error",
@@ -105,12 +105,12 @@ __all__ = [
 AXIS_NAMES = ("x", "y", "z")
 
 
-def plot_obstacles(result: SimulationResult, *, ax: Any = None) -> Any:
+def plot_obstacles(result: SimulationLike, *, ax: Any = None) -> Any:
     """Discs and boxes of the run's obstacles (their x-y footprint); returns the Axes.
 
     Parameters
     ----------
-    result : SimulationResult
+    result : SimulationLike
         The run; only ``config.obstacles`` is read.
     ax : matplotlib.axes.Axes, optional
         Where to draw; None: a new pyplot figure.
@@ -148,14 +148,14 @@ def plot_obstacles(result: SimulationResult, *, ax: Any = None) -> Any:
     return ax
 
 
-def plot_trajectories(result: SimulationResult, *, ax: Any = None) -> Any:
+def plot_trajectories(result: SimulationLike, *, ax: Any = None) -> Any:
     """True paths in the x-y plane, the leader's desired path dashed, obstacles grey.
 
     Circles mark the starts, squares the ends; the aspect ratio is equal.
 
     Parameters
     ----------
-    result : SimulationResult
+    result : SimulationLike
         The run.
     ax : matplotlib.axes.Axes, optional
         Where to draw; None: a new pyplot figure.
@@ -205,12 +205,12 @@ def plot_trajectories(result: SimulationResult, *, ax: Any = None) -> Any:
     return ax
 
 
-def plot_space_time(result: SimulationResult, *, ax: Any = None) -> Any:
+def plot_space_time(result: SimulationLike, *, ax: Any = None) -> Any:
     """Paths in (x, y, t) on a 3-D axes (a new one when ``ax`` is None).
 
     Parameters
     ----------
-    result : SimulationResult
+    result : SimulationLike
         The run.
     ax : mpl_toolkits.mplot3d.axes3d.Axes3D, optional
         A 3-D axes to draw on; None: a new pyplot figure.
@@ -251,12 +251,12 @@ def plot_space_time(result: SimulationResult, *, ax: Any = None) -> Any:
     return ax
 
 
-def plot_tracking_error(result: SimulationResult, *, ax: Any = None, axis: int = 0) -> Any:
+def plot_tracking_error(result: SimulationLike, *, ax: Any = None, axis: int = 0) -> Any:
     """``e_k = desired - true position`` along ``axis`` (0: x, 1: y, 2: z) against time.
 
     Parameters
     ----------
-    result : SimulationResult
+    result : SimulationLike
         The run.
     ax : matplotlib.axes.Axes, optional
         Where to draw; None: a new pyplot figure.
@@ -307,12 +307,12 @@ def plot_tracking_error(result: SimulationResult, *, ax: Any = None, axis: int =
     return ax
 
 
-def plot_simulation(result: SimulationResult, *, ax: Any = None) -> Panels:
+def plot_simulation(result: SimulationLike, *, ax: Any = None) -> Panels:
     """Trajectories, space-time view and tracking error per axis on one figure.
 
     Parameters
     ----------
-    result : SimulationResult
+    result : SimulationLike
         The run.
     ax : sequence of matplotlib.axes.Axes, optional
         None (a new pyplot figure) or ``2 + d`` axes, the second one 3-D.
