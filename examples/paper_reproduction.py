@@ -115,9 +115,9 @@ def _csv(out: Output, name: str, header: list[str], rows: list[list[Any]]) -> No
 
 def table1(out: Output, case: str, metrics: dict[str, Any]) -> list[list[Any]]:
     with_paper = case == "circle"
-    header = ["agent", "t (s)", "e_x (m)", "e_y (m)"]
+    header = ["agent", "t (s)", "eps_x (m)", "eps_y (m)"]
     if with_paper:
-        header += ["paper e_x (m)", "paper e_y (m)"]
+        header += ["paper eps_x (m)", "paper eps_y (m)"]
     rows = []
     for name, samples in metrics["tracking_error"].items():
         for i, (t, ex, ey) in enumerate(samples):

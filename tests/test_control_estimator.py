@@ -86,7 +86,7 @@ def test_simulated_error_follows_eq_15_and_reaches_the_offset(seed: int, k: int,
     for i, t in enumerate(run.t):
         np.testing.assert_allclose(err[i], estimation_error(lap, e0, t, l0=2.0), atol=1e-7)
     offset = estimation_offset(lap, e0)
-    # Lemma 4: every agent's error tends to w^T e(0)
+    # Lemma 4: every agent's error tends to w^T eta_tilde(0)
     np.testing.assert_allclose(
         estimation_error(lap, e0, 1e4, l0=2.0), np.broadcast_to(offset, (k, d)), atol=1e-9
     )

@@ -89,4 +89,4 @@ def test_three_dimensional_scenario_end_to_end() -> None:
     assert m["breaches"] == 0 and m["obstacle_entries"] == 0
     # b follows a, which follows the leader: no feed-forward, a small lag on the turn
     assert max(abs(v) for v in m["final_tracking_error"]["b"]) < 0.15
-    assert len(m["tracking_error"]["b"][0]) == 4  # t, e_x, e_y, e_z
+    assert len(m["tracking_error"]["b"][0]) == 4  # t, eps_x, eps_y, eps_z

@@ -46,3 +46,32 @@ def test_simulation_protocol_is_not_named_like_the_result():
     assert declared == members
     fields = set(SimulationResult.__dataclass_fields__) | set(dir(SimulationResult))
     assert members <= fields
+
+
+def test_lq_error_is_eq_11s_e_k_from_the_estimate_not_the_tracking_error():
+    """``e_k = eta_kd - eta_hat_k`` (eq. 11); the tracking error ``eps_k`` uses the true position."""
+    import numpy as np
+
+    from dpcopt.control import ControlConfig, Desired, PiecewiseLinearReference, simulate
+    from dpcopt.formation.lq import lq_cost, lq_summary
+    from dpcopt.formation.topology import Topology
+
+    ref = PiecewiseLinearReference.waypoints([(0.0, 0.0)], speed=1.0)
+    run = simulate(
+        ControlConfig(
+            names=("a",),
+            position=[[2.0, 0.0]],
+            estimate=[[2.5, -1.0]],  # one agent, no links: the estimation error stays put
+            desired=Desired(ref, [[0.0, 0.0]]),
+            topology=Topology.complete(("a",)),
+            duration=1.0,
+            step=0.1,
+        )
+    )
+    eps = run.tracking_error()
+    assert np.abs(run.estimation_error()).max() > 0.4
+    e = eps - run.estimation_error()
+    np.testing.assert_allclose(e, run.desired - run.estimate)
+    j = lq_summary(run)["lq_cost"]
+    assert j == lq_cost(run.t, e, run.control)
+    assert abs(j - lq_cost(run.t, eps, run.control)) > 1e-3

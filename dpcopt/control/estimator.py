@@ -5,9 +5,10 @@ velocity::
 
     d eta_hat_k / dt = V_k + l0 sum_l a_kl [ (eta_hat_l - eta_hat_k) - (eta_l - eta_k) ]
 
-so the error ``e = eta_hat - eta`` obeys ``de/dt = -l0 (L kron I) e``, which
+so the error ``eta_tilde = eta_hat - eta`` obeys
+``d eta_tilde/dt = -l0 (L kron I) eta_tilde``, which
 does not depend on the motion. On a graph with a directed spanning tree,
-``e(t) -> 1 w^T e(0)``: every agent ends up with the same offset (Lemma 4,
+``eta_tilde(t) -> 1 w^T eta_tilde(0)``: every agent ends up with the same offset (Lemma 4,
 eq. 9), where ``w`` is the left null vector of ``L`` with ``sum(w) = 1``.
 A leader that no one else informs (the root) imposes its own initial error.
 
@@ -114,7 +115,7 @@ def left_null_vector(laplacian: np.ndarray, *, tol: float = 1e-9) -> np.ndarray:
 
 
 def estimation_offset(laplacian: np.ndarray, initial_error: np.ndarray) -> np.ndarray:
-    """The common limit ``w^T e(0)`` (``(d,)``) of every agent's estimation error.
+    """The common limit ``w^T eta_tilde(0)`` (``(d,)``) of every agent's estimation error.
 
     Parameters
     ----------
@@ -122,12 +123,12 @@ def estimation_offset(laplacian: np.ndarray, initial_error: np.ndarray) -> np.nd
         The Laplacian ``L``, shape ``(K, K)``; its graph must have a directed
         spanning tree.
     initial_error : numpy.ndarray
-        ``e(0) = eta_hat(0) - eta(0)``, shape ``(K, d)`` (m).
+        ``eta_tilde(0) = eta_hat(0) - eta(0)``, shape ``(K, d)`` (m).
 
     Returns
     -------
     numpy.ndarray
-        The offset every ``e_k(t)`` tends to, shape ``(d,)`` (m).
+        The offset every ``eta_tilde_k(t)`` tends to, shape ``(d,)`` (m).
 
     Raises
     ------
@@ -147,14 +148,14 @@ def estimation_offset(laplacian: np.ndarray, initial_error: np.ndarray) -> np.nd
 def estimation_error(
     laplacian: np.ndarray, initial_error: np.ndarray, t: float, *, l0: float
 ) -> np.ndarray:
-    """Closed form ``e(t) = expm(-l0 L t) e(0)`` of eq. (15), ``(K, d)``.
+    """Closed form ``eta_tilde(t) = expm(-l0 L t) eta_tilde(0)`` of eq. (15), ``(K, d)``.
 
     Parameters
     ----------
     laplacian : numpy.ndarray
         The Laplacian ``L``, shape ``(K, K)`` (fixed over ``[0, t]``).
     initial_error : numpy.ndarray
-        ``e(0) = eta_hat(0) - eta(0)``, shape ``(K, d)`` (m).
+        ``eta_tilde(0) = eta_hat(0) - eta(0)``, shape ``(K, d)`` (m).
     t : float
         Time (s).
     l0 : float
@@ -163,7 +164,7 @@ def estimation_error(
     Returns
     -------
     numpy.ndarray
-        ``e(t)``, shape ``(K, d)`` (m).
+        ``eta_tilde(t)``, shape ``(K, d)`` (m).
 
     Examples
     --------

@@ -44,7 +44,7 @@ class RangeTopology:
         Agent indices that use no one's information (their rows of ``A`` are
         0). A scenario's ``topology: {range: ...}`` makes the leader deaf
         unless ``leader_listens``, so that followers cannot drag it off its
-        reference and its estimate roots the estimator (offset ``e_leader(0)``).
+        reference and its estimate roots the estimator (offset ``eta_tilde_leader(0)``).
 
     Raises
     ------

@@ -2,12 +2,14 @@
 
 Definitions (all distances in metres, times in seconds):
 
-- tracking error ``e_k(t) = eta_kd(t) - eta_k(t)``: desired position
+- tracking error ``eps_k(t) = eta_kd(t) - eta_k(t)``: desired position
   (reference + offset) minus true position, per axis (the paper's Table 1);
-- approach time: the first recorded time from which ``max_k ||e_k||`` stays
+  not eq. (11)'s output error ``e_k = eta_kd - eta_hat_k``, which uses the
+  estimate (:mod:`dpcopt.formation.lq`);
+- approach time: the first recorded time from which ``max_k ||eps_k||`` stays
   at or below ``approach_tolerance`` until the end (``None`` if never);
   first arrival: the first recorded time it is at or below the tolerance;
-  formation approach time: the same for the shape error ``e_k - e_leader``;
+  formation approach time: the same for the shape error ``eps_k - eps_leader``;
 - distances between agents are true distances; ``min_distance`` covers every
   integration step (pairs closer than ``R``) and every recorded sample (all
   pairs); the settled window starts at ``settle_time`` (default: the
@@ -16,8 +18,8 @@ Definitions (all distances in metres, times in seconds):
   agent's distance to its nearest neighbour (what a formation's spacing is);
 - breaches: events of a pair closer than ``r``; obstacle breaches: an agent
   closer than ``obstacle_r`` to an obstacle; entries: inside one;
-- estimation error ``eta_hat_k - eta_k``; for a fixed topology with a
-  spanning tree eq. (15) predicts its common limit ``w^T e(0)``.
+- estimation error ``eta_tilde_k = eta_hat_k - eta_k``; for a fixed topology with a
+  spanning tree eq. (15) predicts its common limit ``w^T eta_tilde(0)``.
 """
 
 from __future__ import annotations
@@ -47,7 +49,7 @@ def approach_time(t: np.ndarray, error: np.ndarray, tolerance: float) -> float |
     t : numpy.ndarray
         Sample times (s), shape ``(n,)``, increasing.
     error : numpy.ndarray
-        An error per sample (m), shape ``(n,)`` (e.g. ``max_k ||e_k||``).
+        An error per sample (m), shape ``(n,)`` (e.g. ``max_k ||eps_k||``).
     tolerance : float
         The error at or below which the team counts as arrived (m).
 
@@ -159,7 +161,7 @@ def run_metrics(result: SimulationResult) -> dict[str, Any]:
     Returns
     -------
     dict of str to Any
-        Keys include ``tracking_error`` (per agent ``[t, e_x, e_y(, e_z)]``
+        Keys include ``tracking_error`` (per agent ``[t, eps_x, eps_y(, eps_z)]``
         rows at ``tracking_times``), ``approach_time``, ``min_distance``
         (None for one agent), ``breaches``, ``min_obstacle_clearance`` (None
         without obstacles), the estimation quantities (``gamma_threshold``

@@ -278,7 +278,7 @@ def config_from_scenario(
     for who, x in ini["position"].items():
         position[names.index(who)] = x
     d0 = desired.at(0.0)[0]
-    for who, e in ini["tracking_error"].items():  # e = eta_d - eta  =>  eta = eta_d - e
+    for who, e in ini["tracking_error"].items():  # eps = eta_d - eta  =>  eta = eta_d - eps
         position[names.index(who)] = d0[names.index(who)] - e
     for who, x in ini["velocity"].items():
         velocity[names.index(who)] = x

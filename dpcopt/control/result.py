@@ -120,7 +120,7 @@ class SimulationResult:
         return int(self.position.shape[2])
 
     def tracking_error(self) -> np.ndarray:
-        """``e_k(t) = eta_kd(t) - eta_k(t)``: desired (reference + offset) minus true position.
+        """``eps_k(t) = eta_kd(t) - eta_k(t)``: desired (reference + offset) minus true position.
 
         Returns
         -------
@@ -141,7 +141,7 @@ class SimulationResult:
         return self.desired - self.position
 
     def estimation_error(self) -> np.ndarray:
-        """``eta_hat_k(t) - eta_k(t)``, the estimation error.
+        """``eta_tilde_k(t) = eta_hat_k(t) - eta_k(t)``, the estimation error.
 
         Returns
         -------

@@ -252,7 +252,7 @@ def plot_space_time(result: SimulationLike, *, ax: Any = None) -> Any:
 
 
 def plot_tracking_error(result: SimulationLike, *, ax: Any = None, axis: int = 0) -> Any:
-    """``e_k = desired - true position`` along ``axis`` (0: x, 1: y, 2: z) against time.
+    """``eps_k = desired - true position`` along ``axis`` (0: x, 1: y, 2: z) against time.
 
     Parameters
     ----------

@@ -49,7 +49,7 @@ control:
     f2: [-1.3856, -0.8]
     f3: [1.3856, -0.8]
   initial:
-    tracking_error:         # e_k(0) = desired - true position: the paper's Table 1 at t = 0
+    tracking_error:         # eps_k(0) = desired - true position: the paper's Table 1 at t = 0
       leader: [21.0, 7.0]
       f1: [20.0, 28.0]
       f2: [-19.0, 27.7]
