@@ -94,6 +94,8 @@ def test_hand_computed_trace():
     assert [x["announced"] for x in h] == [0, 0, 0, 2, 2]
     assert [x["decided"] for x in h] == [0, 0, 0, 0, 2]
     assert [x["max_weight"] for x in h] == pytest.approx([0.0, 0.6, 1.2, 1.2, 1.2])
+    assert [x["valid"] for x in h] == [False, False, True, True, True]
+    assert [x["best_cost"] for x in h] == [None, None, 4.0, 4.0, 4.0]
     assert r.extra["agreed"] is True
     assert "agreed" in r.message and "4 rounds" in r.message
 
@@ -107,8 +109,9 @@ def test_same_seed_same_run():
     a, b = _distributed(s, **opts), _distributed(s, **opts)
     assert a.extra["messages"] == b.extra["messages"]
     assert a.paths == b.paths and a.status == b.status
-    strip = [{k: v for k, v in h.items() if k != "time"} for h in a.extra["history"]]
-    assert strip == [{k: v for k, v in h.items() if k != "time"} for h in b.extra["history"]]
+    clocks = ("time", "cpu_time")
+    strip = [{k: v for k, v in h.items() if k not in clocks} for h in a.extra["history"]]
+    assert strip == [{k: v for k, v in h.items() if k not in clocks} for h in b.extra["history"]]
     c = _distributed(s, **{**opts, "seed": 6})
     assert c.extra["messages"] != a.extra["messages"]  # the seed does drive the run
 

@@ -26,8 +26,10 @@ with ``phase`` ``"protocol"``: ``iteration`` and ``round`` (the round),
 ``horizon``, ``cost``, ``violation`` and ``violated_pairs`` of the latest
 paths, ``max_weight`` (over the agents), ``replanned``, ``announced`` and
 ``decided`` (agent counts), the tally so far (``sent``, ``delivered``,
-``lost``, ``bytes``) and ``time``; it has no ``cpu_time``, ``valid`` or
-``best_cost``.
+``lost``, ``bytes``), ``time``, and ``cpu_time``, ``valid`` and ``best_cost``
+as above for the plan assembled from every agent's latest path (``cpu_time``
+counts the coordinating process only: with ``backend="processes"`` the agents
+run in processes of their own).
 
 Examples
 --------

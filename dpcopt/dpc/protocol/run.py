@@ -169,6 +169,7 @@ class _Observer:
         self.paths: list[dict[int, np.ndarray]] = [{} for _ in range(k_all)]
         self.current = [0] * k_all
         self.measures = (0.0, 0.0, 0)
+        self.best_cost: float | None = None  # cheapest valid assembled plan so far
         self.history: list[dict[str, Any]] = []
         self.consistent: tuple[int, int, tuple[int, ...]] | None = None  # round, agent, vector
         self.agreed: tuple[int, ...] | None = None
@@ -197,6 +198,9 @@ class _Observer:
                 int(np.count_nonzero(np.triu(violation.any(axis=2), 1))),
             )
         cost, total, pairs = self.measures
+        valid = total <= 0.0  # the penalty model's check, as the centralised loop's records
+        if valid and (self.best_cost is None or cost < self.best_cost):
+            self.best_cost = cost
         t = self.network.tally
         self.history.append(
             {
@@ -216,6 +220,9 @@ class _Observer:
                 "lost": t.lost,
                 "bytes": t.bytes,
                 "time": self.clock(),
+                "cpu_time": self.clock.cpu(),
+                "valid": valid,
+                "best_cost": self.best_cost,
             }
         )
         if self.bar is not None:
@@ -241,9 +248,14 @@ class _Clock:
         from dpcopt.deadline import Deadline
 
         self._deadline = Deadline(time_limit)
+        self._cpu_start = time.process_time()
 
     def __call__(self) -> float:
         return self._deadline.elapsed()
+
+    def cpu(self) -> float:
+        # This process only: with the processes backend the agents' CPU is spent elsewhere.
+        return time.process_time() - self._cpu_start
 
     def expired(self) -> bool:
         return self._deadline.expired()
