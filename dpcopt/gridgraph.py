@@ -131,13 +131,19 @@ class GridGraph:
         Parameters
         ----------
         cells : (..., 2) int array_like
-            Cells ``(x, y)`` on the map. Not bounds-checked: a cell off the map
-            raises ``IndexError`` or, for negative coordinates, wraps around.
+            Cells ``(x, y)`` on the map.
 
         Returns
         -------
         (...) int array
             Node ids, ``-1`` for blocked cells.
+
+        Raises
+        ------
+        ValueError
+            When the last axis is not ``(x, y)``, or for a cell off the map
+            (named; without the check a negative coordinate would wrap around
+            to the far side of the map).
 
         Examples
         --------
@@ -145,9 +151,23 @@ class GridGraph:
         >>> g = grid_graph(GridMap.from_rows([".@."]), moves=4)
         >>> g.nodes([[0, 0], [1, 0], [2, 0]]).tolist()
         [0, -1, 1]
+        >>> g.nodes([[0, 0], [-1, 0]])
+        Traceback (most recent call last):
+        ...
+        ValueError: cell [-1, 0] is off the 3x1 map (x in 0..2, y in 0..0)
         """
         cells = np.asarray(cells, dtype=int)
-        return self.index[cells[..., 1], cells[..., 0]]
+        if cells.ndim == 0 or cells.shape[-1] != 2:
+            raise ValueError(f"expected cells (x, y) on the last axis, got shape {cells.shape}")
+        x, y = cells[..., 0], cells[..., 1]
+        off = (x < 0) | (x >= self.width) | (y < 0) | (y >= self.height)
+        if off.any():
+            bad = cells[off][0].tolist()
+            raise ValueError(
+                f"cell {bad} is off the {self.width}x{self.height} map"
+                f" (x in 0..{self.width - 1}, y in 0..{self.height - 1})"
+            )
+        return self.index[y, x]
 
     def move_cost(self, cost_rule: str) -> np.ndarray:
         """Cost of each move under a rule: Euclidean length, or 1 per step.
