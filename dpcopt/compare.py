@@ -30,6 +30,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from dpcopt.deadline import Deadline, TimeLimitReached
 from dpcopt.errors import OptionError
 from dpcopt.graph import default_horizon
 from dpcopt.result import Result
@@ -102,9 +103,10 @@ class Comparison:
     ----------
     scenario : str
         The scenario's name.
-    horizon : int
+    horizon : int or None
         The common horizon (the scenario's, or the default one): bounds at other
-        horizons are left out of ``best_bound``.
+        horizons are left out of ``best_bound``. ``None`` when the default one
+        was not found within the time limit (a large map): no bound is compared.
     rows : tuple of ComparisonRow
         One per method, in the order they ran.
     best_bound : float or None
@@ -124,7 +126,7 @@ class Comparison:
     """
 
     scenario: str
-    horizon: int
+    horizon: int | None
     rows: tuple[ComparisonRow, ...]
     best_bound: float | None
     best_bound_method: str | None
@@ -161,9 +163,7 @@ class Comparison:
         best proved bound at horizon 6: 10.0000 (milp)
         note: a note
         """
-        return f"Comparison of {self.scenario!r} at horizon {self.horizon}:\n" + comparison_table(
-            self
-        )
+        return f"Comparison of {self.scenario!r} at {_at(self.horizon)}:\n" + comparison_table(self)
 
     def _repr_html_(self) -> str:
         """The same table as HTML for Jupyter: a caption, a header row, the bound and notes below."""
@@ -176,10 +176,14 @@ class Comparison:
                 + "</tr>"
             )
 
-        caption = html.escape(f"dpcopt.Comparison: {self.scenario} at horizon {self.horizon}")
+        caption = html.escape(f"dpcopt.Comparison: {self.scenario} at {_at(self.horizon)}")
         rows = row(head, "th") + "".join(row(cells, "td") for cells in body)
         below = "".join(f"<li>{html.escape(line)}</li>" for line in footer)
         return f"<table><caption>{caption}</caption>{rows}</table><ul>{below}</ul>"
+
+
+def _at(horizon: int | None) -> str:
+    return "an unknown horizon" if horizon is None else f"horizon {horizon}"
 
 
 def _num(x: Any) -> Any:
@@ -268,7 +272,12 @@ def compare_methods(
     'optimal'
     """
     options = options or {}
-    horizon = default_horizon(scenario)
+    horizon: int | None = None
+    late = None
+    try:  # the searches are cached for the methods; on a large map they keep the limit too
+        horizon = default_horizon(scenario, deadline=Deadline(time_limit))
+    except TimeLimitReached as stop:
+        late = str(stop)
     results: list[Result] = []
     for name in methods:
         if notify is not None:
@@ -278,9 +287,11 @@ def compare_methods(
             kwargs.setdefault("time_limit", time_limit)
         results.append(solve(scenario, method=name, **kwargs))
     notes: list[str] = []
-    same = [r for r in results if r.horizon == horizon]
+    if late is not None:
+        notes.append(f"no common horizon ({late}): no bound is compared")
+    same = [r for r in results if horizon is not None and r.horizon == horizon]
     for r in results:
-        if r.horizon != horizon:
+        if horizon is not None and r.horizon != horizon:
             notes.append(
                 f"{r.method} planned at horizon {r.horizon}, not {horizon}: its bound is left out"
             )
@@ -296,7 +307,8 @@ def compare_methods(
     if energy or "qp" in methods:
         from formulations.qp import plan_energy
 
-        energy_bound = _energy_bound(scenario, horizon, time_limit)
+        if horizon is not None:
+            energy_bound = _energy_bound(scenario, horizon, time_limit)
     rows = []
     for r in results:
         to_best = None
@@ -379,9 +391,9 @@ def _table_parts(c: Comparison) -> tuple[list[str], list[list[str]], list[str]]:
     footer = []
     where = f" ({c.best_bound_method})" if c.best_bound_method else ""
     if any(n.startswith("proved infeasible") for n in c.notes):
-        footer.append(f"no plan exists at horizon {c.horizon}: nothing to bound")
+        footer.append(f"no plan exists at {_at(c.horizon)}: nothing to bound")
     else:
-        footer.append(f"best proved bound at horizon {c.horizon}: {_f(c.best_bound)}{where}")
+        footer.append(f"best proved bound at {_at(c.horizon)}: {_f(c.best_bound)}{where}")
     if c.energy_bound is not None:
         footer.append(f"energy bound (qp): {_f(c.energy_bound)}")
     footer.extend(f"note: {n}" for n in c.notes)

@@ -325,6 +325,6 @@ def preflight(
         tau = default_horizon(scenario, deadline=deadline)
     nodes = None
     if method in ("milp", "lp"):
-        nodes = sum(g.num_nodes for g in time_expanded_graphs(scenario, tau))
+        nodes = sum(g.num_nodes for g in time_expanded_graphs(scenario, tau, deadline=deadline))
     check_memory(scenario, method, tau, limit_gb=memory_limit, graph_nodes=nodes)
     return None

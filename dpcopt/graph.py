@@ -283,7 +283,7 @@ def time_expanded_graphs(
     >>> [teg.horizon for teg in time_expanded_graphs(s)], time_expanded_graphs(s, 2)[0].num_nodes
     ([4, 4], 3)
     """
-    tau = default_horizon(scenario) if horizon is None else int(horizon)
+    tau = default_horizon(scenario, deadline=deadline) if horizon is None else int(horizon)
     graph, starts, goals, hs, hg = _agent_hops(scenario, deadline)
     out = []
     for k in range(len(starts)):

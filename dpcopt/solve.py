@@ -381,7 +381,7 @@ def _run_chained(
     if same_horizon and scenario.horizon is None:
         from dpcopt.graph import default_horizon
 
-        chained = scenario.with_horizon(default_horizon(scenario))
+        chained = scenario.with_horizon(default_horizon(scenario, deadline=deadline))
     sub: dict[str, Any] = {k: v for k, v in front.items() if v is not None}
     if deadline.limit is not None:
         sub["time_limit"] = max(deadline.limit * share, 1e-3)

@@ -78,8 +78,12 @@ def solve_lp(
             f"expected one of {', '.join(INTERFACES)}", key="interface", value=interface
         )
     deadline = Deadline(time_limit)
-    tau = default_horizon(scenario) if horizon is None else int(horizon)
-    tegs = time_expanded_graphs(scenario, tau)
+    tau = scenario.horizon if horizon is None else int(horizon)
+    try:  # the searches on a large map keep the time limit too
+        tau = default_horizon(scenario, deadline=deadline) if tau is None else tau
+        tegs = time_expanded_graphs(scenario, tau, deadline=deadline)
+    except TimeLimitReached as stop:
+        return Outcome("unknown", horizon=tau, message=str(stop))
     reason = infeasibility_reason(scenario, tegs)
     if reason is not None:
         return Outcome("infeasible", horizon=tau, message=reason)

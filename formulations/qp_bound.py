@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from dpcopt.deadline import Deadline, TimeLimitReached
 from dpcopt.errors import OptionError
 from dpcopt.graph import TimeExpandedGraph, default_horizon, time_expanded_graphs
 from dpcopt.scenario import Scenario
@@ -62,8 +63,9 @@ class EnergyBound:
         ``"bound"``: ``bound`` is a proved lower bound; ``"infeasible"``: proved
         that no valid plan exists at this horizon (``message`` says why);
         ``"unknown"``: nothing proved.
-    horizon : int
-        The horizon ``tau`` the relaxation was posed at.
+    horizon : int or None
+        The horizon ``tau`` the relaxation was posed at; ``None`` when the
+        default horizon was not found within the time limit.
     bound : float or None
         The proved lower bound on the squared-step energy (squared cell
         units) of every valid plan; ``None`` unless ``status == "bound"``.
@@ -92,7 +94,7 @@ class EnergyBound:
     """
 
     status: str
-    horizon: int
+    horizon: int | None
     bound: float | None = None
     primal: float | None = None
     osqp_status: str | None = None
@@ -212,7 +214,9 @@ def energy_bound(
     tighten : bool
         Add the reach boxes and one-move step limits (still valid for every plan).
     time_limit : float, optional
-        Seconds for OSQP; a bound found by then is still a proved bound.
+        Seconds for the whole call: the graph searches (``unknown`` when they
+        do not end in time) and OSQP, whose bound found by then is still a
+        proved bound.
 
     Returns
     -------
@@ -239,8 +243,13 @@ def energy_bound(
             raise OptionError(f"expected an integer >= {low}", key=key, value=value)
     if not isinstance(tighten, bool):
         raise OptionError("expected true or false", key="tighten", value=tighten)
-    horizon = default_horizon(scenario) if horizon is None else int(horizon)
-    tegs = time_expanded_graphs(scenario, horizon)
+    deadline = Deadline(time_limit)
+    horizon = scenario.horizon if horizon is None else int(horizon)
+    try:  # the searches on a large map keep the time limit too
+        horizon = default_horizon(scenario, deadline=deadline) if horizon is None else horizon
+        tegs = time_expanded_graphs(scenario, horizon, deadline=deadline)
+    except TimeLimitReached as stop:
+        return EnergyBound("unknown", horizon, message=str(stop))
     reason = infeasibility_reason(scenario, tegs) or _fixed_step_reason(scenario, horizon)
     if reason is not None:
         return EnergyBound("infeasible", horizon, message=reason)
@@ -280,7 +289,9 @@ def energy_bound(
     A = pattern.matrix()
     A.data = pattern.values(np.concatenate(values))
     l, u = np.concatenate(lows), np.concatenate(highs)
-    solver = osqp_solver(objective, A, l, u, time_limit=time_limit, eps=1e-6, max_iter=50000)
+    left = deadline.remaining()  # never 0: OSQP still returns its bound so far
+    left = None if left is None else max(left, 1e-3)
+    solver = osqp_solver(objective, A, l, u, time_limit=left, eps=1e-6, max_iter=50000)
     res = solve_quietly(solver)
     word, name = osqp_status(res.info.status_val)
     iterations = int(res.info.iter)

@@ -120,6 +120,7 @@ def plot_gaps(comparison: Any, *, ax: Any = None, **kw: Any) -> Any:
     top = max(finite) if finite else 1.0
     ax.set_ylim(0.0, 1.25 * top if top > 0 else 1.0)  # room for the two-line labels
     ax.set_ylabel("cost")
-    ax.set_title(f"{c.scenario or 'scenario'}: cost and bound per method (horizon {c.horizon})")
+    at = "horizon unknown" if c.horizon is None else f"horizon {c.horizon}"
+    ax.set_title(f"{c.scenario or 'scenario'}: cost and bound per method ({at})")
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     return ax
