@@ -28,7 +28,53 @@ import numpy as np
 
 from dpcopt.scenario import GridMap
 
-__all__ = ["CellBox", "free_box", "segment_regions", "waypoint_regions"]
+__all__ = [
+    "CellBox",
+    "free_box",
+    "segment_regions",
+    "waypoint_regions",
+    "check_clearance",
+    "CLEARANCE_RANGE",
+]
+
+CLEARANCE_RANGE = (0.0, 0.5)
+"""Open interval of the clearance: above 0 because blocked squares are closed (a box
+touching one lets a waypoint touch it, which :mod:`dpcopt.continuous` rejects),
+below 0.5 so that a one-cell box keeps a point."""
+
+
+def check_clearance(clearance: float) -> float:
+    """``clearance`` as a float when it lies in :data:`CLEARANCE_RANGE`.
+
+    Parameters
+    ----------
+    clearance : float
+        Distance (cell units) a box keeps from blocked squares and the map's edge.
+
+    Returns
+    -------
+    float
+        The same value.
+
+    Raises
+    ------
+    ValueError
+        Not a number in ``(0, 0.5)``, naming the field first (``"clearance: ..."``).
+
+    Examples
+    --------
+    >>> check_clearance(0.05)
+    0.05
+    >>> check_clearance(0.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: clearance: expected a number in (0, 0.5), got 0.0
+    """
+    low, high = CLEARANCE_RANGE
+    c = clearance
+    if isinstance(c, bool) or not isinstance(c, (int, float)) or not low < c < high:
+        raise ValueError(f"clearance: expected a number in ({low:g}, {high:g}), got {c!r}")
+    return float(c)
 
 
 @dataclass(frozen=True)
@@ -206,7 +252,8 @@ def segment_regions(
     radius : int, default 2
         As in :func:`free_box`.
     clearance : float, default 0.05
-        Shrinks every box by this much (cell units), in ``[0, 0.5)``.
+        Shrinks every box by this much (cell units), in ``(0, 0.5)``
+        (:func:`check_clearance`).
 
     Returns
     -------
@@ -216,18 +263,17 @@ def segment_regions(
     Raises
     ------
     ValueError
-        When ``clearance`` is outside ``[0, 0.5)``, or from :func:`free_box` (a
+        When ``clearance`` is outside ``(0, 0.5)``, or from :func:`free_box` (a
         step whose two cells' bounding box is not free).
 
     Examples
     --------
     >>> from dpcopt.scenario import GridMap
     >>> g = GridMap.from_rows(["...", ".@."])
-    >>> segment_regions(g, [(0, 1), (0, 0), (1, 0)], radius=1, clearance=0.0).tolist()
-    [[[-0.5, -0.5], [0.5, 1.5]], [[-0.5, -0.5], [2.5, 0.5]]]
+    >>> segment_regions(g, [(0, 1), (0, 0), (1, 0)], radius=1, clearance=0.25).tolist()
+    [[[-0.25, -0.25], [0.25, 1.25]], [[-0.25, -0.25], [2.25, 0.25]]]
     """
-    if not 0 <= clearance < 0.5:
-        raise ValueError(f"expected a clearance in [0, 0.5), got {clearance!r}")
+    clearance = check_clearance(clearance)
     counts = _BlockedCounts(grid)
     cache: dict[tuple[int, int, int, int], np.ndarray] = {}
     path = np.asarray(path, dtype=int)

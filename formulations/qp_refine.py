@@ -43,7 +43,7 @@ import numpy as np
 
 from dpcopt.continuous import validate_trajectory
 from dpcopt.scenario import Scenario
-from formulations.free_regions import segment_regions, waypoint_regions
+from formulations.free_regions import check_clearance, segment_regions, waypoint_regions
 from formulations.polygons import inner_offset, polygon_normals
 from formulations.qp_problem import (
     Pattern,
@@ -78,7 +78,7 @@ class RefineSettings:
         How many cells a free box may grow beyond a step's cells (>= 0).
     clearance : float, default 0.05
         Distance (cell units) kept from blocked squares and the map's edge, in
-        ``(0, 0.5)``.
+        ``(0, 0.5)`` (:data:`formulations.free_regions.CLEARANCE_RANGE`).
     sides : int, default 16
         Sides of the inner polygon that replaces each communication disc (>= 3).
     max_iterations : int, default 50
@@ -126,9 +126,7 @@ class RefineSettings:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < low:
                 raise ValueError(f"{name}: expected an integer >= {low}, got {v!r}")
-        c = self.clearance
-        if isinstance(c, bool) or not isinstance(c, (int, float)) or not 0 < c < 0.5:
-            raise ValueError(f"clearance: expected a number in (0, 0.5), got {c!r}")
+        check_clearance(self.clearance)  # the bound segment_regions applies
 
 
 @dataclass(frozen=True)
