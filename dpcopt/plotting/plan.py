@@ -22,6 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from dpcopt.errors import PlanError
+from dpcopt.plan import Plan
 from dpcopt.plotting._figure import new_axes
 from dpcopt.plotting.colors import agent_colors
 from dpcopt.scenario import Scenario
@@ -165,9 +167,10 @@ def plot_plan(
     Parameters
     ----------
     scenario : Scenario
-    plan : Result, mapping or array
+    plan : Result, Plan, mapping or array
         A solver's result (anything with ``.paths``: ``plot_plan(s, r)``), a
-        mapping agent name -> cells, or an array ``(K, tau + 1, 2)``.
+        :class:`~dpcopt.plan.Plan`, a mapping agent name -> cells, or an array
+        ``(K, tau + 1, 2)`` (read by :meth:`~dpcopt.plan.Plan.from_any`).
     ax : matplotlib Axes, optional
         Where to draw; None: a new pyplot figure.
     step_labels : bool
@@ -184,8 +187,9 @@ def plot_plan(
 
     Raises
     ------
-    ValueError
-        The plan is missing (an infeasible result) or has the wrong shape.
+    PlanError
+        (a ``ValueError``) The plan is missing (an infeasible result) or is not
+        a plan of the scenario's agents.
 
     Examples
     --------
@@ -201,7 +205,7 @@ def plot_plan(
     >>> plot_plan(s, {"a": [(0, 0)]})
     Traceback (most recent call last):
     ...
-    ValueError: the plan has no path for agent(s) b
+    dpcopt.errors.PlanError: plan.b: missing path for this agent
     """
     ax = plot_scenario(scenario, ax=ax)
     arr = plan_cells(scenario, plan)
@@ -246,23 +250,37 @@ def plot_plan(
 def plan_cells(scenario: Scenario, plan: Any) -> np.ndarray:
     """The plan as a float array ``(K, tau + 1, 2)`` in the scenario's agent order.
 
-    ``plan``: anything with ``.paths`` (a Result, duck-typed so that this
-    module does not import :mod:`dpcopt.result`), a mapping or an array.
+    Read by :meth:`dpcopt.plan.Plan.from_any`, the one plan reader.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    plan : Result, Plan, mapping or array
+        Anything :meth:`~dpcopt.plan.Plan.from_any` reads (a Result through its
+        ``.paths``, duck-typed: this module does not import :mod:`dpcopt.result`).
+
+    Returns
+    -------
+    (K, tau + 1, 2) float ndarray
+        A new array (the figures add offsets to it).
+
+    Raises
+    ------
+    PlanError
+        (a ``ValueError``) A result without a plan, an agent missing or
+        unknown, non-integer cells or paths of different lengths.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(2, 1), agents=(Agent("a", (0, 0), (1, 0)),))
+    >>> plan_cells(s, {"a": [(0, 0), (1, 0)]}).tolist()
+    [[[0.0, 0.0], [1.0, 0.0]]]
     """
-    paths = getattr(plan, "paths", plan)
-    if paths is None:
-        raise ValueError(
+    if getattr(plan, "paths", ()) is None and not isinstance(plan, (Mapping, np.ndarray)):
+        raise PlanError(
             "no plan to draw: paths is None (the result is infeasible or unknown); "
-            "plot_scenario(scenario) draws the map alone"
+            "plot_scenario(scenario) draws the map alone",
+            key="plan",
         )
-    if isinstance(paths, Mapping):
-        missing = [a.name for a in scenario.agents if a.name not in paths]
-        if missing:
-            raise ValueError(f"the plan has no path for agent(s) {', '.join(missing)}")
-        return np.array([paths[a.name] for a in scenario.agents], dtype=float)
-    arr = np.asarray(paths, dtype=float)
-    if arr.ndim != 3 or arr.shape[0] != scenario.num_agents or arr.shape[2] != 2:
-        raise ValueError(
-            f"expected paths of shape (K={scenario.num_agents}, T+1, 2), got {arr.shape}"
-        )
-    return arr
+    return Plan.from_any(scenario, plan, key="plan").array.astype(float)
