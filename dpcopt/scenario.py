@@ -39,6 +39,7 @@ __all__ = [
     "FREE_CHARS",
     "as_cell",
     "BLOCKED_CHARS",
+    "check_horizon",
 ]
 
 CostRule = Literal["distance", "time"]
@@ -275,13 +276,7 @@ class Scenario:
                 value=self.separation_check,
             )
         if self.horizon is not None:
-            if not isinstance(self.horizon, (int, np.integer)) or isinstance(self.horizon, bool):
-                raise ScenarioError("expected an integer", key="horizon", value=self.horizon)
-            if self.horizon < 0:
-                raise ScenarioError("must be >= 0", key="horizon", value=self.horizon)
-            if self.horizon > MAX_HORIZON:
-                raise ScenarioError(f"must be <= {MAX_HORIZON}", key="horizon", value=self.horizon)
-            object.__setattr__(self, "horizon", int(self.horizon))
+            object.__setattr__(self, "horizon", check_horizon(self.horizon))
         _check_distance(self.separation, "constraints.separation", allow_zero=True)
         object.__setattr__(self, "separation", float(self.separation))
 
@@ -524,6 +519,42 @@ class Scenario:
         (5, None)
         """
         return replace(self, horizon=horizon)
+
+
+def check_horizon(value: Any) -> int:
+    """A horizon as an ``int`` in ``0..MAX_HORIZON`` (a scenario's, or a method's option).
+
+    Parameters
+    ----------
+    value : Any
+        The horizon given.
+
+    Returns
+    -------
+    int
+        The same number.
+
+    Raises
+    ------
+    ScenarioError
+        Not an integer (a bool is not), below 0 or above :data:`MAX_HORIZON`; the key is ``horizon``.
+
+    Examples
+    --------
+    >>> check_horizon(6)
+    6
+    >>> check_horizon(-1)
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.ScenarioError: horizon: must be >= 0 (got -1)
+    """
+    if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
+        raise ScenarioError("expected an integer", key="horizon", value=value)
+    if value < 0:
+        raise ScenarioError("must be >= 0", key="horizon", value=value)
+    if value > MAX_HORIZON:
+        raise ScenarioError(f"must be <= {MAX_HORIZON}", key="horizon", value=value)
+    return int(value)
 
 
 def _check_distance(value: Any, key: str, *, allow_zero: bool) -> None:

@@ -20,7 +20,7 @@ from __future__ import annotations
 import importlib
 import inspect
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import replace
 from os import PathLike
 from typing import Any
@@ -29,9 +29,17 @@ from dpcopt.deadline import Deadline, TimeLimitReached
 from dpcopt.errors import InputError, OptionError
 from dpcopt.feasibility import preflight
 from dpcopt.result import SUCCESS, Outcome, Result, relative_gap
-from dpcopt.scenario import Scenario
+from dpcopt.scenario import Scenario, check_horizon
 
-__all__ = ["solve", "METHODS", "CHAINS", "method_options", "register_method"]
+__all__ = [
+    "solve",
+    "METHODS",
+    "CHAINS",
+    "OPTION_CHECKS",
+    "method_options",
+    "check_options",
+    "register_method",
+]
 
 # name -> "module:function"; imported on first use so that, e.g., cvxpy is
 # only loaded by the methods that need it.
@@ -43,6 +51,18 @@ METHODS: dict[str, str] = {
     "qp": "formulations.qp:solve_qp",
 }
 _LOADED: dict[str, Callable[..., Outcome]] = {}
+
+# name -> "module:function": the method's check of its option values without a scenario,
+# ``check(options)`` with every keyword option filled in (the same validators the method
+# runs first). check_options (and so solve) runs it; a method without one is checked by
+# its signature alone until it runs.
+OPTION_CHECKS: dict[str, Callable[[Mapping[str, Any]], None] | str] = {
+    "dpc": "dpcopt.dpc.checks:check_dpc_options",
+    "milp": "formulations.milp_options:check_milp_options",
+    "lp": "formulations.lp:check_lp_options",
+    "qp": "formulations.qp:check_qp_options",
+}
+_FRONT = ("memory_limit", "precheck")  # the front door's own options, not a method's
 
 # method -> (option, share of the time limit, same horizon): when that option is a
 # method name, the front door runs that method first and passes its Result instead.
@@ -56,12 +76,17 @@ BOUND_TOLERANCE = 1e-9  # relative: a bound this close to the cost proves optima
 CLAIM_TOLERANCE = 1e-6  # relative: a method that claims optimality may have this margin
 
 
-def register_method(name: str, func: Callable[..., Outcome] | str) -> None:
+def register_method(
+    name: str,
+    func: Callable[..., Outcome] | str,
+    *,
+    check: Callable[[Mapping[str, Any]], None] | str | None = None,
+) -> None:
     """Add a method to the table (a callable, or ``"module:function"``).
 
     The method is then available as ``solve(scenario, method=name)``; its
     keyword-only parameters become its options (see :func:`method_options`).
-    Registering an existing name replaces it.
+    Registering an existing name replaces it (and its option check).
 
     Parameters
     ----------
@@ -70,6 +95,12 @@ def register_method(name: str, func: Callable[..., Outcome] | str) -> None:
     func : callable or str
         ``func(scenario, *, time_limit=None, progress=False, ...) -> Outcome``, or
         its ``"module:function"`` path, imported on first use.
+    check : callable or str, optional
+        ``check(options)``, the method's check of its option values without a
+        scenario (every option filled in; raises
+        :class:`~dpcopt.errors.OptionError`), or its ``"module:function"``
+        path: :data:`OPTION_CHECKS`, run by :func:`check_options`. None: the
+        signature check alone.
 
     Examples
     --------
@@ -91,6 +122,10 @@ def register_method(name: str, func: Callable[..., Outcome] | str) -> None:
     else:
         METHODS[name] = func
         _LOADED.pop(name, None)
+    if check is None:
+        OPTION_CHECKS.pop(name, None)
+    else:
+        OPTION_CHECKS[name] = check
 
 
 def _method(name: str) -> Callable[..., Outcome]:
@@ -141,6 +176,103 @@ def method_options(method: str) -> dict[str, Any]:
         for p in sig.parameters.values()
         if p.kind is inspect.Parameter.KEYWORD_ONLY
     }
+
+
+def check_options(method: str, options: Mapping[str, Any]) -> None:
+    """Check a method's options as :func:`solve` does, without a scenario: nothing is built.
+
+    The checks, in order: the method is registered; every option is a
+    keyword-only parameter of its function (or ``memory_limit``/``precheck``,
+    the front door's own); ``time_limit`` is a finite number > 0,
+    ``progress`` and ``precheck`` are bools, ``memory_limit`` a number of GB
+    > 0 and ``horizon`` an integer in ``0..MAX_HORIZON``; a chained option
+    (:data:`CHAINS`) that names a method names one that can run first; then
+    the method's own check of its values (:data:`OPTION_CHECKS`). What needs
+    the scenario (a plan given as an option, a horizon other than the
+    scenario's) is checked when it runs.
+
+    Parameters
+    ----------
+    method : str
+        A key of :data:`METHODS`.
+    options : mapping
+        Option name -> value, as passed to :func:`solve`.
+
+    Raises
+    ------
+    OptionError
+        The first bad option, naming it and its value (an unknown one with the
+        list of valid options).
+
+    Examples
+    --------
+    >>> check_options("dpc", {"step": 0.5, "update": "synchronous"})
+    >>> check_options("dpc", {"update": "gauss"})
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.OptionError: update: expected one of sequential, synchronous (got 'gauss')
+    >>> check_options("milp", {"warm_start": "qp"})
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.OptionError: warm_start: expected a plan or a method to run first (independent, dpc, lp) (got 'qp')
+    """
+    valid = method_options(method)
+    unknown = sorted(set(options) - set(valid) - set(_FRONT))
+    if unknown:
+        raise OptionError(
+            f"unknown option for method {method!r} (valid: {', '.join(sorted(valid))})",
+            key=unknown[0],
+            value=options[unknown[0]],
+        )
+    time_limit = options.get("time_limit")
+    if time_limit is not None and (
+        isinstance(time_limit, bool)
+        or not isinstance(time_limit, (int, float))
+        or not math.isfinite(time_limit)
+        or time_limit <= 0
+    ):
+        raise OptionError(
+            "expected a finite number of seconds > 0", key="time_limit", value=time_limit
+        )
+    for key in ("progress", "precheck"):
+        if key in options and not isinstance(options[key], bool):
+            raise OptionError("expected true or false", key=key, value=options[key])
+    if options.get("memory_limit") is not None:
+        from dpcopt.memory import check_limit
+
+        try:
+            check_limit(options["memory_limit"])
+        except InputError as exc:
+            raise OptionError(
+                exc.reason, key="memory_limit", value=options["memory_limit"]
+            ) from None
+    if options.get("horizon") is not None:
+        try:
+            check_horizon(options["horizon"])
+        except InputError as exc:
+            raise OptionError(exc.reason, key="horizon", value=options["horizon"]) from None
+    _check_chained(method, {**valid, **options})
+    check = OPTION_CHECKS.get(method)
+    if isinstance(check, str):
+        module, _, name = check.partition(":")
+        check = getattr(importlib.import_module(module), name)
+    if check is not None:
+        check({**valid, **{k: v for k, v in options.items() if k not in _FRONT}})
+
+
+def _check_chained(method: str, options: Mapping[str, Any]) -> None:
+    """A chained option that names a method must name one that can run first."""
+    if method not in CHAINS:
+        return
+    key = CHAINS[method][0]
+    first = options.get(key)
+    choices = [m for m in METHODS if m not in CHAINS]
+    if isinstance(first, str) and first not in choices:
+        raise OptionError(
+            f"expected a plan or a method to run first ({', '.join(choices)})",
+            key=key,
+            value=first,
+        )
 
 
 def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
@@ -295,31 +427,12 @@ def solve(scenario: Scenario, method: str = "dpc", **options: Any) -> Result:
             value=type(scenario).__name__,
         )
     func = _method(method)
+    check_options(method, options)  # before anything runs: the same checks a suite makes
     # The front door's own options, not the method's.
     memory_limit = options.pop("memory_limit", None)
     precheck = options.pop("precheck", True)
-    if not isinstance(precheck, bool):
-        raise OptionError("expected true or false", key="precheck", value=precheck)
     valid = method_options(method)
-    unknown = sorted(set(options) - set(valid))
-    if unknown:
-        raise OptionError(
-            f"unknown option for method {method!r} (valid: {', '.join(sorted(valid))})",
-            key=unknown[0],
-            value=options[unknown[0]],
-        )
     time_limit = options.get("time_limit")
-    if time_limit is not None and (
-        isinstance(time_limit, bool)
-        or not isinstance(time_limit, (int, float))
-        or not math.isfinite(time_limit)
-        or time_limit <= 0
-    ):
-        raise OptionError(
-            "expected a finite number of seconds > 0", key="time_limit", value=time_limit
-        )
-    if not isinstance(options.get("progress", False), bool):
-        raise OptionError("expected true or false", key="progress", value=options["progress"])
     if options.get("horizon") is not None:
         # A method's horizon option re-poses the problem: the plan is checked at that horizon.
         try:
@@ -370,13 +483,7 @@ def _run_chained(
     first = options.get(key, valid.get(key))
     if not isinstance(first, str):
         return options  # a plan, a Result or None: the method reads it itself
-    choices = [m for m in METHODS if m not in CHAINS]
-    if first not in choices:
-        raise OptionError(
-            f"expected a plan or a method to run first ({', '.join(choices)})",
-            key=key,
-            value=first,
-        )
+    _check_chained(method, {key: first})
     chained = scenario
     if same_horizon and scenario.horizon is None:
         from dpcopt.graph import default_horizon

@@ -20,6 +20,8 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -33,7 +35,7 @@ from dpcopt.single import independent_paths, infeasibility_reason
 from formulations.highs import INTERFACES, run_highs
 from formulations.model import build_model
 
-__all__ = ["solve_lp"]
+__all__ = ["solve_lp", "check_lp_options"]
 
 
 def solve_lp(
@@ -69,14 +71,7 @@ def solve_lp(
         ``optimal`` with the plan when the relaxation is integral, ``unknown``
         with ``lower_bound`` otherwise, ``infeasible`` when the LP is.
     """
-    if horizon is not None and (
-        isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or horizon < 0
-    ):
-        raise OptionError("expected an integer >= 0", key="horizon", value=horizon)
-    if interface not in INTERFACES:
-        raise OptionError(
-            f"expected one of {', '.join(INTERFACES)}", key="interface", value=interface
-        )
+    check_lp_options({"horizon": horizon, "interface": interface})
     deadline = Deadline(time_limit)
     tau = scenario.horizon if horizon is None else int(horizon)
     try:  # the searches on a large map keep the time limit too
@@ -148,6 +143,40 @@ def solve_lp(
         extra=extra,
         bound_source="lp",
     )
+
+
+def check_lp_options(options: Mapping[str, Any]) -> None:
+    """The option values :func:`solve_lp` checks first, without a scenario.
+
+    Also :func:`dpcopt.solve.check_options`'s check of ``lp`` (a benchmark
+    suite's options are checked when it loads).
+
+    Parameters
+    ----------
+    options : mapping
+        ``horizon`` and ``interface`` are read.
+
+    Raises
+    ------
+    OptionError
+        A ``horizon`` that is not an integer >= 0, an unknown ``interface``.
+
+    Examples
+    --------
+    >>> check_lp_options({"horizon": None, "interface": "simplex"})
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.OptionError: interface: expected one of cvxpy, highspy (got 'simplex')
+    """
+    horizon, interface = options["horizon"], options["interface"]
+    if horizon is not None and (
+        isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or horizon < 0
+    ):
+        raise OptionError("expected an integer >= 0", key="horizon", value=horizon)
+    if interface not in INTERFACES:
+        raise OptionError(
+            f"expected one of {', '.join(INTERFACES)}", key="interface", value=interface
+        )
 
 
 def _out_of_time(scenario: Scenario, tegs, tau: int, message: str, extra: dict) -> Outcome:

@@ -32,6 +32,7 @@ Examples
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -52,6 +53,7 @@ from formulations.qp_refine import Refinement, RefineSettings, refine_trajectory
 
 __all__ = [
     "solve_qp",
+    "check_qp_options",
     "plan_energy",
     "straight_line_bound",
     "energy_bound",
@@ -125,6 +127,48 @@ def straight_line_bound(scenario: Scenario) -> float:
 def _check_count(value: Any, key: str, minimum: int) -> None:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
         raise OptionError(f"expected an integer >= {minimum}", key=key, value=value)
+
+
+def check_qp_options(options: Mapping[str, Any]) -> RefineSettings:
+    """The option values :func:`solve_qp` checks first, without a scenario.
+
+    Also :func:`dpcopt.solve.check_options`'s check of ``qp`` (a benchmark
+    suite's options are checked when it loads). ``start`` needs the scenario
+    and is read when the method runs.
+
+    Parameters
+    ----------
+    options : mapping
+        ``horizon``, ``sides`` and the fields of
+        :class:`~formulations.qp_refine.RefineSettings` are read.
+
+    Returns
+    -------
+    RefineSettings
+        The refinement's settings.
+
+    Raises
+    ------
+    OptionError
+        A value out of its range, naming the option and the value.
+
+    Examples
+    --------
+    >>> check_qp_options({"horizon": None, "sides": 16, "clearance": 0.0}).sides
+    Traceback (most recent call last):
+    ...
+    dpcopt.errors.OptionError: clearance: expected a number in (0, 0.5) (got 0.0)
+    """
+    _check_count(options["sides"], "sides", 3)
+    if options["horizon"] is not None:
+        _check_count(options["horizon"], "horizon", 0)
+    fields = {k: options[k] for k in RefineSettings.__dataclass_fields__ if k in options}
+    try:
+        return RefineSettings(**fields)
+    except ValueError as exc:
+        key, _, reason = str(exc).partition(": ")
+        reason = reason.rsplit(", got ", 1)[0]  # OptionError appends the value itself
+        raise OptionError(reason, key=key, value=fields.get(key)) from None
 
 
 def solve_qp(
@@ -201,23 +245,18 @@ def solve_qp(
     ...
     dpcopt.errors.OptionError: start: a method name is run by dpcopt.solve; solve_qp takes a plan or a Result (got 'dpc')
     """
-    _check_count(sides, "sides", 3)
-    if horizon is not None:
-        _check_count(horizon, "horizon", 0)
-    try:
-        settings = RefineSettings(
-            length_weight=length_weight,
-            smooth_weight=smooth_weight,
-            region_radius=region_radius,
-            clearance=clearance,
-            sides=sides,
-            max_iterations=max_iterations,
-            tolerance=tolerance,
-        )
-    except ValueError as exc:
-        key, _, reason = str(exc).partition(": ")
-        reason = reason.rsplit(", got ", 1)[0]  # OptionError appends the value itself
-        raise OptionError(reason, key=key, value=locals().get(key)) from None
+    settings = check_qp_options(
+        {
+            "horizon": horizon,
+            "length_weight": length_weight,
+            "smooth_weight": smooth_weight,
+            "region_radius": region_radius,
+            "clearance": clearance,
+            "sides": sides,
+            "max_iterations": max_iterations,
+            "tolerance": tolerance,
+        }
+    )
     began = time.perf_counter()
     if isinstance(start, str):
         raise OptionError(

@@ -50,9 +50,11 @@ def test_a_task_past_its_hard_limit_is_a_timeout_row(tmp_path):
 
 
 def test_a_task_that_raises_is_an_error_row(tmp_path):
-    suite = _suite(tmp_path, [{"method": "dpc", "options": {"update": "sideways"}}])
+    # A plan as an option needs the scenario: the suite cannot check it when it loads
+    # (a bad value of any other option is bad input there), so the task raises.
+    suite = _suite(tmp_path, [{"method": "qp", "options": {"start": [[[0, 0], [9, 9]]]}}])
     (row,) = [run_task(t) for t in suite.tasks()]
-    assert row["status"] == "error" and "sideways" in row["message"] and row["cost"] is None
+    assert row["status"] == "error" and "start" in row["message"] and row["cost"] is None
 
 
 def test_cbs_peer_matches_the_reference_optimum(tmp_path):

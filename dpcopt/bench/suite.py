@@ -412,6 +412,8 @@ def _methods(value: Any, bad) -> list[MethodSpec]:
                 )
         if method in PEERS:
             _check_peer(method, dict(options), key, bad)
+        else:
+            _check_method(method, dict(options), key, bad)
         label = entry.get("label", method)
         if not isinstance(label, str) or not _NAME.match(label):
             raise bad(f"{key}.label", "expected letters, digits, '-' and '_'", label)
@@ -424,10 +426,21 @@ def _methods(value: Any, bad) -> list[MethodSpec]:
     return out
 
 
+def _check_method(method: str, options: dict[str, Any], key: str, bad) -> None:
+    # The front door's check without a scenario (the one every solve makes first), keyed into
+    # the suite file: a bad value stops the suite here instead of becoming error rows.
+    from dpcopt.errors import OptionError
+    from dpcopt.solve import check_options
+
+    try:
+        check_options(method, options)
+    except OptionError as exc:
+        given = options.get(exc.key, _NO_VALUE)
+        raise bad(f"{key}.options.{exc.key}", exc.reason, given) from None
+
+
 def _check_peer(method: str, options: dict[str, Any], key: str, bad) -> None:
     # The peers' own check (the one a peer runs on its arguments), keyed into the suite file.
-    # dpcopt's methods check their option values only when they run: the front door has no
-    # hook that judges values without a scenario to solve.
     from dpcopt.bench.peers import check_peer_options
     from dpcopt.errors import OptionError
 
