@@ -458,16 +458,52 @@ class Scenario:
         """
         k = self.num_agents
         limits = np.full((horizon + 1, k, k), np.inf)
+        pairs, rows = self.communication_rows(horizon)
+        limits[:, pairs[:, 0], pairs[:, 1]] = rows.T
+        limits[:, pairs[:, 1], pairs[:, 0]] = rows.T
+        limits.setflags(write=False)
+        return limits
+
+    def communication_rows(self, horizon: int) -> tuple[np.ndarray, np.ndarray]:
+        """The pairs some window constrains and their ``pi_kl(t)``: :meth:`communication_limits`, sparse.
+
+        A team of hundreds of agents with a few communication links needs
+        memory for the links only, not for every pair and step.
+
+        Parameters
+        ----------
+        horizon : int
+            ``tau``: the rows cover steps ``0..horizon``.
+
+        Returns
+        -------
+        pairs : (P, 2) int array
+            Each pair once, ``k < l``, in increasing order.
+        rows : (P, horizon + 1) float array
+            ``rows[p, t] = communication_limits(horizon)[t, k, l]`` (``inf``
+            at steps no window constrains the pair).
+
+        Examples
+        --------
+        >>> s = Scenario(grid=GridMap.empty(3, 1), agents=(Agent("a", (0, 0), (0, 0)),
+        ...     Agent("b", (2, 0), (2, 0))), communication=(CommunicationWindow(0, None, ((1, 0),), 2.0),))
+        >>> pairs, rows = s.communication_rows(1)
+        >>> pairs.tolist(), rows.tolist()
+        ([[0, 1]], [[2.0, 2.0]])
+        """
+        found: dict[tuple[int, int], np.ndarray] = {}
         for i, w in enumerate(self.communication):
             last_window = i == len(self.communication) - 1
             stop = horizon if (w.last is None or last_window) else min(w.last, horizon)
             if w.first > horizon:
                 continue
             for a, b in w.pairs:
-                limits[w.first : stop + 1, a, b] = w.distance
-                limits[w.first : stop + 1, b, a] = w.distance
-        limits.setflags(write=False)
-        return limits
+                row = found.setdefault((min(a, b), max(a, b)), np.full(horizon + 1, np.inf))
+                row[w.first : stop + 1] = w.distance
+        keys = sorted(found)
+        pairs = np.array(keys, dtype=np.int64).reshape(-1, 2)
+        rows = np.array([found[key] for key in keys], dtype=float).reshape(-1, horizon + 1)
+        return pairs, rows
 
     def communication_pairs(self, horizon: int) -> list[tuple[int, int, int, float]]:
         """Every active ``(t, k, l, pi)`` with ``k < l``, in step order.

@@ -92,7 +92,7 @@ def penalty_model_for(ctx: Context, rows: list[int]):
     """The penalty model of the sub-team ``rows`` (their own communication limits)."""
     m = ctx.model
     idx = np.array(rows)
-    sub_limits = m.limits[np.ix_(idx, idx)]
+    sub_limits = np.stack([np.stack([m.limit(k, l) for l in idx]) for k in idx])
     constrained = np.isfinite(sub_limits).any(axis=2)
     ck, cl = np.nonzero(constrained)
     return type(m)(
@@ -100,7 +100,7 @@ def penalty_model_for(ctx: Context, rows: list[int]):
         horizon=m.horizon,
         separation=m.separation,
         check=m.check,
-        limits=sub_limits,
+        num_agents=len(rows),
         partners=tuple(np.flatnonzero(constrained[i]) for i in range(len(rows))),
         comm_agents=ck,
         comm_partners=cl,

@@ -37,6 +37,7 @@ from dpcopt.dpc.loop import (
 )
 from dpcopt.dpc.penalties import pair_violations
 from dpcopt.dpc.repair import replan_group
+from dpcopt.dpc.weights import PairWeights
 
 __all__ = ["HARD_WEIGHT", "MAX_GROUP", "LNS_SIZE", "LNS_PATIENCE", "improve"]
 
@@ -48,7 +49,9 @@ LNS_PATIENCE = 50
 """Rounds in a row without a cheaper valid plan after which the search stops."""
 
 
-def improve(ctx: Context, plan: TeamPaths, weights: np.ndarray, alone: np.ndarray) -> TeamPaths:
+def improve(
+    ctx: Context, plan: TeamPaths, weights: PairWeights | np.ndarray, alone: np.ndarray
+) -> TeamPaths:
     """Run improvement sweeps on the valid ``plan``; ``alone`` holds each agent's own cheapest path.
 
     Sweeps (module docstring) until one changes nothing, after
@@ -62,7 +65,7 @@ def improve(ctx: Context, plan: TeamPaths, weights: np.ndarray, alone: np.ndarra
         The horizon's state: bounds (``ctx.lower``), settings, rng, deadline, history.
     plan : TeamPaths
         A plan without violations, improved in place.
-    weights : (K, K, T + 1) float array
+    weights : PairWeights or (K, K, T + 1) float array
         The weights (only their largest value is recorded).
     alone : (K, T + 1) int array
         Each agent's own cheapest path, as graph nodes.
@@ -119,7 +122,7 @@ def improve(ctx: Context, plan: TeamPaths, weights: np.ndarray, alone: np.ndarra
 
 
 def _neighbourhood_search(
-    ctx: Context, plan: TeamPaths, weights: np.ndarray, alone: np.ndarray
+    ctx: Context, plan: TeamPaths, weights: PairWeights | np.ndarray, alone: np.ndarray
 ) -> None:
     fails = 0
     while fails < LNS_PATIENCE and not ctx.deadline.expired():

@@ -26,10 +26,11 @@ from typing import Any
 import numpy as np
 
 from dpcopt.deadline import Deadline
+from dpcopt.dpc.conflicts import PairViolations, team_violations
 from dpcopt.dpc.options import Settings
 from dpcopt.dpc.penalties import PenaltyModel, add_communication, pair_violations, path_moves
 from dpcopt.dpc.table import SeparationTable
-from dpcopt.dpc.weights import increment_weights
+from dpcopt.dpc.weights import PairWeights
 from dpcopt.graph import TimeExpandedGraph
 from dpcopt.paths import cheapest_path
 
@@ -297,8 +298,8 @@ class Context:
     def record(
         self,
         plan: TeamPaths,
-        violation: np.ndarray | float,
-        weights: np.ndarray | float,
+        violation: PairViolations | np.ndarray | float,
+        weights: PairWeights | np.ndarray | float,
         phase: str,
         replanned: int,
     ) -> None:
@@ -312,11 +313,12 @@ class Context:
         plan : TeamPaths
             The plan after the iteration (copied into :attr:`best` when it
             beats :attr:`best_key`).
-        violation : (K, K, T + 1) array or float
-            The plan's :func:`~dpcopt.dpc.penalties.pair_violations`, or its
+        violation : PairViolations, (K, K, T + 1) array or float
+            The plan's :func:`~dpcopt.dpc.conflicts.team_violations` (or the
+            dense :func:`~dpcopt.dpc.penalties.pair_violations`), or its
             total violation when already known (then ``violated_pairs`` is 0
             for 0 and -1, unknown, otherwise).
-        weights : (K, K, T + 1) array or float
+        weights : PairWeights, (K, K, T + 1) array or float
             The weights, or their largest value.
         phase : {"start", "consensus", "improve"}
             What produced the plan.
@@ -327,12 +329,16 @@ class Context:
         --------
         See :class:`Context`.
         """
-        if isinstance(violation, np.ndarray):
+        if isinstance(violation, PairViolations):
+            total, pairs = violation.total, violation.num_pairs
+        elif isinstance(violation, np.ndarray):
             total = float(violation.sum()) / 2.0  # V is symmetric: count each pair once
             pairs = int(np.count_nonzero(np.triu(violation.any(axis=2), 1)))
         else:
             total, pairs = float(violation), 0 if violation == 0 else -1
-        if isinstance(weights, np.ndarray):
+        if isinstance(weights, PairWeights):
+            weights = weights.max()
+        elif isinstance(weights, np.ndarray):
             weights = float(weights.max()) if weights.size else 0.0
         valid = total <= 0.0
         if valid and (self.best_cost is None or plan.cost < self.best_cost):
@@ -445,13 +451,14 @@ def best_response(
     return found.nodes
 
 
-def violating_agents(violation: np.ndarray) -> np.ndarray:
-    """The agents with a violation in ``V`` (``(K, K, T + 1)``), as an index array.
+def violating_agents(violation: PairViolations | np.ndarray) -> np.ndarray:
+    """The agents with a violation in ``V``, as an index array.
 
     Parameters
     ----------
-    violation : (K, K, T + 1) float array
-        ``V`` (:func:`~dpcopt.dpc.penalties.pair_violations`).
+    violation : PairViolations or (K, K, T + 1) float array
+        ``V`` (:func:`~dpcopt.dpc.conflicts.team_violations`, or dense
+        :func:`~dpcopt.dpc.penalties.pair_violations`).
 
     Returns
     -------
@@ -464,24 +471,26 @@ def violating_agents(violation: np.ndarray) -> np.ndarray:
     >>> violating_agents(v).tolist()
     [0, 2]
     """
+    if isinstance(violation, PairViolations):
+        return violation.agents()
     return np.flatnonzero(violation.any(axis=(1, 2)))
 
 
 def consensus(
     ctx: Context,
     plan: TeamPaths,
-    weights: np.ndarray,
+    weights: PairWeights | np.ndarray,
     *,
     budget: int,
     patience: int | None,
     replan: str = "all",
     avoid: float | None = None,
-    repair: Callable[[Context, TeamPaths, np.ndarray, np.ndarray], int] | None = None,
-    violation: np.ndarray | None = None,
-) -> tuple[TeamPaths, np.ndarray, str, int]:
+    repair: Callable[[Context, TeamPaths, PairViolations, PairWeights], int] | None = None,
+    violation: PairViolations | None = None,
+) -> tuple[TeamPaths, PairWeights, str, int]:
     """Iterate best responses and weight growth until no violation is left.
 
-    The weights grow (:func:`~dpcopt.dpc.weights.increment_weights`), then
+    The weights grow (:meth:`~dpcopt.dpc.weights.PairWeights.grow`), then
     the agents replan in the order of ``settings.update``; every iteration,
     and the starting plan, is one record (:meth:`Context.record`).
 
@@ -491,8 +500,9 @@ def consensus(
         The horizon's shared state and options.
     plan : TeamPaths
         The starting plan, replanned in place.
-    weights : (K, K, T + 1) float array
-        The starting weights (not changed: the grown ones are returned).
+    weights : PairWeights or (K, K, T + 1) float array
+        The starting weights, grown in place and returned (a dense array is
+        converted, :meth:`~dpcopt.dpc.weights.PairWeights.from_dense`).
     budget : int
         Most iterations to run.
     patience : int or None
@@ -509,8 +519,9 @@ def consensus(
         ``repair(ctx, plan, violation, weights) -> replanned``, run instead of
         the best responses once :data:`STALL` iterations in a row brought no
         new lowest violation (:func:`dpcopt.dpc.repair.repair_step`).
-    violation : array, optional
-        ``pair_violations`` of ``plan`` when the caller has it already.
+    violation : PairViolations, optional
+        :func:`~dpcopt.dpc.conflicts.team_violations` of ``plan`` when the
+        caller has it already.
 
     Returns
     -------
@@ -547,20 +558,20 @@ def consensus(
     ('valid', 2, [7.0, 5.0], (0.0, 12.0))
     """
     s = ctx.settings
+    if not isinstance(weights, PairWeights):
+        weights = PairWeights.from_dense(weights)
     if violation is None:
-        violation = pair_violations(ctx.model, plan.cells)
+        violation = team_violations(ctx.model, plan.cells)
     ctx.record(plan, violation, weights, "consensus", 0)
-    lowest, since = float(violation.sum()), 0
+    lowest, since = violation.total, 0
     for used in range(budget):
-        if not violation.any():
+        if not violation:
             return plan, weights, "valid", used
         if ctx.deadline.expired():
             return plan, weights, "time", used
         if patience is not None and since >= patience:
             return plan, weights, "stalled", used
-        weights = increment_weights(
-            weights, violation, rule=s.increment, step=s.step, scope=s.scope
-        )
+        weights.grow(violation, rule=s.increment, step=s.step, scope=s.scope)
         if repair is not None and since >= STALL:
             replanned = repair(ctx, plan, violation, weights)
         else:
@@ -568,18 +579,18 @@ def consensus(
             replanned = step(
                 ctx, plan, weights, violation, replan, s.avoid if avoid is None else avoid
             )
-        violation = pair_violations(ctx.model, plan.cells)
+        violation = team_violations(ctx.model, plan.cells)
         ctx.record(plan, violation, weights, "consensus", replanned)
-        total = float(violation.sum())
+        total = violation.total
         lowest, since = (total, 0) if total < lowest - 1e-12 else (lowest, since + 1)
-    return plan, weights, "valid" if not violation.any() else "iterations", budget
+    return plan, weights, "valid" if not violation else "iterations", budget
 
 
 def _sequential(
     ctx: Context,
     plan: TeamPaths,
-    weights: np.ndarray,
-    violation: np.ndarray,
+    weights: PairWeights,
+    violation: PairViolations,
     replan: str,
     avoid: float,
 ) -> int:
@@ -596,7 +607,7 @@ def _sequential(
                 continue
         elif _settled(ctx, plan, k):
             continue
-        plan.set_agent(k, best_response(ctx, plan, k, weights[k], jitter=True, avoid=avoid))
+        plan.set_agent(k, best_response(ctx, plan, k, weights.row(k), jitter=True, avoid=avoid))
         replanned += 1
     return replanned
 
@@ -604,13 +615,13 @@ def _sequential(
 def _synchronous(
     ctx: Context,
     plan: TeamPaths,
-    weights: np.ndarray,
-    violation: np.ndarray,
+    weights: PairWeights,
+    violation: PairViolations,
     replan: str,
     avoid: float,
 ) -> int:
     s = ctx.settings
-    conflicted = violation.any(axis=(1, 2))
+    conflicted = violation.conflicted()
     if replan == "conflicts":
         active = np.flatnonzero(conflicted)
     else:
@@ -626,7 +637,7 @@ def _synchronous(
     for k in active:
         if ctx.deadline.expired():
             break
-        new[k] = best_response(ctx, plan, k, weights[k], jitter=True, avoid=avoid)
+        new[k] = best_response(ctx, plan, k, weights.row(k), jitter=True, avoid=avoid)
     for k, nodes in new.items():
         plan.set_agent(k, nodes)
     return len(new)

@@ -9,12 +9,14 @@ from typing import Any
 import numpy as np
 
 from dpcopt.deadline import Deadline
+from dpcopt.dpc.conflicts import team_violations
 from dpcopt.dpc.improve import improve
 from dpcopt.dpc.loop import COST_TOLERANCE, Context, TeamPaths, consensus
 from dpcopt.dpc.options import Settings, check_count
-from dpcopt.dpc.penalties import TOLERANCE, pair_violations, penalty_model
+from dpcopt.dpc.penalties import TOLERANCE, penalty_model
 from dpcopt.dpc.repair import repair_step
 from dpcopt.dpc.start import prioritized_paths, priority_order
+from dpcopt.dpc.weights import PairWeights
 from dpcopt.errors import OptionError
 from dpcopt.feasibility import endpoint_infeasibility
 from dpcopt.graph import default_horizon, minimum_horizon, time_expanded_graphs
@@ -369,13 +371,14 @@ def _run(
         last = not extendable or len(horizons) > max_extensions
         for stage in stages:
             plan = TeamPaths(model, model.graph.nodes(alone), goals, scenario.cost)
-            weights = np.zeros((scenario.num_agents, scenario.num_agents, tau + 1))
+            # sparse: a row per pair that ever violated (a dense (K, K, T + 1) grows as K ** 2)
+            weights = PairWeights(scenario.num_agents, tau)
             # Once a valid plan exists a later stage only tries to beat it: it may stall early.
             patience = None if last and ctx.best_cost is None else settings.patience
             violation = None
             if stage == "prioritized":
                 placed = prioritized_paths(ctx, plan, priority_order(lower, rng, model.partners))
-                violation = pair_violations(model, plan.cells)
+                violation = team_violations(model, plan.cells)
                 ctx.record(plan, violation, weights, "start", placed)
                 replan, avoid, repair = "conflicts", settings.repair_avoid, repair_step
             else:

@@ -66,12 +66,14 @@ class PenaltyModel:
     separation : float
         ``r`` (0: no separation).
     check : {"motion", "steps"}
-    limits : (K, K, horizon + 1) float array
-        ``pi_kl(t)``, ``inf`` where the pair is unconstrained.
+    num_agents : int
+        ``K``.
     partners : tuple of int arrays
         For each agent, the agents it is ever constrained to stay near.
     comm_agents, comm_partners, comm_limits : (P,) int, (P,) int, (P, horizon + 1) float
-        The same as ordered pairs ``(k, l)``, both orders, with their ``pi_kl(t)``.
+        The constrained pairs as ordered pairs ``(k, l)``, both orders, sorted,
+        with their ``pi_kl(t)`` (``inf`` at steps no window constrains them):
+        memory for the links only, not for every pair (:meth:`limit`).
     node_offsets, node_hinge : (S, 2) int, (S,) float
         Cells ``e`` relative to the other agent with ``|e| < r``, and ``r - |e|``.
     edge_offsets, edge_moves, edge_hinge : (M, L, 2) int, (M, L) int, (M, L) float
@@ -91,7 +93,7 @@ class PenaltyModel:
     ...     Agent("b", (1, 0), (1, 0))),
     ...     communication=(CommunicationWindow(0, None, ((0, 1),), 2.0),))
     >>> m = penalty_model(s, 2)
-    >>> m.num_agents, [p.tolist() for p in m.partners], m.limits[0, 1].tolist()
+    >>> m.num_agents, [p.tolist() for p in m.partners], m.limit(0, 1).tolist()
     (2, [[1], [0]], [2.0, 2.0, 2.0])
     """
 
@@ -99,7 +101,7 @@ class PenaltyModel:
     horizon: int
     separation: float
     check: str
-    limits: np.ndarray
+    num_agents: int
     partners: tuple[np.ndarray, ...]
     comm_agents: np.ndarray
     comm_partners: np.ndarray
@@ -111,9 +113,28 @@ class PenaltyModel:
     edge_hinge: np.ndarray
     move_index: np.ndarray
 
-    @property
-    def num_agents(self) -> int:
-        return int(self.limits.shape[0])
+    def __post_init__(self) -> None:
+        rows = {
+            (int(k), int(l)): i
+            for i, (k, l) in enumerate(zip(self.comm_agents, self.comm_partners))
+        }
+        object.__setattr__(self, "_comm_rows", rows)
+
+    def limit(self, k: int, l: int) -> np.ndarray:
+        """``pi_kl(t)`` for ``t = 0..horizon`` (``inf`` where the pair is unconstrained).
+
+        Parameters
+        ----------
+        k, l : int
+            Two agents.
+
+        Returns
+        -------
+        (horizon + 1,) float array
+            A row of :attr:`comm_limits` (not a copy), or a new row of ``inf``.
+        """
+        i = self._comm_rows.get((int(k), int(l)))
+        return np.full(self.horizon + 1, np.inf) if i is None else self.comm_limits[i]
 
 
 def penalty_model(scenario: Scenario, horizon: int) -> PenaltyModel:
@@ -143,11 +164,18 @@ def penalty_model(scenario: Scenario, horizon: int) -> PenaltyModel:
     graph = grid_graph(scenario.grid, scenario.moves)
     r = float(scenario.separation)
     offsets = graph.offsets
-    limits = np.ascontiguousarray(np.transpose(scenario.communication_limits(horizon), (1, 2, 0)))
+    # Sparse: a dense (K, K, T + 1) table of limits is most of the memory at hundreds of agents.
+    pairs, rows = scenario.communication_rows(horizon)
     k = scenario.num_agents
-    constrained = np.isfinite(limits).any(axis=2)
-    partners = tuple(np.flatnonzero(constrained[i]) for i in range(k))
-    comm_k, comm_l = np.nonzero(constrained)
+    used = np.isfinite(rows).any(axis=1)
+    pairs, rows = pairs[used], rows[used]
+    comm_k = np.concatenate([pairs[:, 0], pairs[:, 1]])
+    comm_l = np.concatenate([pairs[:, 1], pairs[:, 0]])
+    both = np.concatenate([rows, rows])
+    order = np.lexsort((comm_l, comm_k))  # sorted by (k, l), as np.nonzero of a (K, K) table
+    comm_k, comm_l, both = comm_k[order], comm_l[order], both[order]
+    split = np.searchsorted(comm_k, np.arange(k + 1))
+    partners = tuple(comm_l[split[i] : split[i + 1]] for i in range(k))
     node_offsets, node_hinge = _node_table(r)
     edge_offsets, edge_moves, edge_hinge = _edge_table(r, scenario.separation_check, offsets)
     move_index = np.full((3, 3), -1, dtype=np.int64)
@@ -157,11 +185,11 @@ def penalty_model(scenario: Scenario, horizon: int) -> PenaltyModel:
         horizon=int(horizon),
         separation=r,
         check=scenario.separation_check,
-        limits=limits,
+        num_agents=k,
         partners=partners,
         comm_agents=comm_k,
         comm_partners=comm_l,
-        comm_limits=limits[comm_k, comm_l],
+        comm_limits=both,
         node_offsets=node_offsets,
         node_hinge=node_hinge,
         edge_offsets=edge_offsets,
@@ -430,7 +458,7 @@ def add_communication(
     graph = model.graph
     dist, at_node, span = _distance_lookup(graph)
     for l in model.partners[k]:
-        lim = model.limits[k, l]
+        lim = model.limit(k, l)
         ts = np.flatnonzero(np.isfinite(lim) & (weights[l] > 0))
         if len(ts) == 0:
             continue

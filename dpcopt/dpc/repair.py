@@ -19,8 +19,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from dpcopt.dpc.conflicts import PairViolations
 from dpcopt.dpc.loop import HARD_WEIGHT, Context, TeamPaths
 from dpcopt.dpc.penalties import add_communication, pair_violations
+from dpcopt.dpc.weights import PairWeights
 from dpcopt.paths import cheapest_path
 
 __all__ = ["MAX_NEIGHBOURHOOD", "neighbourhood", "replan_group", "repair_step"]
@@ -30,7 +32,11 @@ MAX_NEIGHBOURHOOD = 12
 
 
 def neighbourhood(
-    ctx: Context, violation: np.ndarray, weights: np.ndarray, *, size: int = MAX_NEIGHBOURHOOD
+    ctx: Context,
+    violation: PairViolations,
+    weights: PairWeights,
+    *,
+    size: int = MAX_NEIGHBOURHOOD,
 ) -> np.ndarray:
     """The agents of a repair step (module docstring), sorted.
 
@@ -43,10 +49,10 @@ def neighbourhood(
     ----------
     ctx : Context
         Gives the partners (``ctx.model.partners``) and the rng.
-    violation : (K, K, T + 1) float array
-        ``V`` of the current plan.
-    weights : (K, K, T + 1) float array
-        The weights (``W[k, l] > 0`` somewhere: ``k`` and ``l`` conflicted before).
+    violation : PairViolations
+        ``V`` of the current plan (:func:`~dpcopt.dpc.conflicts.team_violations`).
+    weights : PairWeights
+        The weights (a row for ``k`` and ``l``: they conflicted before).
     size : int
         The most agents (default :data:`MAX_NEIGHBOURHOOD`); the violated
         agent's own conflicts always join, even beyond it.
@@ -62,25 +68,22 @@ def neighbourhood(
     its own neighbourhood (``ctx`` is only read for the partners and the rng).
 
     >>> from types import SimpleNamespace
-    >>> v = np.zeros((4, 4, 2)); v[1, 2, 0] = v[2, 1, 0] = 1.0
+    >>> v = PairViolations(4, 1, np.array([1]), np.array([2]), np.array([0]), np.array([1.0]))
     >>> ctx = SimpleNamespace(model=SimpleNamespace(partners=(np.array([], int),) * 4),
     ...     rng=np.random.default_rng(0))
-    >>> neighbourhood(ctx, v, np.zeros((4, 4, 2))).tolist()
+    >>> neighbourhood(ctx, v, PairWeights(4, 1)).tolist()
     [1, 2]
     """
-    pairs = violation.any(axis=2)
-    bad = np.flatnonzero(pairs.any(axis=1))
+    bad = violation.agents()
     if len(bad) == 0:
         return bad
     seed = int(ctx.rng.choice(bad))
-    group = [seed, *np.flatnonzero(pairs[seed]).tolist()]
+    group = [seed, *violation.partners(seed).tolist()]
     ring = list(group)
     while ring and len(group) < size:
         k = ring.pop(0)
-        near = set(ctx.model.partners[k].tolist()) | set(
-            np.flatnonzero(weights[k].any(axis=1)).tolist()
-        )
-        near |= set(np.flatnonzero(pairs[k]).tolist())
+        near = set(ctx.model.partners[k].tolist()) | set(weights.neighbours(k).tolist())
+        near |= set(violation.partners(k).tolist())
         for l in ctx.rng.permutation(sorted(near - set(group))).tolist():
             if len(group) >= size:
                 break
@@ -183,7 +186,9 @@ def _next_agent(ctx: Context, pending: set[int]) -> int:
     return candidates[int(ctx.rng.choice(best))]
 
 
-def repair_step(ctx: Context, plan: TeamPaths, violation: np.ndarray, weights: np.ndarray) -> int:
+def repair_step(
+    ctx: Context, plan: TeamPaths, violation: PairViolations, weights: PairWeights
+) -> int:
     """One destroy-and-replan step on ``plan`` (in place); returns the agents replanned (0: rejected).
 
     The group (:func:`neighbourhood`) is replanned by :func:`replan_group`;
@@ -195,9 +200,9 @@ def repair_step(ctx: Context, plan: TeamPaths, violation: np.ndarray, weights: n
         The horizon's state.
     plan : TeamPaths
         The current plan, changed in place when the step is kept.
-    violation : (K, K, T + 1) float array
-        ``V`` of ``plan``.
-    weights : (K, K, T + 1) float array
+    violation : PairViolations
+        ``V`` of ``plan`` (:func:`~dpcopt.dpc.conflicts.team_violations`).
+    weights : PairWeights
         The current weights (who conflicted before).
 
     Returns
@@ -230,8 +235,10 @@ def repair_step(ctx: Context, plan: TeamPaths, violation: np.ndarray, weights: n
     >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None),
     ...     np.random.default_rng(0))
     >>> plan = TeamPaths(model, model.graph.nodes(alone), model.graph.nodes(s.goals), s.cost)
-    >>> v = pair_violations(model, plan.cells)
-    >>> repair_step(ctx, plan, v, np.zeros_like(v)), bool(pair_violations(model, plan.cells).any())
+    >>> from dpcopt.dpc.conflicts import team_violations
+    >>> from dpcopt.dpc.weights import PairWeights
+    >>> v = team_violations(model, plan.cells)
+    >>> repair_step(ctx, plan, v, PairWeights(2, 7)), bool(pair_violations(model, plan.cells).any())
     (2, False)
     """
     group = neighbourhood(ctx, violation, weights)

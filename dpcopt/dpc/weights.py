@@ -39,13 +39,20 @@ Examples
 [1.0, 2.0, 1.0]
 >>> increment_weights(w, v, rule="constant", step=1.0, scope="both")[0, 1].tolist()
 [1.0, 3.0, 1.0]
+
+At scale the weights are kept sparse (:class:`PairWeights`): a row of ``T + 1``
+weights for each pair that ever violated, none for the others, so memory grows
+with the conflicts met, not with ``K ** 2``; :func:`increment_weights` is the
+dense form (the distributed agents' own row, and the reference in tests).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["INCREMENT_RULES", "SCOPES", "increment_weights"]
+from dpcopt.dpc.conflicts import PairViolations
+
+__all__ = ["INCREMENT_RULES", "SCOPES", "PairWeights", "increment_weights"]
 
 INCREMENT_RULES = ("constant", "proportional", "multiplicative")
 SCOPES = ("both", "pair", "step")
@@ -85,10 +92,7 @@ def increment_weights(
     >>> increment_weights(np.zeros_like(v), v, rule="proportional", step=0.5, scope="pair")[1, 0]
     array([1., 1.])
     """
-    if rule not in INCREMENT_RULES:
-        raise ValueError(f"rule must be one of {', '.join(INCREMENT_RULES)}, got {rule!r}")
-    if scope not in SCOPES:
-        raise ValueError(f"scope must be one of {', '.join(SCOPES)}, got {scope!r}")
+    _check(rule, scope)
     out = np.array(weights, dtype=float)
     if scope in ("pair", "both"):
         worst = violation.max(axis=2, keepdims=True)
@@ -111,3 +115,152 @@ def _grow(out: np.ndarray, hit: np.ndarray, violation: np.ndarray, rule: str, st
         out[hit] += step * violation[hit]
     else:
         out[hit] = (1.0 + step) * out[hit] + step
+
+
+def _check(rule: str, scope: str) -> None:
+    if rule not in INCREMENT_RULES:
+        raise ValueError(f"rule must be one of {', '.join(INCREMENT_RULES)}, got {rule!r}")
+    if scope not in SCOPES:
+        raise ValueError(f"scope must be one of {', '.join(SCOPES)}, got {scope!r}")
+
+
+class PairWeights:
+    """``W`` kept sparse: one row of ``T + 1`` weights per pair that ever violated.
+
+    A pair without a row has ``W = 0`` at every step. :meth:`grow` is
+    :func:`increment_weights` on the dense ``W``, entry for entry (the same
+    operations in the same order), so the two agree exactly.
+
+    Parameters
+    ----------
+    num_agents : int
+        ``K``.
+    horizon : int
+        ``T``: each row covers steps ``0..T``.
+
+    Examples
+    --------
+    >>> from dpcopt.dpc.conflicts import PairViolations
+    >>> w = PairWeights(3, 2)
+    >>> v = PairViolations(3, 2, np.array([0]), np.array([2]), np.array([1]), np.array([0.5]))
+    >>> w.grow(v, rule="constant", step=1.0, scope="both").row(2).tolist()
+    [[1.0, 2.0, 1.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    >>> w.num_pairs, w.max(), w.neighbours(0).tolist(), w.neighbours(1).tolist()
+    (1, 2.0, [2], [])
+    """
+
+    def __init__(self, num_agents: int, horizon: int) -> None:
+        self.num_agents, self.horizon = int(num_agents), int(horizon)
+        self.rows: dict[tuple[int, int], np.ndarray] = {}
+        self._near: list[set[int]] = [set() for _ in range(self.num_agents)]
+
+    @classmethod
+    def from_dense(cls, weights: np.ndarray) -> PairWeights:
+        """The sparse form of a dense, symmetric ``(K, K, T + 1)`` ``W`` (rows of the pairs ``k < l``).
+
+        Parameters
+        ----------
+        weights : (K, K, T + 1) float array
+
+        Returns
+        -------
+        PairWeights
+
+        Examples
+        --------
+        >>> w = np.zeros((2, 2, 3)); w[0, 1, 2] = w[1, 0, 2] = 1.5
+        >>> PairWeights.from_dense(w).rows
+        {(0, 1): array([0. , 0. , 1.5])}
+        """
+        weights = np.asarray(weights, dtype=float)
+        out = cls(weights.shape[0], weights.shape[2] - 1)
+        ks, ls = np.nonzero(np.triu(weights.any(axis=2), 1))
+        for k, l in zip(ks.tolist(), ls.tolist()):
+            out.rows[(k, l)] = weights[k, l].copy()
+            out._near[k].add(l)
+            out._near[l].add(k)
+        return out
+
+    @property
+    def num_pairs(self) -> int:
+        """Pairs with a row (every pair that violated since the weights were created)."""
+        return len(self.rows)
+
+    def grow(self, violation: PairViolations, *, rule: str, step: float, scope: str) -> PairWeights:
+        """One increment where ``violation`` is nonzero (in place; returns ``self``).
+
+        Parameters
+        ----------
+        violation : PairViolations
+            ``V`` of the current plan (:func:`~dpcopt.dpc.conflicts.team_violations`).
+        rule : {"constant", "proportional", "multiplicative"}
+        step : float
+            The increment's size ``s > 0``.
+        scope : {"both", "pair", "step"}
+            As for :func:`increment_weights`.
+
+        Returns
+        -------
+        PairWeights
+            ``self``, grown.
+
+        Raises
+        ------
+        ValueError
+            For an unknown ``rule`` or ``scope``.
+        """
+        _check(rule, scope)
+        for k, l, t, value in violation.pairs():
+            row = self.rows.get((k, l))
+            if row is None:
+                row = self.rows[(k, l)] = np.zeros(self.horizon + 1)
+                self._near[k].add(l)
+                self._near[l].add(k)
+            if scope in ("pair", "both"):
+                worst = float(value.max())
+                if rule == "constant":
+                    row += step
+                elif rule == "proportional":
+                    row += step * worst
+                else:
+                    row[:] = (1.0 + step) * row + step
+            if scope in ("step", "both"):
+                if rule == "constant":
+                    row[t] += step
+                elif rule == "proportional":
+                    row[t] += step * value
+                else:
+                    row[t] = (1.0 + step) * row[t] + step
+        return self
+
+    def row(self, k: int) -> np.ndarray:
+        """``W[k]``: a new dense ``(K, T + 1)`` array (row ``l`` zero without a pair row).
+
+        Parameters
+        ----------
+        k : int
+            The agent.
+
+        Returns
+        -------
+        (K, T + 1) float array
+        """
+        out = np.zeros((self.num_agents, self.horizon + 1))
+        for l in self._near[k]:
+            out[l] = self.rows[(k, l) if k < l else (l, k)]
+        return out
+
+    def neighbours(self, k: int) -> np.ndarray:
+        """The agents ``k`` has a weight against (they conflicted before), increasing."""
+        return np.array(sorted(self._near[k]), dtype=np.int64)
+
+    def max(self) -> float:
+        """The largest weight (0 when there is none)."""
+        return max((float(r.max()) for r in self.rows.values()), default=0.0)
+
+    def dense(self) -> np.ndarray:
+        """The dense ``(K, K, T + 1)`` ``W`` (small teams and tests only)."""
+        out = np.zeros((self.num_agents, self.num_agents, self.horizon + 1))
+        for (k, l), row in self.rows.items():
+            out[k, l] = out[l, k] = row
+        return out
