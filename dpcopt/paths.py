@@ -227,6 +227,7 @@ def cheapest_path(
     goal = teg.goal
     done = vals[0, goal] if (timed and teg.start == goal) else np.inf
     stayed_done = np.zeros(tau, dtype=bool)
+    masks = teg.masks(a)
     for t in range(a):
         if deadline is not None:
             deadline.check("the path search")
@@ -240,7 +241,7 @@ def cheapest_path(
         best = vals[t + 1, :n]
         np.minimum.reduce(cand, axis=0, out=best)
         # one layer's mask at a time: the pruned graph keeps windows, not a dense table
-        np.copyto(best, np.inf, where=~teg.mask(t + 1))
+        np.copyto(best, np.inf, where=~next(masks))
         if node_penalty is not None:
             best += node_penalty[t + 1]
         if timed:

@@ -164,6 +164,81 @@ class TimeExpandedGraph:
         out[self.layer(t)] = True
         return out
 
+    def masks(self, stop: int):
+        """:meth:`mask` of every step ``1..stop``, in order, each from the one before.
+
+        A DP visits the steps in order; updating one mask by the nodes that
+        enter and leave the window costs the changes only, where :meth:`mask`
+        scans the whole window at every step.
+
+        Parameters
+        ----------
+        stop : int
+            The last step, at most ``horizon``.
+
+        Yields
+        ------
+        (N,) bool array
+            ``mask(t)`` for ``t = 1, ..., stop``; for a windowed graph the same
+            buffer each time (read it before taking the next).
+
+        Examples
+        --------
+        >>> from dpcopt.graph import grid_graph, time_expanded_graph
+        >>> from dpcopt.scenario import GridMap
+        >>> teg = time_expanded_graph(grid_graph(GridMap.empty(3, 1), 4), (0, 0), (2, 0), 3)
+        >>> [m.tolist() for m in teg.masks(3)] == [teg.mask(t).tolist() for t in (1, 2, 3)]
+        True
+        """
+        if self._dense is not None:
+            for t in range(1, stop + 1):
+                yield self._dense[t]
+            return
+        enter = np.argsort(self.earliest, kind="stable")
+        leave = np.argsort(self.latest, kind="stable")
+        starts, ends = self.earliest[enter], self.latest[leave]
+        out = np.zeros(self.graph.num_nodes, dtype=bool)
+        i = j = 0
+        for t in range(1, stop + 1):
+            i2 = int(np.searchsorted(starts, t, side="right"))
+            out[self.window[enter[i:i2]]] = True
+            j2 = int(np.searchsorted(ends, t, side="left"))
+            out[self.window[leave[j:j2]]] = False
+            i, j = i2, j2
+            yield out
+
+    def first_step(self, v: int) -> int | None:
+        """The first step at which node ``v`` is kept (``None`` if never), without :attr:`reach`.
+
+        The dense table is ``(tau + 1) x N`` per agent: at hundreds of agents
+        on a large map, building it only to read one column costs hundreds of MB.
+
+        Parameters
+        ----------
+        v : int
+            A node.
+
+        Returns
+        -------
+        int or None
+            ``min t`` with ``reach[t, v]``; ``None`` when ``v`` is never kept.
+
+        Examples
+        --------
+        >>> from dpcopt.graph import grid_graph, time_expanded_graph
+        >>> from dpcopt.scenario import GridMap
+        >>> teg = time_expanded_graph(grid_graph(GridMap.empty(3, 1), 4), (0, 0), (2, 0), 3)
+        >>> teg.first_step(teg.goal), teg.first_step(teg.start)
+        (2, 0)
+        """
+        if self._dense is not None:
+            column = self._dense[:, v]
+            return int(np.argmax(column)) if column.any() else None
+        i = int(np.searchsorted(self.window, v))
+        if i == len(self.window) or self.window[i] != v:
+            return None
+        return int(self.earliest[i])
+
     @property
     def reach(self) -> np.ndarray:
         """The dense ``(tau + 1, N)`` table ``reach[t, v]`` (built once, on first use)."""

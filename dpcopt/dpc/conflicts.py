@@ -173,6 +173,62 @@ def _candidates(cells: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray
     return ka[keep], kc[keep], (a % steps)[keep]
 
 
+def _pairs_in_groups(codes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every pair of positions ``(i, j)``, ``i < j`` by position, whose ``codes`` are equal."""
+    order = np.argsort(codes, kind="stable")
+    ordered = codes[order]
+    starts = np.flatnonzero(np.r_[True, ordered[1:] != ordered[:-1]])
+    sizes = np.diff(np.r_[starts, len(ordered)])
+    i_all, j_all = [], []
+    # groups of two (the usual conflict) at once, larger ones by their size
+    for size in np.unique(sizes[sizes > 1]).tolist():
+        first = starts[sizes == size]
+        a, b = np.triu_indices(size, 1)
+        i_all.append(order[first[:, None] + a[None, :]].ravel())
+        j_all.append(order[first[:, None] + b[None, :]].ravel())
+    if not i_all:
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty
+    return np.concatenate(i_all), np.concatenate(j_all)
+
+
+def _mapf_conflicts(cells: np.ndarray, r: float):
+    """The separation entries of ``V`` under ``steps`` with ``r <= 1``: shared cells and swaps.
+
+    Below 1 the node hinge is nonzero only on a shared cell (``r - 0``), and a
+    swap adds ``r``; a pair cannot do both at one step (a swap starts on two
+    cells), so each entry is ``r``, as the dense array has it.
+    """
+    steps = cells.shape[1]
+    span = int(cells[..., 1].max()) + 1
+    cell = cells[..., 0] * span + cells[..., 1]  # (K, T + 1)
+    size = int(cell.max()) + 1
+    t_all = np.broadcast_to(np.arange(steps), cell.shape)
+    i, j = _pairs_in_groups((t_all * size + cell).ravel())
+    a, b = np.divmod(i, steps)[0], np.divmod(j, steps)[0]
+    vk, vl, vt = np.minimum(a, b), np.maximum(a, b), i % steps
+    moved = cell[:, :-1] != cell[:, 1:]
+    k, t = np.nonzero(moved)
+    src, dst = cell[k, t], cell[k, t + 1]
+    forward = (t * size + src) * size + dst
+    backward = (t * size + dst) * size + src
+    order = np.argsort(forward, kind="stable")
+    ordered = forward[order]
+    lo = np.searchsorted(ordered, backward, side="left")
+    hi = np.searchsorted(ordered, backward, side="right")
+    # at most one agent enters a cell's edge from the other end (else a shared cell, found above)
+    count = hi - lo
+    who = np.repeat(np.arange(len(k)), count)
+    first = np.repeat(np.cumsum(count) - count, count)
+    other = order[np.repeat(lo, count) + np.arange(int(count.sum())) - first]
+    sk, sl, st = k[who], k[other], t[who]
+    once = sk < sl
+    k_out = np.concatenate([vk, sk[once]])
+    l_out = np.concatenate([vl, sl[once]])
+    t_out = np.concatenate([vt, st[once]])
+    return k_out, l_out, t_out, np.full(len(k_out), float(r))
+
+
 def team_violations(model: PenaltyModel, cells: np.ndarray) -> PairViolations:
     """The nonzero entries of :func:`~dpcopt.dpc.penalties.pair_violations`, without the dense array.
 
@@ -205,7 +261,10 @@ def team_violations(model: PenaltyModel, cells: np.ndarray) -> PairViolations:
     tau = steps - 1
     parts_k, parts_l, parts_t, parts_v = [], [], [], []
     r = model.separation
-    if r > 0 and k_all > 1 and steps > 0:
+    if 0 < r <= 1 and model.check == "steps" and k_all > 1 and steps > 0:
+        for part, x in zip((parts_k, parts_l, parts_t, parts_v), _mapf_conflicts(cells, r)):
+            part.append(x)
+    elif r > 0 and k_all > 1 and steps > 0:
         motion = model.check == "motion"
         reach = r + 2.0 * float(model.graph.step_length.max()) if motion else 0.0
         # the farthest a hinge reaches: r, the motion's reach, or neighbours (a swap)

@@ -424,7 +424,7 @@ def _alone(scenario: Scenario, tegs) -> tuple[np.ndarray, np.ndarray]:
     graph = tegs[0].graph
     paths, costs = [], []
     for teg in tegs:
-        d = int(np.argmax(teg.reach[:, teg.goal]))
+        d = teg.first_step(teg.goal)  # not teg.reach: a dense (T + 1, N) table per agent
         found = cheapest_path(teg, "time", arrive_by=d)
         paths.append(graph.cells[found.nodes])
         costs.append(found.cost)

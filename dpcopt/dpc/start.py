@@ -59,7 +59,8 @@ def own_horizon(teg: TimeExpandedGraph) -> int:
     >>> own_horizon(teg)
     10
     """
-    d = int(np.argmax(teg.reach[:, teg.goal])) if teg.reach[:, teg.goal].any() else teg.horizon
+    d = teg.first_step(teg.goal)  # not teg.reach: a dense (T + 1, N) table per agent
+    d = teg.horizon if d is None else d
     return min(teg.horizon, d + max(2, math.ceil(d / 4)))
 
 
