@@ -196,15 +196,17 @@ class TimeExpandedGraph:
             return
         enter = np.argsort(self.earliest, kind="stable")
         leave = np.argsort(self.latest, kind="stable")
-        starts, ends = self.earliest[enter], self.latest[leave]
+        steps = np.arange(stop + 1)
+        # per step: the window nodes entered (earliest <= t) and left (latest < t) so far
+        entered = np.searchsorted(self.earliest[enter], steps, side="right").tolist()
+        left = np.searchsorted(self.latest[leave], steps, side="left").tolist()
+        enter, leave = self.window[enter], self.window[leave]
         out = np.zeros(self.graph.num_nodes, dtype=bool)
-        i = j = 0
+        out[enter[: entered[0]]] = True
+        out[leave[: left[0]]] = False
         for t in range(1, stop + 1):
-            i2 = int(np.searchsorted(starts, t, side="right"))
-            out[self.window[enter[i:i2]]] = True
-            j2 = int(np.searchsorted(ends, t, side="left"))
-            out[self.window[leave[j:j2]]] = False
-            i, j = i2, j2
+            out[enter[entered[t - 1] : entered[t]]] = True
+            out[leave[left[t - 1] : left[t]]] = False
             yield out
 
     def first_step(self, v: int) -> int | None:

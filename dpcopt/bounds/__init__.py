@@ -48,6 +48,7 @@ BOUND_METHODS = ("independent", "pairs", "lagrangian")
 DEFAULT_BOUND_SHARE = 0.25  # of a method's time limit spent on a strong bound (DPC)
 MIN_BOUND_TIME = 1.0  # seconds a bound may take without a limit, at least (also x2 the method's)
 TOLERANCE = 1e-9
+_CHUNK = 1 << 20  # agent pairs times steps per block of conflicting_pairs (tens of MB)
 
 
 @dataclass(frozen=True)
@@ -146,23 +147,33 @@ def conflicting_pairs(scenario: Scenario, cells: np.ndarray, horizon: int) -> li
     """
     k_count = len(cells)
     p = cells.astype(float)
-    rel = p[:, None] - p[None, :]  # (K, K, tau + 1, 2)
-    d = np.linalg.norm(rel, axis=-1)
     bad = np.zeros((k_count, k_count), dtype=bool)
     r = scenario.separation
-    if r > 0:
-        bad |= (d < r - TOLERANCE).any(axis=2)
-        q = rel[:, :, 1:] - rel[:, :, :-1]
-        if scenario.separation_check == "motion":
-            bad |= (_segment_distance(rel[:, :, :-1], q) < r - TOLERANCE).any(axis=2)
-        else:
-            swap = (p[:, None, :-1] == p[None, :, 1:]).all(-1) & (
-                p[:, None, 1:] == p[None, :, :-1]
-            ).all(-1)
-            moved = (p[:, 1:] != p[:, :-1]).any(-1)
-            bad |= (swap & moved[:, None]).any(axis=2)
-    limits = scenario.communication_limits(horizon)  # (tau + 1, K, K)
-    bad |= (d > np.moveaxis(limits, 0, 2) + TOLERANCE).any(axis=2)
+    moved = (p[:, 1:] != p[:, :-1]).any(-1)
+    pairs, rows = scenario.communication_rows(horizon)
+    ck, cl = np.concatenate([pairs[:, 0], pairs[:, 1]]), np.concatenate([pairs[:, 1], pairs[:, 0]])
+    cr = np.concatenate([rows, rows])
+    # Rows of agents at a time: (K, K, tau + 1, 2) at once is gigabytes at hundreds of agents.
+    chunk = max(1, _CHUNK // max(1, k_count * p.shape[1]))
+    for lo in range(0, k_count, chunk):
+        a = slice(lo, lo + chunk)
+        rel = p[a, None] - p[None, :]  # (chunk, K, tau + 1, 2)
+        d = np.linalg.norm(rel, axis=-1)
+        if r > 0:
+            bad[a] |= (d < r - TOLERANCE).any(axis=2)
+            q = rel[:, :, 1:] - rel[:, :, :-1]
+            if scenario.separation_check == "motion":
+                bad[a] |= (_segment_distance(rel[:, :, :-1], q) < r - TOLERANCE).any(axis=2)
+            else:
+                swap = (p[a, None, :-1] == p[None, :, 1:]).all(-1) & (
+                    p[a, None, 1:] == p[None, :, :-1]
+                ).all(-1)
+                bad[a] |= (swap & moved[a, None]).any(axis=2)
+        here = (ck >= lo) & (ck < lo + chunk)
+        if here.any():
+            limits = np.full(d.shape, np.inf)
+            limits[ck[here] - lo, cl[here]] = cr[here]
+            bad[a] |= (d > limits + TOLERANCE).any(axis=2)
     k, l = np.nonzero(np.triu(bad, 1))
     return list(zip(k.tolist(), l.tolist()))
 

@@ -313,6 +313,7 @@ def solve_dpc(
         tau = int(start_horizon) if math.isinf(fewest) else max(int(start_horizon), int(fewest))
     else:
         tau = default_horizon(scenario)
+    setup = {"start": deadline.elapsed()}
     tegs = time_expanded_graphs(scenario, tau)
     reason = infeasibility_reason(scenario, tegs) or endpoint_infeasibility(scenario, tau)
     if reason is not None:
@@ -337,6 +338,7 @@ def solve_dpc(
             bar,
             extendable=not fixed,
             max_extensions=max_extensions,
+            setup=setup,
         )
     finally:
         bar.close()
@@ -347,13 +349,26 @@ def solve_dpc(
         budget = max(MIN_BOUND_TIME, 2.0 * spent)
         if time_limit is not None:
             budget = min(budget, max(time_limit - spent, 0.0), DEFAULT_BOUND_SHARE * time_limit)
-        cost = float(sum(out.extra["agent_costs"]))
-        out = with_team_bound(scenario, out, plan_cost=cost, time_limit=budget)
+        # The bound first rebuilds every agent's graph and own cheapest path, as DPC did
+        # (`setup`): with less time than that it overruns the limit and proves nothing
+        # (seconds at hundreds of agents); on small teams setup is milliseconds.
+        if budget >= setup.get("seconds", 0.0):
+            cost = float(sum(out.extra["agent_costs"]))
+            out = with_team_bound(scenario, out, plan_cost=cost, time_limit=budget)
     return out
 
 
 def _run(
-    scenario, settings, deadline, tau, tegs, bar, *, extendable: bool, max_extensions: int
+    scenario,
+    settings,
+    deadline,
+    tau,
+    tegs,
+    bar,
+    *,
+    extendable: bool,
+    max_extensions: int,
+    setup: dict[str, float],
 ) -> Outcome:
     rng = np.random.default_rng(settings.seed)
     history: list[dict[str, Any]] = []
@@ -364,6 +379,8 @@ def _run(
     while True:
         # Each horizon starts afresh: weights learnt where no plan existed mislead at a longer one.
         alone, lower = _alone(scenario, tegs)
+        # graphs and own paths at the first horizon: what the bound step must redo first
+        setup.setdefault("seconds", deadline.elapsed() - setup.get("start", 0.0))
         model = penalty_model(scenario, tau)
         goals = model.graph.nodes(scenario.goals)
         ctx = Context(model, tegs, scenario.cost, lower, settings, deadline, rng, bar, history)
