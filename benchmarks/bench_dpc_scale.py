@@ -14,7 +14,11 @@ Sections (``--sections``, comma-separated; default all):
 - ``maps``: den312d-random-1 (100 agents), warehouse-10-20-10-2-1-random-1
   (100), random-64-64-10-random-1 (200), room-32-32-4-random-1/2 (50), 10 s;
 - ``beyond``: random-64-64-10 and warehouse with growing agent counts
-  (``--counts``), 30 s: the largest count with a valid plan, time and peak RSS;
+  (``--counts``), 30 s: the largest count with a valid plan, and how the time
+  to the first valid plan (wall and CPU) and the peak RSS grow with the agents
+  (``rss`` is the child's peak, ``base`` its peak before the solve: Python,
+  numpy and the scenario); this is the issue's memory benchmark (peak RSS at
+  200 and 400 agents);
 - ``formation``: 32 and 64 vehicles in a block formation (spacing 2) crossing a
   64x64 map with 10 % random obstacles (open start and goal areas), communication ``pi = 4`` on a comb
   spanning tree (rows chained, the first column chained: leader v0), separation
@@ -96,6 +100,7 @@ def run_one(spec: dict) -> dict:
     from dpcopt.loading import scenario_from_mapping
 
     s = scenario_from_mapping(spec["scenario"])
+    base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     wall, cpu = time.perf_counter(), time.process_time()
     r = dpcopt.solve(s, method="dpc", time_limit=spec["time_limit"], **spec["options"])
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
@@ -114,6 +119,7 @@ def run_one(spec: dict) -> dict:
         "first_valid_cost": first["cost"] if first else None,
         "horizon": r.horizon,
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        "base_rss_mb": base,
         "curve": [(x["time"], x["best_cost"]) for x in h if x["best_cost"] is not None],
     }
 
@@ -145,6 +151,7 @@ def _line(r: dict) -> str:
         f"bound {_fmt(r.get('lower_bound'), '.1f'):>8} first valid {_fmt(r.get('first_valid_time'))} s "
         f"(cpu {_fmt(r.get('first_valid_cpu'))}) total {_fmt(r.get('method_time'))} s "
         f"(cpu {_fmt(r.get('cpu'))}) rss {_fmt(r.get('peak_rss_mb'), '.0f')} MB"
+        f" (base {_fmt(r.get('base_rss_mb'), '.0f')})"
     )
 
 
@@ -199,12 +206,39 @@ def section_maps(args, out):
 def section_beyond(args, out):
     for map_name in ("random-64-64-10", "warehouse-10-20-10-2-1"):
         scen = f"{map_name}-random-1"
+        rows = []
         for n in args.counts:
             row = run(f"{scen}:{n}", mapf_case(map_name, scen, n), 30.0, args.options)
-            out.append(row)
+            row["agents"] = n
+            rows.append(row)
             if not row["valid"]:
                 print(f"  {map_name}: no valid plan in 30 s at {n} agents; stopping here")
                 break
+        out += rows
+        _growth(map_name, rows)
+
+
+def _growth(label: str, rows: list[dict]) -> None:
+    """How the first valid plan's time and the peak memory grow with the agents (valid rows)."""
+    ok = [r for r in rows if r["valid"]]
+    largest = max((r["agents"] for r in ok), default=None)
+    print(f"  {label}: largest count with a valid plan in 30 s: {largest}")
+    print("    agents  first valid s (cpu)   peak RSS MB (above base)   cost")
+    for r in ok:
+        print(
+            f"    {r['agents']:6d}  {_fmt(r['first_valid_time']):>6} ({_fmt(r['first_valid_cpu'])})"
+            f"   {_fmt(r['peak_rss_mb'], '.0f'):>6} ({_fmt(r['peak_rss_mb'] - r['base_rss_mb'], '.0f')})"
+            f"   {_fmt(r['cost'], '.0f')}"
+        )
+    if len(ok) >= 2:
+        a, b = ok[0], ok[-1]
+        ratio = b["agents"] / a["agents"]
+        cpu = (b["first_valid_cpu"] or 0) / max(a["first_valid_cpu"] or 1e-9, 1e-9)
+        mem = (b["peak_rss_mb"] - b["base_rss_mb"]) / max(a["peak_rss_mb"] - a["base_rss_mb"], 1e-9)
+        print(
+            f"    {a['agents']} -> {b['agents']} agents (x{ratio:.1f}): first-valid CPU x{cpu:.1f},"
+            f" RSS above base x{mem:.1f}"
+        )
 
 
 def section_formation(args, out):
