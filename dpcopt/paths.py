@@ -19,6 +19,7 @@ is charged, as the contract requires.
 
 from __future__ import annotations
 
+import threading
 import weakref
 from dataclasses import dataclass
 
@@ -222,7 +223,11 @@ def cheapest_path(
     # vals[t, v]: the cheapest price of reaching v at step t; column n is a sentinel
     # "no node" with infinite value, so -1 predecessors need no masks.
     a = tau if arrive_by is None else max(0, min(tau, int(arrive_by)))
-    vals = np.full((a + 1, n + 1), np.inf)
+    # Reused buffers (no page faults on a fresh array per call, measured 10-20 % of a DP at
+    # hundreds of agents): every row after the first is fully written by the reduction below.
+    vals, cand, dropped = _buffers(a + 1, n + 1, graph.num_moves)
+    vals[0] = np.inf
+    vals[:, n] = np.inf
     vals[0, teg.start] = 0.0 if node_penalty is None else node_penalty[0, teg.start]
     goal = teg.goal
     done = vals[0, goal] if (timed and teg.start == goal) else np.inf
@@ -231,7 +236,7 @@ def cheapest_path(
     for t in range(a):
         if deadline is not None:
             deadline.check("the path search")
-        cand = vals[t][pred_t]
+        np.take(vals[t], pred_t, out=cand, mode="clip")  # in range: clip only skips a buffer
         cand += step
         if edge_t is not None:
             cand += edge_t[t]
@@ -241,7 +246,7 @@ def cheapest_path(
         best = vals[t + 1, :n]
         np.minimum.reduce(cand, axis=0, out=best)
         # one layer's mask at a time: the pruned graph keeps windows, not a dense table
-        np.copyto(best, np.inf, where=~next(masks))
+        np.copyto(best, np.inf, where=np.logical_not(next(masks), out=dropped))
         if node_penalty is not None:
             best += node_penalty[t + 1]
         if timed:
@@ -290,6 +295,17 @@ def cheapest_path(
 
 
 _PREDECESSORS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_LOCAL = threading.local()
+
+
+def _buffers(rows: int, cols: int, moves: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """This thread's ``(rows, cols)`` values, ``(moves, cols - 1)`` candidates and a mask (uninitialised)."""
+    held = getattr(_LOCAL, "held", None)
+    if held is None or held[0].size < rows * cols or held[1].shape != (moves, cols - 1):
+        size = max(rows * cols, 0 if held is None else held[0].size)
+        held = (np.empty(size), np.empty((moves, cols - 1)), np.empty(cols - 1, dtype=bool))
+        _LOCAL.held = held
+    return held[0][: rows * cols].reshape(rows, cols), held[1], held[2]
 
 
 def _sentinel_predecessors(graph: GridGraph) -> np.ndarray:
