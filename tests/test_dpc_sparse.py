@@ -199,3 +199,26 @@ def test_plans_with_sparse_weights_validate(scenario, start):
     assert check.cost == np.float64(sum(out.extra["agent_costs"])) or np.isclose(
         check.cost, sum(out.extra["agent_costs"])
     )
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(crowded_plans())
+def test_sparse_stores_answer_the_dense_arrays_questions(case):
+    """The array operations older callers use on ``V`` and ``W`` give the dense answers."""
+    from dpcopt.dpc.conflicts import PairViolations
+
+    s, horizon, cells = case
+    model = penalty_model(s, horizon)
+    dense = pair_violations(model, cells)
+    sparse = team_violations(model, cells)
+    assert np.array_equal(PairViolations.from_dense(dense).dense(), dense)
+    assert sparse.any() == bool(dense.any())
+    assert np.array_equal(sparse.any(axis=2), dense.any(axis=2))
+    assert np.array_equal(sparse.any(axis=(1, 2)), dense.any(axis=(1, 2)))
+    weights = PairWeights(s.num_agents, horizon).grow(
+        sparse, rule="constant", step=0.5, scope="both"
+    )
+    grown = increment_weights(np.zeros_like(dense), dense, rule="constant", step=0.5, scope="both")
+    for k in range(s.num_agents):
+        assert np.array_equal(sparse[k], dense[k])
+        assert np.array_equal(weights[k], grown[k])

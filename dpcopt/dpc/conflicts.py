@@ -95,8 +95,68 @@ class PairViolations:
         self._starts = np.flatnonzero(np.r_[True, pair[1:] != pair[:-1]]) if len(pair) else pair
         self.num_pairs = len(self._starts)
 
+    @classmethod
+    def from_dense(cls, violation: np.ndarray) -> PairViolations:
+        """The sparse form of a dense, symmetric ``V`` (its entries ``k < l``).
+
+        Parameters
+        ----------
+        violation : (K, K, T + 1) float array
+
+        Returns
+        -------
+        PairViolations
+
+        Examples
+        --------
+        >>> v = np.zeros((2, 2, 2)); v[0, 1, 1] = v[1, 0, 1] = 0.5
+        >>> PairViolations.from_dense(v).value.tolist()
+        [0.5]
+        """
+        violation = np.asarray(violation, dtype=float)
+        k, l, t = np.nonzero(violation > TOLERANCE)  # sorted by (k, l, t)
+        once = k < l
+        k, l, t = k[once], l[once], t[once]
+        return cls(violation.shape[0], violation.shape[2] - 1, k, l, t, violation[k, l, t])
+
     def __bool__(self) -> bool:
         return len(self.value) > 0
+
+    def any(self, axis: int | tuple[int, ...] | None = None):
+        """``V.any(axis)`` of the dense ``V``, for ``axis`` None, 2 or ``(1, 2)``.
+
+        Parameters
+        ----------
+        axis : None, 2 or (1, 2)
+            None: is anything violated; 2: the ``(K, K)`` bool table of violated
+            pairs (``K ** 2`` booleans, no steps); ``(1, 2)``: :meth:`conflicted`.
+
+        Returns
+        -------
+        bool or bool array
+
+        Raises
+        ------
+        ValueError
+            For another ``axis``.
+        """
+        if axis is None:
+            return bool(self)
+        if axis == 2:
+            out = np.zeros((self.num_agents, self.num_agents), dtype=bool)
+            out[self.k, self.l] = out[self.l, self.k] = True
+            return out
+        if tuple(np.atleast_1d(axis).tolist()) == (1, 2):
+            return self.conflicted()
+        raise ValueError(f"axis must be None, 2 or (1, 2), got {axis!r}")
+
+    def __getitem__(self, k: int) -> np.ndarray:
+        """``V[k]``: agent ``k``'s violations against every agent, a new ``(K, T + 1)`` array."""
+        out = np.zeros((self.num_agents, self.horizon + 1))
+        mine, theirs = self.k == k, self.l == k
+        out[self.l[mine], self.t[mine]] = self.value[mine]
+        out[self.k[theirs], self.t[theirs]] = self.value[theirs]
+        return out
 
     def agents(self) -> np.ndarray:
         """The agents with some violation, increasing (``int`` array)."""

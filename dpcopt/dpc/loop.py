@@ -486,7 +486,7 @@ def consensus(
     replan: str = "all",
     avoid: float | None = None,
     repair: Callable[[Context, TeamPaths, PairViolations, PairWeights], int] | None = None,
-    violation: PairViolations | None = None,
+    violation: PairViolations | np.ndarray | None = None,
 ) -> tuple[TeamPaths, PairWeights, str, int]:
     """Iterate best responses and weight growth until no violation is left.
 
@@ -519,9 +519,9 @@ def consensus(
         ``repair(ctx, plan, violation, weights) -> replanned``, run instead of
         the best responses once :data:`STALL` iterations in a row brought no
         new lowest violation (:func:`dpcopt.dpc.repair.repair_step`).
-    violation : PairViolations, optional
+    violation : PairViolations or (K, K, T + 1) array, optional
         :func:`~dpcopt.dpc.conflicts.team_violations` of ``plan`` when the
-        caller has it already.
+        caller has it already (a dense ``V`` is converted).
 
     Returns
     -------
@@ -562,6 +562,8 @@ def consensus(
         weights = PairWeights.from_dense(weights)
     if violation is None:
         violation = team_violations(ctx.model, plan.cells)
+    elif not isinstance(violation, PairViolations):
+        violation = PairViolations.from_dense(violation)
     ctx.record(plan, violation, weights, "consensus", 0)
     lowest, since = violation.total, 0
     for used in range(budget):

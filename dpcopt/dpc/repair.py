@@ -33,8 +33,8 @@ MAX_NEIGHBOURHOOD = 12
 
 def neighbourhood(
     ctx: Context,
-    violation: PairViolations,
-    weights: PairWeights,
+    violation: PairViolations | np.ndarray,
+    weights: PairWeights | np.ndarray,
     *,
     size: int = MAX_NEIGHBOURHOOD,
 ) -> np.ndarray:
@@ -49,9 +49,9 @@ def neighbourhood(
     ----------
     ctx : Context
         Gives the partners (``ctx.model.partners``) and the rng.
-    violation : PairViolations
+    violation : PairViolations or (K, K, T + 1) array
         ``V`` of the current plan (:func:`~dpcopt.dpc.conflicts.team_violations`).
-    weights : PairWeights
+    weights : PairWeights or (K, K, T + 1) array
         The weights (a row for ``k`` and ``l``: they conflicted before).
     size : int
         The most agents (default :data:`MAX_NEIGHBOURHOOD`); the violated
@@ -74,6 +74,10 @@ def neighbourhood(
     >>> neighbourhood(ctx, v, PairWeights(4, 1)).tolist()
     [1, 2]
     """
+    if isinstance(violation, np.ndarray):  # a dense V or W (small teams, older callers)
+        violation = PairViolations.from_dense(violation)
+    if isinstance(weights, np.ndarray):
+        weights = PairWeights.from_dense(weights)
     bad = violation.agents()
     if len(bad) == 0:
         return bad

@@ -250,6 +250,10 @@ class PairWeights:
             out[l] = self.rows[(k, l) if k < l else (l, k)]
         return out
 
+    def __getitem__(self, k: int) -> np.ndarray:
+        """``W[k]``, as the dense array's row (:meth:`row`)."""
+        return self.row(k)
+
     def neighbours(self, k: int) -> np.ndarray:
         """The agents ``k`` has a weight against (they conflicted before), increasing."""
         return np.array(sorted(self._near[k]), dtype=np.int64)
