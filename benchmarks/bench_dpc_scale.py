@@ -14,7 +14,7 @@ Sections (``--sections``, comma-separated; default all):
 - ``maps``: den312d-random-1 (100 agents), warehouse-10-20-10-2-1-random-1
   (100), random-64-64-10-random-1 (200), room-32-32-4-random-1/2 (50), 10 s;
 - ``beyond``: random-64-64-10 and warehouse with growing agent counts
-  (``--counts``), 30 s: the largest count with a valid plan, and how the time
+  (``--counts``), 30 s (``--beyond-limit``): the largest count with a valid plan, and how the time
   to the first valid plan (wall and CPU) and the peak RSS grow with the agents
   (``rss`` is the child's peak, ``base`` its peak before the solve: Python,
   numpy and the scenario); this is the issue's memory benchmark (peak RSS at
@@ -208,21 +208,24 @@ def section_beyond(args, out):
         scen = f"{map_name}-random-1"
         rows = []
         for n in args.counts:
-            row = run(f"{scen}:{n}", mapf_case(map_name, scen, n), 30.0, args.options)
+            row = run(f"{scen}:{n}", mapf_case(map_name, scen, n), args.beyond_limit, args.options)
             row["agents"] = n
             rows.append(row)
             if not row["valid"]:
-                print(f"  {map_name}: no valid plan in 30 s at {n} agents; stopping here")
+                print(
+                    f"  {map_name}: no valid plan in {args.beyond_limit:g} s at {n} agents;"
+                    " stopping here"
+                )
                 break
         out += rows
-        _growth(map_name, rows)
+        _growth(map_name, rows, args.beyond_limit)
 
 
-def _growth(label: str, rows: list[dict]) -> None:
+def _growth(label: str, rows: list[dict], limit: float) -> None:
     """How the first valid plan's time and the peak memory grow with the agents (valid rows)."""
     ok = [r for r in rows if r["valid"]]
     largest = max((r["agents"] for r in ok), default=None)
-    print(f"  {label}: largest count with a valid plan in 30 s: {largest}")
+    print(f"  {label}: largest count with a valid plan in {limit:g} s: {largest}")
     print("    agents  first valid s (cpu)   peak RSS MB (above base)   cost")
     for r in ok:
         print(
@@ -282,6 +285,9 @@ def main(argv=None) -> int:
     p.add_argument("--time-limit", type=float, default=10.0, help="limit of the maps section (s)")
     p.add_argument(
         "--counts", type=lambda t: [int(x) for x in t.split(",")], default=[200, 400, 600, 800]
+    )
+    p.add_argument(
+        "--beyond-limit", type=float, default=30.0, help="limit of the beyond section (s)"
     )
     p.add_argument(
         "--options", type=_options, default={}, help="DPC options, e.g. start=prioritized"
