@@ -151,7 +151,17 @@ class PairViolations:
         raise ValueError(f"axis must be None, 2 or (1, 2), got {axis!r}")
 
     def __getitem__(self, k: int) -> np.ndarray:
-        """``V[k]``: agent ``k``'s violations against every agent, a new ``(K, T + 1)`` array."""
+        """``V[k]``: agent ``k``'s violations against every agent, a new ``(K, T + 1)`` array.
+
+        Parameters
+        ----------
+        k : int
+            The agent.
+
+        Returns
+        -------
+        (K, T + 1) float array
+        """
         out = np.zeros((self.num_agents, self.horizon + 1))
         mine, theirs = self.k == k, self.l == k
         out[self.l[mine], self.t[mine]] = self.value[mine]
@@ -170,7 +180,17 @@ class PairViolations:
         return out
 
     def partners(self, k: int) -> np.ndarray:
-        """The agents ``k`` violates a constraint against, increasing."""
+        """The agents ``k`` violates a constraint against, increasing.
+
+        Parameters
+        ----------
+        k : int
+            The agent.
+
+        Returns
+        -------
+        int array
+        """
         return np.union1d(self.l[self.k == k], self.k[self.l == k])
 
     def pairs(self):

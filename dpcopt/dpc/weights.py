@@ -251,11 +251,31 @@ class PairWeights:
         return out
 
     def __getitem__(self, k: int) -> np.ndarray:
-        """``W[k]``, as the dense array's row (:meth:`row`)."""
+        """``W[k]``, as the dense array's row (:meth:`row`).
+
+        Parameters
+        ----------
+        k : int
+            The agent.
+
+        Returns
+        -------
+        (K, T + 1) float array
+        """
         return self.row(k)
 
     def neighbours(self, k: int) -> np.ndarray:
-        """The agents ``k`` has a weight against (they conflicted before), increasing."""
+        """The agents ``k`` has a weight against (they conflicted before), increasing.
+
+        Parameters
+        ----------
+        k : int
+            The agent.
+
+        Returns
+        -------
+        int array
+        """
         return np.array(sorted(self._near[k]), dtype=np.int64)
 
     def max(self) -> float:
