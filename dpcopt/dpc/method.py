@@ -9,12 +9,14 @@ from typing import Any
 import numpy as np
 
 from dpcopt.deadline import Deadline
+from dpcopt.dpc.conflicts import team_violations
 from dpcopt.dpc.improve import improve
 from dpcopt.dpc.loop import COST_TOLERANCE, Context, TeamPaths, consensus
 from dpcopt.dpc.options import Settings, check_count
-from dpcopt.dpc.penalties import TOLERANCE, pair_violations, penalty_model
+from dpcopt.dpc.penalties import TOLERANCE, penalty_model
 from dpcopt.dpc.repair import repair_step
 from dpcopt.dpc.start import prioritized_paths, priority_order
+from dpcopt.dpc.weights import PairWeights
 from dpcopt.errors import OptionError
 from dpcopt.feasibility import endpoint_infeasibility
 from dpcopt.graph import default_horizon, minimum_horizon, time_expanded_graphs
@@ -311,6 +313,7 @@ def solve_dpc(
         tau = int(start_horizon) if math.isinf(fewest) else max(int(start_horizon), int(fewest))
     else:
         tau = default_horizon(scenario)
+    setup = {"start": deadline.elapsed()}
     tegs = time_expanded_graphs(scenario, tau)
     reason = infeasibility_reason(scenario, tegs) or endpoint_infeasibility(scenario, tau)
     if reason is not None:
@@ -335,6 +338,7 @@ def solve_dpc(
             bar,
             extendable=not fixed,
             max_extensions=max_extensions,
+            setup=setup,
         )
     finally:
         bar.close()
@@ -345,13 +349,26 @@ def solve_dpc(
         budget = max(MIN_BOUND_TIME, 2.0 * spent)
         if time_limit is not None:
             budget = min(budget, max(time_limit - spent, 0.0), DEFAULT_BOUND_SHARE * time_limit)
-        cost = float(sum(out.extra["agent_costs"]))
-        out = with_team_bound(scenario, out, plan_cost=cost, time_limit=budget)
+        # The bound first rebuilds every agent's graph and own cheapest path, as DPC did
+        # (`setup`): with less time than that it overruns the limit and proves nothing
+        # (seconds at hundreds of agents); on small teams setup is milliseconds.
+        if budget >= setup.get("seconds", 0.0):
+            cost = float(sum(out.extra["agent_costs"]))
+            out = with_team_bound(scenario, out, plan_cost=cost, time_limit=budget)
     return out
 
 
 def _run(
-    scenario, settings, deadline, tau, tegs, bar, *, extendable: bool, max_extensions: int
+    scenario,
+    settings,
+    deadline,
+    tau,
+    tegs,
+    bar,
+    *,
+    extendable: bool,
+    max_extensions: int,
+    setup: dict[str, float],
 ) -> Outcome:
     rng = np.random.default_rng(settings.seed)
     history: list[dict[str, Any]] = []
@@ -362,6 +379,8 @@ def _run(
     while True:
         # Each horizon starts afresh: weights learnt where no plan existed mislead at a longer one.
         alone, lower = _alone(scenario, tegs)
+        # graphs and own paths at the first horizon: what the bound step must redo first
+        setup.setdefault("seconds", deadline.elapsed() - setup.get("start", 0.0))
         model = penalty_model(scenario, tau)
         goals = model.graph.nodes(scenario.goals)
         ctx = Context(model, tegs, scenario.cost, lower, settings, deadline, rng, bar, history)
@@ -369,13 +388,14 @@ def _run(
         last = not extendable or len(horizons) > max_extensions
         for stage in stages:
             plan = TeamPaths(model, model.graph.nodes(alone), goals, scenario.cost)
-            weights = np.zeros((scenario.num_agents, scenario.num_agents, tau + 1))
+            # sparse: a row per pair that ever violated (a dense (K, K, T + 1) grows as K ** 2)
+            weights = PairWeights(scenario.num_agents, tau)
             # Once a valid plan exists a later stage only tries to beat it: it may stall early.
             patience = None if last and ctx.best_cost is None else settings.patience
             violation = None
             if stage == "prioritized":
                 placed = prioritized_paths(ctx, plan, priority_order(lower, rng, model.partners))
-                violation = pair_violations(model, plan.cells)
+                violation = team_violations(model, plan.cells)
                 ctx.record(plan, violation, weights, "start", placed)
                 replan, avoid, repair = "conflicts", settings.repair_avoid, repair_step
             else:
@@ -421,7 +441,7 @@ def _alone(scenario: Scenario, tegs) -> tuple[np.ndarray, np.ndarray]:
     graph = tegs[0].graph
     paths, costs = [], []
     for teg in tegs:
-        d = int(np.argmax(teg.reach[:, teg.goal]))
+        d = teg.first_step(teg.goal)  # not teg.reach: a dense (T + 1, N) table per agent
         found = cheapest_path(teg, "time", arrive_by=d)
         paths.append(graph.cells[found.nodes])
         costs.append(found.cost)
