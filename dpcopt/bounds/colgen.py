@@ -1,0 +1,496 @@
+"""The LP bound by column generation: a path master LP priced by the DP kernel (model layer).
+
+The root of branch-and-cut-and-price MAPF (Lam et al., Computers & OR 2022).
+The master LP has one variable per generated path ``p`` of agent ``k``:
+
+    min sum_p c_p x_p   s.t.  sum_{p of k} x_p = 1          (convexity, each agent)
+                              sum_p a_rp x_p - s_r <= 1     (coupling rows r, added lazily)
+                              x, s >= 0
+
+with ``c_p`` the path's cost under the contract's rule and an artificial
+``s_r`` priced ``big`` so that the master is always feasible. Coupling rows
+(:mod:`dpcopt.bounds.colgen_rows`) are the arc LP's separation cliques and
+communication rows, added only where the master's fractional solution
+overloads them. The duals ``pi_r <= 0`` become node and edge penalties
+``-pi_r`` of the pricing DP (:func:`dpcopt.paths.cheapest_path`, the kernel DPC
+uses) on each agent's time-expanded graph.
+
+**Validity at every iteration** (Lagrangian, Farley/Lasdon): for any
+``pi <= 0`` on any subset of the valid rows,
+
+    L(pi) = sum_k min_{path of k} (c_p - sum_r pi_r a_rp) + sum_r pi_r
+
+is at most the cost of every plan (each row's term ``pi_r (a_r x - 1) >= 0`` for
+it), hence at most the optimum, and at most the LP value (the same argument
+for fractional plans). Each inner minimum is one DP. So the best ``L`` seen is
+a bound when the time limit stops the loop; under the ``time`` rule costs are
+integers and ``ceil(L)`` is one too. When no path prices below its agent's
+convexity dual, no row is violated and no artificial is used, the master is
+optimal for the LP with every row: *converged*, and ``L`` equals the master
+value, the LP relaxation's value (Dantzig-Wolfe: the flow polytope of a
+time-expanded DAG is the convex hull of its paths).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import highspy
+import numpy as np
+import scipy.sparse as sp
+
+from dpcopt.bounds.colgen_rows import (
+    arrival_nodes,
+    builtin_cliques,
+    clique_matrix,
+    path_moves,
+)
+from dpcopt.deadline import Deadline
+from dpcopt.graph import TimeExpandedGraph
+from dpcopt.paths import cheapest_path
+from dpcopt.scenario import Scenario
+
+__all__ = ["ColgenResult", "colgen_bound"]
+
+EPS = 1e-7  # reduced costs and violations below this are zero
+MAX_NEW_ROWS = 4000  # rows added per separation round (the most violated first)
+
+
+@dataclass(frozen=True)
+class ColgenResult:
+    """The column-generation bound and how it was reached.
+
+    Attributes
+    ----------
+    bound : float
+        The best Lagrangian bound seen (rounded up under ``time``): a proved lower
+        bound whether or not the loop converged (``inf``: some agent has no path).
+    value : float
+        The last master LP value (an upper bound on the LP value until converged).
+    converged : bool
+        The master is optimal for the full LP: ``value`` is the LP relaxation's value.
+    iterations : int
+        Pricing rounds.
+    columns, rows : int
+        Paths generated and coupling rows added.
+    dp_calls : int
+        Single-agent DPs solved.
+    history : tuple of float
+        The best bound after each pricing round (non-decreasing).
+    skipped : tuple of str
+        Constraint kinds left out of the master (the bound ignores them: weaker, valid).
+
+    Raises
+    ------
+    ValueError
+        When ``history`` decreases, or ``bound`` is NaN.
+
+    Examples
+    --------
+    >>> ColgenResult(7.0, 7.0, True, 3, 5, 2, 9, (4.0, 6.0, 7.0)).bound
+    7.0
+    >>> ColgenResult(7.0, 7.0, True, 2, 5, 2, 9, (7.0, 6.0))
+    Traceback (most recent call last):
+    ...
+    ValueError: the best-so-far history must be non-decreasing
+    """
+
+    bound: float
+    value: float
+    converged: bool
+    iterations: int
+    columns: int
+    rows: int
+    dp_calls: int
+    history: tuple[float, ...] = ()
+    skipped: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if any(b < a - 1e-9 for a, b in zip(self.history, self.history[1:])):
+            raise ValueError("the best-so-far history must be non-decreasing")
+        if math.isnan(self.bound):
+            raise ValueError("a bound is a number")
+
+
+class _Master:
+    """The restricted master LP in HiGHS, grown by columns and rows (warm re-solves)."""
+
+    def __init__(self, k_count: int, big: float):
+        self.h = highspy.Highs()
+        self.h.setOptionValue("output_flag", False)
+        self.h.setOptionValue("threads", 1)
+        self.big = big
+        ones = np.ones(k_count)
+        self.h.addRows(k_count, ones, ones, 0, np.zeros(0, np.int32), np.zeros(0, np.int32), [])
+        self.num_rows = k_count
+        self.num_cols = 0
+        self.artificial: list[int] = []  # column of each coupling row's artificial
+
+    def add_rows(self, coeffs: sp.csr_matrix) -> np.ndarray:
+        """Rows ``coeffs x - s <= 1`` over the existing columns; their row indices."""
+        count = coeffs.shape[0]
+        if count == 0:
+            return np.zeros(0, np.int64)
+        inf = highspy.kHighsInf
+        self.h.addRows(
+            count, np.full(count, -inf), np.ones(count), coeffs.nnz,
+            coeffs.indptr[:-1].astype(np.int32), coeffs.indices.astype(np.int32), coeffs.data,
+        )  # fmt: skip
+        first = self.num_rows
+        self.num_rows += count
+        rows = np.arange(first, first + count, dtype=np.int32)
+        self.h.addCols(
+            count, np.full(count, self.big), np.zeros(count), np.full(count, inf), count,
+            np.arange(count, dtype=np.int32), rows, -np.ones(count),
+        )  # fmt: skip
+        self.artificial.extend(range(self.num_cols, self.num_cols + count))
+        self.num_cols += count
+        return rows.astype(np.int64)
+
+    def add_column(self, cost: float, rows: np.ndarray, values: np.ndarray) -> None:
+        """One path column: ``rows`` (convexity included) and their coefficients."""
+        self.h.addCol(
+            cost, 0.0, highspy.kHighsInf, len(rows), rows.astype(np.int32),
+            values.astype(float),
+        )  # fmt: skip
+        self.num_cols += 1
+
+    def solve(self) -> tuple[float, np.ndarray, np.ndarray]:
+        self.h.run()
+        sol = self.h.getSolution()
+        return (
+            float(self.h.getInfo().objective_function_value),
+            np.asarray(sol.col_value),
+            np.asarray(sol.row_dual),
+        )
+
+    def raise_big(self, factor: float) -> None:
+        self.big *= factor
+        cols = np.array(self.artificial, dtype=np.int32)
+        self.h.changeColsCost(len(cols), cols, np.full(len(cols), self.big))
+
+
+def _path_cost(graph, nodes: np.ndarray, goal: int, rule: str) -> float:
+    """The contract's cost of a node path (``time``: steps until the last arrival)."""
+    if rule == "time":
+        away = np.flatnonzero(nodes != goal)
+        return float(away[-1] + 1) if len(away) else 0.0
+    return float(graph.move_cost(rule)[path_moves(graph, nodes) % graph.num_moves].sum())
+
+
+def colgen_bound(
+    scenario: Scenario,
+    graphs: tuple[TimeExpandedGraph, ...],
+    *,
+    deadline: Deadline | None = None,
+    cliques: tuple[list, list] | None = None,
+    communication: bool = True,
+    max_iterations: int = 10_000,
+    upper: float | None = None,
+) -> ColgenResult:
+    """The LP bound of ``scenario`` at the graphs' horizon, by column generation.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (cost rule, separation, communication windows).
+    graphs : tuple of TimeExpandedGraph
+        Every agent's pruned graph at one horizon (those of :func:`formulations.lp.solve_lp`
+        give its LP).
+    deadline : Deadline, optional
+        Stops the loop; the best Lagrangian bound so far is returned.
+    cliques : tuple, optional
+        ``(cells, moves)``: the separation cliques (node sets, ``node * M + move`` sets),
+        e.g. :func:`formulations.conflicts.cell_clique_rows` and ``move_clique_rows``,
+        which make the master the arc LP exactly; default
+        :func:`dpcopt.bounds.colgen_rows.builtin_cliques`.
+    communication : bool, default True
+        Add the communication rows (else they are skipped, and named in ``skipped``).
+    max_iterations : int, default 10000
+        The most pricing rounds.
+    upper : float, optional
+        A plan's cost: the loop stops once the bound reaches it.
+
+    Returns
+    -------
+    ColgenResult
+
+    Examples
+    --------
+    Two agents swap the ends of a corridor with one passing place; the LP needs 3
+    steps more than both agents alone (one waits in the pocket):
+
+    >>> from dpcopt.scenario import Agent, GridMap
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> s = Scenario(grid=GridMap.from_rows(["@.@", "..."]), moves=4, cost="time",
+    ...     separation=1.0, separation_check="steps", horizon=5,
+    ...     agents=(Agent("a", (0, 1), (2, 1)), Agent("b", (2, 1), (0, 1))))
+    >>> res = colgen_bound(s, time_expanded_graphs(s))
+    >>> res.converged, 4.0 <= res.bound <= 7.0
+    (True, True)
+    """
+    return _Run(scenario, graphs, deadline, cliques, communication, upper).loop(max_iterations)
+
+
+class _Run:
+    """One column generation: the master, its rows and columns, the pricing."""
+
+    def __init__(self, scenario, graphs, deadline, cliques, communication, upper):
+        self.s, self.graphs, self.upper = scenario, graphs, upper
+        self.deadline = deadline or Deadline(None)
+        g = graphs[0].graph
+        self.graph, self.tau = g, graphs[0].horizon
+        self.n, self.m, self.k_count = g.num_nodes, g.num_moves, len(graphs)
+        self.timed = scenario.cost == "time"
+        self.arrive = arrival_nodes(g)
+        sep = self.k_count > 1 and scenario.separation > 0
+        cells, moves = builtin_cliques(scenario, g) if cliques is None else cliques
+        self.cell_w, self.move_w = (self.tau + 1) * self.n, self.tau * self.n * self.m
+        # clique templates per step, and the coupling rows added: (coordinates x rows) maps
+        self.q = {
+            "cell": clique_matrix(list(cells) if sep else [], self.n),
+            "move": clique_matrix(list(moves) if sep and self.tau else [], self.n * self.m),
+        }
+        self.added = {k: np.zeros((self.tau + 1, q.shape[0]), bool) for k, q in self.q.items()}
+        self.maps = {
+            "cell": sp.csr_matrix((self.cell_w, 0)),
+            "move": sp.csr_matrix((self.move_w, 0)),
+        }
+        self.row_ids = {"cell": np.zeros(0, np.int64), "move": np.zeros(0, np.int64)}
+        pairs = scenario.communication_pairs(self.tau) if self.k_count > 1 else []
+        self.skipped = ("communication",) if pairs and not communication else ()
+        self.comm_pairs = pairs if communication else []
+        self.xy = np.asarray(g.cells, dtype=float)
+        self.comm = np.zeros((0, 6))  # rows (highs row, a, b, t, u, pi)
+        self.comm_seen: set[tuple[int, int, int, int]] = set()
+        self.col_agent: list[int] = []
+        self.col_ids: list[int] = []  # master column of each path
+        self.col_nodes: list[np.ndarray] = []
+        self.col_moves: list[np.ndarray] = []
+        self.seen: set[tuple[int, bytes]] = set()
+        big = 2.0 * (self.tau + 1) * (1.0 if self.timed else math.sqrt(2.0)) + 1.0
+        self.master = _Master(self.k_count, big)
+        self.dp_calls = 0
+
+    # ---- columns -------------------------------------------------------------------------
+    def add_path(self, k: int, nodes: np.ndarray) -> bool:
+        """Add agent ``k``'s path as a column (unless it is there already)."""
+        key = (k, nodes.tobytes())
+        if key in self.seen:
+            return False
+        self.seen.add(key)
+        moves = path_moves(self.graph, nodes)
+        rows, vals = [np.array([k])], [np.ones(1)]
+        for kind, coords in (("cell", np.arange(self.tau + 1) * self.n + nodes), ("move", moves)):
+            if self.maps[kind].shape[1] and len(coords):
+                hit = np.asarray(self.maps[kind][coords].sum(axis=0)).ravel()
+                rows.append(self.row_ids[kind][hit > 0])
+                vals.append(hit[hit > 0])
+        if len(self.comm):
+            hit = self._comm_hits(k, nodes)
+            rows.append(hit)
+            vals.append(np.ones(len(hit)))
+        cost = _path_cost(self.graph, nodes, self.graphs[k].goal, self.s.cost)
+        self.col_ids.append(self.master.num_cols)
+        self.master.add_column(cost, np.concatenate(rows), np.concatenate(vals))
+        self.col_agent.append(k)
+        self.col_nodes.append(nodes)
+        self.col_moves.append(moves)
+        return True
+
+    def _comm_hits(self, k: int, nodes: np.ndarray) -> np.ndarray:
+        """The communication rows a path of agent ``k`` enters (HiGHS row ids)."""
+        c = self.comm
+        t, u = c[:, 3].astype(np.int64), c[:, 4].astype(np.int64)
+        at = nodes[t]
+        far = np.linalg.norm(self.xy[u] - self.xy[at], axis=1) > c[:, 5] + 1e-9
+        hit = ((c[:, 1] == k) & (at == u)) | ((c[:, 2] == k) & far)
+        return c[hit, 0].astype(np.int64)
+
+    # ---- rows ----------------------------------------------------------------------------
+    def separate(self, x: np.ndarray) -> int:
+        """Add the coupling rows the master's solution overloads; how many."""
+        w = x[np.array(self.col_ids)]
+        nodes = np.stack(self.col_nodes)
+        coords = {"cell": (np.arange(self.tau + 1) * self.n + nodes)}
+        if self.tau:
+            coords["move"] = np.stack(self.col_moves)
+        added = 0
+        for kind, cc in coords.items():
+            q = self.q[kind]
+            if not q.shape[0]:
+                continue
+            use = np.bincount(
+                cc.ravel(),
+                np.repeat(w, cc.shape[1]),
+                self.cell_w if kind == "cell" else self.move_w,
+            )
+            load = (q @ use.reshape(-1, q.shape[1]).T).T  # (steps, cliques)
+            t, c = np.nonzero((load > 1.0 + EPS) & ~self.added[kind][: len(load)])
+            if len(t) == 0:
+                continue
+            order = np.argsort(-load[t, c], kind="stable")[:MAX_NEW_ROWS]
+            t, c = t[order], c[order]
+            self.added[kind][t, c] = True
+            sub = q[c]
+            members = sub.indices + np.repeat(t * q.shape[1], np.diff(sub.indptr))
+            width = self.cell_w if kind == "cell" else self.move_w
+            new = sp.csr_matrix((sub.data, members, sub.indptr), shape=(len(t), width))
+            added += self._add_mapped(kind, new, cc)
+        if self.comm_pairs:
+            added += self._add_comm(w, nodes)
+        return added
+
+    def _add_mapped(self, kind: str, new: sp.csr_matrix, coords: np.ndarray) -> int:
+        """Add rows ``new`` (rows x coordinates) with their coefficients on every path."""
+        ncol, per = coords.shape
+        paths = sp.csr_matrix(
+            (np.ones(coords.size), coords.ravel(), np.arange(0, ncol * per + 1, per)),
+            shape=(ncol, new.shape[1]),
+        )
+        coef = (new @ paths.T).tocsr()  # (new rows, paths)
+        ids = np.array(self.col_ids, dtype=np.int64)
+        coef = sp.csr_matrix(
+            (coef.data, ids[coef.indices], coef.indptr), shape=(coef.shape[0], self.master.num_cols)
+        )
+        rows = self.master.add_rows(coef)
+        self.maps[kind] = sp.hstack([self.maps[kind], new.T.tocsr()]).tocsr()
+        self.row_ids[kind] = np.concatenate([self.row_ids[kind], rows])
+        return len(rows)
+
+    def _add_comm(self, w: np.ndarray, nodes: np.ndarray) -> int:
+        """Communication rows ``occ_a(u, t) + occ_b(far from u, t) <= 1`` that are violated."""
+        agent = np.array(self.col_agent)
+        new = []
+        for t, k, l, pi in self.comm_pairs:
+            for a, b in ((k, l), (l, k)):
+                ia, ib = (
+                    np.flatnonzero((agent == a) & (w > EPS)),
+                    np.flatnonzero((agent == b) & (w > EPS)),
+                )
+                ua, vb = nodes[ia, t], nodes[ib, t]
+                far = np.linalg.norm(self.xy[ua][:, None] - self.xy[vb][None], axis=-1) > pi + 1e-9
+                load = w[ia] + far @ w[ib]
+                for i in np.flatnonzero(load > 1.0 + EPS):
+                    key = (a, b, t, int(ua[i]))
+                    if key not in self.comm_seen:
+                        self.comm_seen.add(key)
+                        new.append((a, b, t, int(ua[i]), pi))
+        if not new:
+            return 0
+        spec = np.array(new, dtype=float)
+        data, cols, indptr = [], [], [0]
+        for a, b, t, u, pi in new:
+            ia = np.flatnonzero(agent == a)
+            ia = ia[nodes[ia, t] == u]
+            ib = np.flatnonzero(agent == b)
+            ib = ib[np.linalg.norm(self.xy[nodes[ib, t]] - self.xy[u], axis=1) > pi + 1e-9]
+            hit = np.concatenate([ia, ib])
+            cols.append(np.array(self.col_ids, dtype=np.int64)[hit])
+            data.append(np.ones(len(hit)))
+            indptr.append(indptr[-1] + len(hit))
+        coef = sp.csr_matrix(
+            (np.concatenate(data), np.concatenate(cols), np.array(indptr)),
+            shape=(len(new), self.master.num_cols),
+        )
+        rows = self.master.add_rows(coef)
+        self.comm = np.vstack([self.comm, np.column_stack([rows, spec])])
+        return len(rows)
+
+    # ---- pricing -------------------------------------------------------------------------
+    def penalties(self, duals: np.ndarray):
+        """Shared node ``(tau + 1, N)`` and edge ``(tau, M, N)`` penalties from the duals."""
+        node = np.zeros(self.cell_w)
+        if len(self.row_ids["cell"]):
+            node = self.maps["cell"] @ (-np.minimum(duals[self.row_ids["cell"]], 0.0))
+        edge = None
+        if len(self.row_ids["move"]):
+            per = self.maps["move"] @ (-np.minimum(duals[self.row_ids["move"]], 0.0))
+            per = per.reshape(self.tau, self.n, self.m)
+            t, u, mv = np.nonzero(per)
+            edge = np.zeros((self.tau, self.m, self.n))
+            np.add.at(edge, (t, mv, self.arrive[u, mv]), per[t, u, mv])
+        return node.reshape(self.tau + 1, self.n), edge
+
+    def agent_node_penalty(self, k: int, node: np.ndarray, duals: np.ndarray) -> np.ndarray:
+        """``node`` plus agent ``k``'s share of the communication rows' penalties."""
+        c = self.comm
+        if not len(c):
+            return node
+        p = -np.minimum(duals[c[:, 0].astype(np.int64)], 0.0)
+        mine = np.flatnonzero((c[:, 1] == k) & (p > 0))
+        theirs = np.flatnonzero((c[:, 2] == k) & (p > 0))
+        if not len(mine) and not len(theirs):
+            return node
+        out = node.copy()
+        t, u = c[:, 3].astype(np.int64), c[:, 4].astype(np.int64)
+        np.add.at(out, (t[mine], u[mine]), p[mine])
+        for i in theirs:
+            far = np.linalg.norm(self.xy - self.xy[u[i]], axis=1) > c[i, 5] + 1e-9
+            out[t[i]] += p[i] * far
+        return out
+
+    def row_dual_sum(self, duals: np.ndarray) -> float:
+        """``sum_r pi_r b_r`` over the coupling rows (every ``b_r`` is 1), ``pi`` clipped to ``<= 0``."""
+        return float(np.minimum(duals[self.k_count : self.master.num_rows], 0.0).sum())
+
+    def loop(self, max_iterations: int) -> ColgenResult:
+        """Separate, price, repeat; keep the best Lagrangian bound."""
+        rule = self.s.cost
+        prices = np.zeros(self.k_count)
+        for k, teg in enumerate(self.graphs):
+            res = cheapest_path(teg, rule)
+            self.dp_calls += 1
+            if not res.found:
+                return ColgenResult(
+                    math.inf, math.inf, True, 0, 0, 0, self.dp_calls, (), self.skipped
+                )
+            prices[k] = res.cost
+            self.add_path(k, res.nodes)
+        best = self._round(float(prices.sum()))
+        history: list[float] = []
+        value, converged, it = math.nan, False, 0
+        while it < max_iterations and not self.deadline.expired():
+            value, x, duals = self.master.solve()
+            if self.separate(x):
+                continue
+            it += 1
+            node, edge = self.penalties(duals)
+            mu = duals[: self.k_count]
+            added = 0
+            for k, teg in enumerate(self.graphs):
+                res = cheapest_path(
+                    teg, rule, node_penalty=self.agent_node_penalty(k, node, duals),
+                    edge_penalty=edge, moves_first=True,
+                )  # fmt: skip
+                self.dp_calls += 1
+                prices[k] = res.cost
+                if res.cost - mu[k] < -EPS * max(1.0, abs(mu[k])) and self.add_path(k, res.nodes):
+                    added += 1
+                if self.deadline.expired() and k < self.k_count - 1:
+                    prices[k + 1 :] = -math.inf  # unpriced: no bound from this round
+                    break
+            lagrangian = float(prices.sum()) + self.row_dual_sum(duals)
+            if math.isfinite(lagrangian):
+                best = max(best, self._round(lagrangian))
+            history.append(best)
+            if added == 0 and math.isfinite(lagrangian):
+                art = np.array(self.master.artificial, dtype=np.int64)
+                if len(art) and x[art].max(initial=0.0) > EPS:
+                    if self.master.big > 1e7:
+                        break  # the LP is infeasible (or nearly): keep the Lagrangian bound
+                    self.master.raise_big(10.0)
+                    continue
+                converged = True
+                best = max(best, self._round(value))  # the master is the LP: its value is L
+                break
+            if self.upper is not None and best >= self.upper - 1e-9:
+                break
+        return ColgenResult(
+            float(best), float(value), converged, it, len(self.col_ids),
+            self.master.num_rows - self.k_count, self.dp_calls, tuple(history), self.skipped,
+        )  # fmt: skip
+
+    def _round(self, v: float) -> float:
+        return float(math.ceil(v - 1e-6)) if self.timed else v
