@@ -3,9 +3,10 @@
 :func:`lower_bounds` runs the requested bounds at the scenario's horizon
 (:func:`dpcopt.graph.default_horizon` when it leaves it open) under one
 deadline and reports the best: the independent bound, the pairwise (WDG)
-bound and the Lagrangian bound of :mod:`dpcopt.bounds`, and the LP
-relaxation through :func:`dpcopt.solve` (method ``lp``). Behind
-``dpcopt bound``.
+bound, the Lagrangian bound and the column-generation LP bound of
+:mod:`dpcopt.bounds` (``colgen``, given the arc LP's separation cliques, so
+that converged it is the LP relaxation's value), and the LP relaxation
+through :func:`dpcopt.solve` (method ``lp``). Behind ``dpcopt bound``.
 
 Examples
 --------
@@ -148,6 +149,17 @@ class BoundReport:
         return json.dumps(self.to_dict(), indent=indent)
 
 
+def _lp_cliques(scenario: Scenario, graphs) -> tuple[list, list]:
+    """The arc LP's separation cliques (:mod:`formulations.conflicts`), for the colgen master."""
+    from formulations.conflicts import cell_clique_rows, move_clique_rows
+
+    r = scenario.separation
+    if r <= 0:
+        return [], []
+    graph = graphs[0].graph
+    return cell_clique_rows(graph, r), move_clique_rows(graph, r, scenario.separation_check)
+
+
 def _num(v: float | None) -> float | str | None:
     return "inf" if v is not None and math.isinf(v) else v
 
@@ -165,7 +177,8 @@ def lower_bounds(
     scenario : Scenario
         The scenario; the bounds hold at its horizon (:func:`dpcopt.graph.default_horizon`).
     methods : tuple of str
-        Among :data:`METHODS` (``independent``, ``pairs``, ``lagrangian``, ``lp``).
+        Among :data:`METHODS` (``independent``, ``pairs``, ``lagrangian``, ``colgen``,
+        ``lp``).
     time_limit : float, optional
         Seconds for all of them (each stops with its best bound so far).
 
@@ -211,7 +224,10 @@ def lower_bounds(
         return BoundReport(None, None, {}, deadline.elapsed(), tau, True, reason)
     share = 0.5 if "lp" in methods else 1.0
     own = tuple(m for m in methods if m in BOUND_METHODS) or ("independent",)
-    team = team_bound(scenario, graphs, deadline=deadline, budget_share=share, methods=own)
+    cliques = _lp_cliques(scenario, graphs) if "colgen" in own else None
+    team = team_bound(
+        scenario, graphs, deadline=deadline, budget_share=share, methods=own, cliques=cliques
+    )
     bounds: dict[str, float | None] = {m: team.bounds.get(m) for m in own}
     if "independent" not in methods:
         bounds.pop("independent", None)

@@ -6,7 +6,8 @@ passed in; each module proves its own validity in its docstring:
 - :mod:`dpcopt.bounds.pair`: the exact optimum of a pair of agents (joint DP);
 - :mod:`dpcopt.bounds.combine`: pair extra costs -> a team bound (WDG vertex cover);
 - :mod:`dpcopt.bounds.lagrange`: a Lagrangian bound (subgradient on penalties);
-- :func:`team_bound`: both, under a deadline, the best of them.
+- :mod:`dpcopt.bounds.colgen`: the LP bound by column generation (DP pricing);
+- :func:`team_bound`: all of them, under a deadline, the best of them.
 
 Imports only model modules (scenario, graph, paths, deadline), so methods
 (``formulations``, ``dpcopt.dpc``) and orchestration may all use it.
@@ -19,6 +20,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from dpcopt.bounds.colgen import ColgenResult, colgen_bound
 from dpcopt.bounds.combine import vertex_cover_bound
 from dpcopt.bounds.lagrange import LagrangeResult, lagrangian_bound
 from dpcopt.bounds.pair import MAX_PAIR_STATES, PairOptimum, pair_optimum
@@ -39,12 +41,14 @@ __all__ = [
     "vertex_cover_bound",
     "lagrangian_bound",
     "LagrangeResult",
+    "colgen_bound",
+    "ColgenResult",
     "BOUND_METHODS",
     "with_team_bound",
     "DEFAULT_BOUND_SHARE",
 ]
 
-BOUND_METHODS = ("independent", "pairs", "lagrangian")
+BOUND_METHODS = ("independent", "pairs", "lagrangian", "colgen")
 DEFAULT_BOUND_SHARE = 0.25  # of a method's time limit spent on a strong bound (DPC)
 MIN_BOUND_TIME = 1.0  # seconds a bound may take without a limit, at least (also x2 the method's)
 TOLERANCE = 1e-9
@@ -61,8 +65,8 @@ class TeamBound:
     value : float
         The best bound, in the scenario's cost units; ``bounds[source]``.
     source : str
-        Which bound it is: a key of ``bounds`` (``"independent"``, ``"pairs"`` or
-        ``"lagrangian"``).
+        Which bound it is: a key of ``bounds`` (``"independent"``, ``"pairs"``,
+        ``"lagrangian"`` or ``"colgen"``).
     bounds : dict of str to float
         Every bound computed, by name.
     pair_extras : dict
@@ -275,6 +279,7 @@ def team_bound(
     methods: tuple[str, ...] = BOUND_METHODS,
     upper: float | None = None,
     max_states: int = MAX_PAIR_STATES,
+    cliques: tuple[list, list] | None = None,
 ) -> TeamBound:
     """The strongest bound of ``methods`` within ``budget_share`` of the deadline's remaining time.
 
@@ -295,6 +300,9 @@ def team_bound(
         A known plan's cost (the Lagrangian ascent's target).
     max_states : int
         The pair kernel's cap.
+    cliques : tuple, optional
+        The separation cliques of the ``colgen`` master (:func:`colgen_bound`; default
+        its own, from the model layer).
 
     Returns
     -------
@@ -348,7 +356,14 @@ def team_bound(
         bounds["pairs"] = floor + extra if math.isfinite(extra) else math.inf
         if timed and math.isfinite(bounds["pairs"]):
             bounds["pairs"] = float(math.ceil(bounds["pairs"] - 1e-6))
-    if "lagrangian" in methods and len(graphs) > 1 and scenario.separation > 0:
+    converged = False  # the LP of the vertex and swap rows (at least) is solved
+    if "colgen" in methods and len(graphs) > 1 and not math.isinf(bounds.get("pairs", 0.0)):
+        if not mine.expired():
+            cg = colgen_bound(scenario, graphs, deadline=mine, cliques=cliques, upper=upper)
+            bounds["colgen"] = max(cg.bound, floor)
+            converged = cg.converged and not cg.skipped
+    # The Lagrangian relaxes a subset of colgen's rows: at its best it is that LP's value.
+    if "lagrangian" in methods and len(graphs) > 1 and scenario.separation > 0 and not converged:
         if not math.isinf(bounds.get("pairs", 0.0)) and not mine.expired():
             res = lagrangian_bound(scenario, graphs, deadline=mine, upper=upper)
             bounds["lagrangian"] = max(res.best, floor)

@@ -54,7 +54,8 @@ from dpcopt.scenario import Scenario
 __all__ = ["ColgenResult", "colgen_bound"]
 
 EPS = 1e-7  # reduced costs and violations below this are zero
-MAX_NEW_ROWS = 4000  # rows added per separation round (the most violated first)
+MAX_NEW_ROWS = 4000
+SMOOTHING = 0.5  # Wentges' dual smoothing: price at this mix of the best duals and the master's  # rows added per separation round (the most violated first)
 
 
 @dataclass(frozen=True)
@@ -272,10 +273,14 @@ class _Run:
         big = 2.0 * (self.tau + 1) * (1.0 if self.timed else math.sqrt(2.0)) + 1.0
         self.master = _Master(self.k_count, big)
         self.dp_calls = 0
+        # the penalties of the last pricing round (every agent priced against them)
+        self.last_node = np.zeros((self.tau + 1, self.n))
+        self.last_edge: np.ndarray | None = None
+        self.last_comm = np.zeros(0)
 
     # ---- columns -------------------------------------------------------------------------
-    def add_path(self, k: int, nodes: np.ndarray) -> bool:
-        """Add agent ``k``'s path as a column (unless it is there already)."""
+    def add_path(self, k: int, nodes: np.ndarray, duals: np.ndarray | None) -> bool:
+        """Add agent ``k``'s path as a column, unless it is there or ``duals`` price it >= 0."""
         key = (k, nodes.tobytes())
         if key in self.seen:
             return False
@@ -292,8 +297,12 @@ class _Run:
             rows.append(hit)
             vals.append(np.ones(len(hit)))
         cost = _path_cost(self.graph, nodes, self.graphs[k].goal, self.s.cost)
+        rows_a, vals_a = np.concatenate(rows), np.concatenate(vals)
+        if duals is not None and cost - duals[rows_a] @ vals_a >= -EPS * max(1.0, cost):
+            self.seen.discard(key)  # not improving now; it may be later
+            return False
         self.col_ids.append(self.master.num_cols)
-        self.master.add_column(cost, np.concatenate(rows), np.concatenate(vals))
+        self.master.add_column(cost, rows_a, vals_a)
         self.col_agent.append(k)
         self.col_nodes.append(nodes)
         self.col_moves.append(moves)
@@ -431,24 +440,66 @@ class _Run:
             out[t[i]] += p[i] * far
         return out
 
+    def _dirty(self, node: np.ndarray, edge: np.ndarray | None, duals: np.ndarray) -> np.ndarray:
+        """The agents whose graphs meet a penalty changed since the last pricing round."""
+        changed = node != self.last_node
+        if edge is not None or self.last_edge is not None:
+            e_new = np.zeros((self.tau, self.m, self.n)) if edge is None else edge
+            e_old = np.zeros_like(e_new) if self.last_edge is None else self.last_edge
+            changed[1:] |= (e_new != e_old).any(axis=1)  # a move's price: paid arriving
+        self.last_node, self.last_edge = node, edge
+        dirty = np.array([bool((changed & teg.reach).any()) for teg in self.graphs])
+        if len(self.comm):
+            p = -np.minimum(duals[self.comm[:, 0].astype(np.int64)], 0.0)
+            old = np.zeros(len(p))
+            old[: len(self.last_comm)] = self.last_comm
+            moved = p != old
+            for col in (1, 2):
+                dirty[self.comm[moved, col].astype(np.int64)] = True
+            self.last_comm = p
+        return dirty
+
     def row_dual_sum(self, duals: np.ndarray) -> float:
         """``sum_r pi_r b_r`` over the coupling rows (every ``b_r`` is 1), ``pi`` clipped to ``<= 0``."""
         return float(np.minimum(duals[self.k_count : self.master.num_rows], 0.0).sum())
 
+    def _price(self, pi: np.ndarray, duals: np.ndarray, prices: np.ndarray) -> tuple[int, float]:
+        """Price every agent at the duals ``pi``; add the paths the master's ``duals`` price < 0.
+
+        Returns how many columns were added and ``L(pi)`` (``-inf`` when the deadline
+        stopped the round before every agent was priced).
+        """
+        node, edge = self.penalties(pi)
+        dirty = self._dirty(node, edge, pi)
+        added = 0
+        for k, teg in enumerate(self.graphs):
+            if not dirty[k]:  # no penalty changed in its graph: the same price, path
+                continue
+            if self.deadline.expired():
+                return added, -math.inf
+            res = cheapest_path(
+                teg, self.s.cost, node_penalty=self.agent_node_penalty(k, node, pi),
+                edge_penalty=edge, moves_first=True,
+            )  # fmt: skip
+            self.dp_calls += 1
+            prices[k] = res.cost
+            added += self.add_path(k, res.nodes, duals)
+        return added, float(prices.sum()) + self.row_dual_sum(pi)
+
     def loop(self, max_iterations: int) -> ColgenResult:
-        """Separate, price, repeat; keep the best Lagrangian bound."""
-        rule = self.s.cost
+        """Separate, price (at smoothed duals first), repeat; keep the best Lagrangian bound."""
         prices = np.zeros(self.k_count)
         for k, teg in enumerate(self.graphs):
-            res = cheapest_path(teg, rule)
+            res = cheapest_path(teg, self.s.cost)
             self.dp_calls += 1
             if not res.found:
                 return ColgenResult(
                     math.inf, math.inf, True, 0, 0, 0, self.dp_calls, (), self.skipped
                 )
             prices[k] = res.cost
-            self.add_path(k, res.nodes)
-        best = self._round(float(prices.sum()))
+            self.add_path(k, res.nodes, None)
+        best_raw = float(prices.sum())
+        center = np.zeros(self.k_count)  # the duals of the best bound (Wentges' centre): 0 first
         history: list[float] = []
         value, converged, it = math.nan, False, 0
         while it < max_iterations and not self.deadline.expired():
@@ -456,26 +507,19 @@ class _Run:
             if self.separate(x):
                 continue
             it += 1
-            node, edge = self.penalties(duals)
-            mu = duals[: self.k_count]
-            added = 0
-            for k, teg in enumerate(self.graphs):
-                res = cheapest_path(
-                    teg, rule, node_penalty=self.agent_node_penalty(k, node, duals),
-                    edge_penalty=edge, moves_first=True,
-                )  # fmt: skip
-                self.dp_calls += 1
-                prices[k] = res.cost
-                if res.cost - mu[k] < -EPS * max(1.0, abs(mu[k])) and self.add_path(k, res.nodes):
-                    added += 1
-                if self.deadline.expired() and k < self.k_count - 1:
-                    prices[k + 1 :] = -math.inf  # unpriced: no bound from this round
+            tries = [duals]
+            if len(center):  # price at the smoothed duals first: fewer rounds, same bound
+                smooth = np.zeros_like(duals)
+                smooth[: len(center)] = center
+                tries.insert(0, SMOOTHING * smooth + (1.0 - SMOOTHING) * duals)
+            for pi in tries:
+                added, bound = self._price(pi, duals, prices)
+                if bound > best_raw:
+                    best_raw, center = bound, pi.copy()
+                if added or not math.isfinite(bound):
                     break
-            lagrangian = float(prices.sum()) + self.row_dual_sum(duals)
-            if math.isfinite(lagrangian):
-                best = max(best, self._round(lagrangian))
-            history.append(best)
-            if added == 0 and math.isfinite(lagrangian):
+            history.append(self._round(best_raw))
+            if added == 0 and math.isfinite(bound):  # priced at the master's duals: optimal
                 art = np.array(self.master.artificial, dtype=np.int64)
                 if len(art) and x[art].max(initial=0.0) > EPS:
                     if self.master.big > 1e7:
@@ -483,12 +527,12 @@ class _Run:
                     self.master.raise_big(10.0)
                     continue
                 converged = True
-                best = max(best, self._round(value))  # the master is the LP: its value is L
+                best_raw = max(best_raw, value)  # the master is the LP: its value is L
                 break
-            if self.upper is not None and best >= self.upper - 1e-9:
+            if self.upper is not None and self._round(best_raw) >= self.upper - 1e-9:
                 break
         return ColgenResult(
-            float(best), float(value), converged, it, len(self.col_ids),
+            self._round(best_raw), float(value), converged, it, len(self.col_ids),
             self.master.num_rows - self.k_count, self.dp_calls, tuple(history), self.skipped,
         )  # fmt: skip
 
