@@ -40,12 +40,7 @@ import highspy
 import numpy as np
 import scipy.sparse as sp
 
-from dpcopt.bounds.colgen_rows import (
-    arrival_nodes,
-    builtin_cliques,
-    clique_matrix,
-    path_moves,
-)
+from dpcopt.bounds.colgen_rows import CouplingRows, path_moves
 from dpcopt.deadline import Deadline
 from dpcopt.graph import TimeExpandedGraph
 from dpcopt.paths import cheapest_path
@@ -235,7 +230,7 @@ def colgen_bound(
 
 
 class _Run:
-    """One column generation: the master, its rows and columns, the pricing."""
+    """One column generation: the master, its paths, the coupling rows, the pricing."""
 
     def __init__(self, scenario, graphs, deadline, cliques, communication, upper):
         self.s, self.graphs, self.upper = scenario, graphs, upper
@@ -244,27 +239,8 @@ class _Run:
         self.graph, self.tau = g, graphs[0].horizon
         self.n, self.m, self.k_count = g.num_nodes, g.num_moves, len(graphs)
         self.timed = scenario.cost == "time"
-        self.arrive = arrival_nodes(g)
-        sep = self.k_count > 1 and scenario.separation > 0
-        cells, moves = builtin_cliques(scenario, g) if cliques is None else cliques
-        self.cell_w, self.move_w = (self.tau + 1) * self.n, self.tau * self.n * self.m
-        # clique templates per step, and the coupling rows added: (coordinates x rows) maps
-        self.q = {
-            "cell": clique_matrix(list(cells) if sep else [], self.n),
-            "move": clique_matrix(list(moves) if sep and self.tau else [], self.n * self.m),
-        }
-        self.added = {k: np.zeros((self.tau + 1, q.shape[0]), bool) for k, q in self.q.items()}
-        self.maps = {
-            "cell": sp.csr_matrix((self.cell_w, 0)),
-            "move": sp.csr_matrix((self.move_w, 0)),
-        }
-        self.row_ids = {"cell": np.zeros(0, np.int64), "move": np.zeros(0, np.int64)}
-        pairs = scenario.communication_pairs(self.tau) if self.k_count > 1 else []
-        self.skipped = ("communication",) if pairs and not communication else ()
-        self.comm_pairs = pairs if communication else []
-        self.xy = np.asarray(g.cells, dtype=float)
-        self.comm = np.zeros((0, 6))  # rows (highs row, a, b, t, u, pi)
-        self.comm_seen: set[tuple[int, int, int, int]] = set()
+        self.rows = CouplingRows(scenario, graphs, cliques, communication)
+        self.skipped = self.rows.skipped
         self.col_agent: list[int] = []
         self.col_ids: list[int] = []  # master column of each path
         self.col_nodes: list[np.ndarray] = []
@@ -276,169 +252,40 @@ class _Run:
         # the penalties of the last pricing round (every agent priced against them)
         self.last_node = np.zeros((self.tau + 1, self.n))
         self.last_edge: np.ndarray | None = None
-        self.last_comm = np.zeros(0)
 
-    # ---- columns -------------------------------------------------------------------------
     def add_path(self, k: int, nodes: np.ndarray, duals: np.ndarray | None) -> bool:
         """Add agent ``k``'s path as a column, unless it is there or ``duals`` price it >= 0."""
         key = (k, nodes.tobytes())
         if key in self.seen:
             return False
-        self.seen.add(key)
         moves = path_moves(self.graph, nodes)
-        rows, vals = [np.array([k])], [np.ones(1)]
-        for kind, coords in (("cell", np.arange(self.tau + 1) * self.n + nodes), ("move", moves)):
-            if self.maps[kind].shape[1] and len(coords):
-                hit = np.asarray(self.maps[kind][coords].sum(axis=0)).ravel()
-                rows.append(self.row_ids[kind][hit > 0])
-                vals.append(hit[hit > 0])
-        if len(self.comm):
-            hit = self._comm_hits(k, nodes)
-            rows.append(hit)
-            vals.append(np.ones(len(hit)))
+        rows, vals = self.rows.path_rows(k, nodes, moves)
+        rows, vals = np.concatenate([[k], rows]), np.concatenate([[1.0], vals])
         cost = _path_cost(self.graph, nodes, self.graphs[k].goal, self.s.cost)
-        rows_a, vals_a = np.concatenate(rows), np.concatenate(vals)
-        if duals is not None and cost - duals[rows_a] @ vals_a >= -EPS * max(1.0, cost):
-            self.seen.discard(key)  # not improving now; it may be later
-            return False
+        if duals is not None and cost - duals[rows] @ vals >= -EPS * max(1.0, cost):
+            return False  # not improving now; it may be later
+        self.seen.add(key)
         self.col_ids.append(self.master.num_cols)
-        self.master.add_column(cost, rows_a, vals_a)
+        self.master.add_column(cost, rows, vals)
         self.col_agent.append(k)
         self.col_nodes.append(nodes)
         self.col_moves.append(moves)
         return True
 
-    def _comm_hits(self, k: int, nodes: np.ndarray) -> np.ndarray:
-        """The communication rows a path of agent ``k`` enters (HiGHS row ids)."""
-        c = self.comm
-        t, u = c[:, 3].astype(np.int64), c[:, 4].astype(np.int64)
-        at = nodes[t]
-        far = np.linalg.norm(self.xy[u] - self.xy[at], axis=1) > c[:, 5] + 1e-9
-        hit = ((c[:, 1] == k) & (at == u)) | ((c[:, 2] == k) & far)
-        return c[hit, 0].astype(np.int64)
-
-    # ---- rows ----------------------------------------------------------------------------
     def separate(self, x: np.ndarray) -> int:
-        """Add the coupling rows the master's solution overloads; how many."""
-        w = x[np.array(self.col_ids)]
-        nodes = np.stack(self.col_nodes)
-        coords = {"cell": (np.arange(self.tau + 1) * self.n + nodes)}
-        if self.tau:
-            coords["move"] = np.stack(self.col_moves)
-        added = 0
-        for kind, cc in coords.items():
-            q = self.q[kind]
-            if not q.shape[0]:
-                continue
-            use = np.bincount(
-                cc.ravel(),
-                np.repeat(w, cc.shape[1]),
-                self.cell_w if kind == "cell" else self.move_w,
-            )
-            load = (q @ use.reshape(-1, q.shape[1]).T).T  # (steps, cliques)
-            t, c = np.nonzero((load > 1.0 + EPS) & ~self.added[kind][: len(load)])
-            if len(t) == 0:
-                continue
-            order = np.argsort(-load[t, c], kind="stable")[:MAX_NEW_ROWS]
-            t, c = t[order], c[order]
-            self.added[kind][t, c] = True
-            sub = q[c]
-            members = sub.indices + np.repeat(t * q.shape[1], np.diff(sub.indptr))
-            width = self.cell_w if kind == "cell" else self.move_w
-            new = sp.csr_matrix((sub.data, members, sub.indptr), shape=(len(t), width))
-            added += self._add_mapped(kind, new, cc)
-        if self.comm_pairs:
-            added += self._add_comm(w, nodes)
-        return added
-
-    def _add_mapped(self, kind: str, new: sp.csr_matrix, coords: np.ndarray) -> int:
-        """Add rows ``new`` (rows x coordinates) with their coefficients on every path."""
-        ncol, per = coords.shape
-        paths = sp.csr_matrix(
-            (np.ones(coords.size), coords.ravel(), np.arange(0, ncol * per + 1, per)),
-            shape=(ncol, new.shape[1]),
-        )
-        coef = (new @ paths.T).tocsr()  # (new rows, paths)
+        """Add the coupling rows the master's solution ``x`` overloads; how many."""
         ids = np.array(self.col_ids, dtype=np.int64)
-        coef = sp.csr_matrix(
-            (coef.data, ids[coef.indices], coef.indptr), shape=(coef.shape[0], self.master.num_cols)
+
+        def add_rows(coef: sp.csr_matrix) -> np.ndarray:  # (rows, paths) -> master columns
+            shape = (coef.shape[0], self.master.num_cols)
+            return self.master.add_rows(
+                sp.csr_matrix((coef.data, ids[coef.indices], coef.indptr), shape=shape)
+            )
+
+        moves = np.stack(self.col_moves) if self.tau else np.zeros((len(ids), 0), np.int64)
+        return self.rows.separate(
+            x[ids], np.array(self.col_agent), np.stack(self.col_nodes), moves, add_rows
         )
-        rows = self.master.add_rows(coef)
-        self.maps[kind] = sp.hstack([self.maps[kind], new.T.tocsr()]).tocsr()
-        self.row_ids[kind] = np.concatenate([self.row_ids[kind], rows])
-        return len(rows)
-
-    def _add_comm(self, w: np.ndarray, nodes: np.ndarray) -> int:
-        """Communication rows ``occ_a(u, t) + occ_b(far from u, t) <= 1`` that are violated."""
-        agent = np.array(self.col_agent)
-        new = []
-        for t, k, l, pi in self.comm_pairs:
-            for a, b in ((k, l), (l, k)):
-                ia, ib = (
-                    np.flatnonzero((agent == a) & (w > EPS)),
-                    np.flatnonzero((agent == b) & (w > EPS)),
-                )
-                ua, vb = nodes[ia, t], nodes[ib, t]
-                far = np.linalg.norm(self.xy[ua][:, None] - self.xy[vb][None], axis=-1) > pi + 1e-9
-                load = w[ia] + far @ w[ib]
-                for i in np.flatnonzero(load > 1.0 + EPS):
-                    key = (a, b, t, int(ua[i]))
-                    if key not in self.comm_seen:
-                        self.comm_seen.add(key)
-                        new.append((a, b, t, int(ua[i]), pi))
-        if not new:
-            return 0
-        spec = np.array(new, dtype=float)
-        data, cols, indptr = [], [], [0]
-        for a, b, t, u, pi in new:
-            ia = np.flatnonzero(agent == a)
-            ia = ia[nodes[ia, t] == u]
-            ib = np.flatnonzero(agent == b)
-            ib = ib[np.linalg.norm(self.xy[nodes[ib, t]] - self.xy[u], axis=1) > pi + 1e-9]
-            hit = np.concatenate([ia, ib])
-            cols.append(np.array(self.col_ids, dtype=np.int64)[hit])
-            data.append(np.ones(len(hit)))
-            indptr.append(indptr[-1] + len(hit))
-        coef = sp.csr_matrix(
-            (np.concatenate(data), np.concatenate(cols), np.array(indptr)),
-            shape=(len(new), self.master.num_cols),
-        )
-        rows = self.master.add_rows(coef)
-        self.comm = np.vstack([self.comm, np.column_stack([rows, spec])])
-        return len(rows)
-
-    # ---- pricing -------------------------------------------------------------------------
-    def penalties(self, duals: np.ndarray):
-        """Shared node ``(tau + 1, N)`` and edge ``(tau, M, N)`` penalties from the duals."""
-        node = np.zeros(self.cell_w)
-        if len(self.row_ids["cell"]):
-            node = self.maps["cell"] @ (-np.minimum(duals[self.row_ids["cell"]], 0.0))
-        edge = None
-        if len(self.row_ids["move"]):
-            per = self.maps["move"] @ (-np.minimum(duals[self.row_ids["move"]], 0.0))
-            per = per.reshape(self.tau, self.n, self.m)
-            t, u, mv = np.nonzero(per)
-            edge = np.zeros((self.tau, self.m, self.n))
-            np.add.at(edge, (t, mv, self.arrive[u, mv]), per[t, u, mv])
-        return node.reshape(self.tau + 1, self.n), edge
-
-    def agent_node_penalty(self, k: int, node: np.ndarray, duals: np.ndarray) -> np.ndarray:
-        """``node`` plus agent ``k``'s share of the communication rows' penalties."""
-        c = self.comm
-        if not len(c):
-            return node
-        p = -np.minimum(duals[c[:, 0].astype(np.int64)], 0.0)
-        mine = np.flatnonzero((c[:, 1] == k) & (p > 0))
-        theirs = np.flatnonzero((c[:, 2] == k) & (p > 0))
-        if not len(mine) and not len(theirs):
-            return node
-        out = node.copy()
-        t, u = c[:, 3].astype(np.int64), c[:, 4].astype(np.int64)
-        np.add.at(out, (t[mine], u[mine]), p[mine])
-        for i in theirs:
-            far = np.linalg.norm(self.xy - self.xy[u[i]], axis=1) > c[i, 5] + 1e-9
-            out[t[i]] += p[i] * far
-        return out
 
     def _dirty(self, node: np.ndarray, edge: np.ndarray | None, duals: np.ndarray) -> np.ndarray:
         """The agents whose graphs meet a penalty changed since the last pricing round."""
@@ -449,15 +296,7 @@ class _Run:
             changed[1:] |= (e_new != e_old).any(axis=1)  # a move's price: paid arriving
         self.last_node, self.last_edge = node, edge
         dirty = np.array([bool((changed & teg.reach).any()) for teg in self.graphs])
-        if len(self.comm):
-            p = -np.minimum(duals[self.comm[:, 0].astype(np.int64)], 0.0)
-            old = np.zeros(len(p))
-            old[: len(self.last_comm)] = self.last_comm
-            moved = p != old
-            for col in (1, 2):
-                dirty[self.comm[moved, col].astype(np.int64)] = True
-            self.last_comm = p
-        return dirty
+        return dirty | self.rows.comm_changed(duals)
 
     def row_dual_sum(self, duals: np.ndarray) -> float:
         """``sum_r pi_r b_r`` over the coupling rows (every ``b_r`` is 1), ``pi`` clipped to ``<= 0``."""
@@ -469,7 +308,7 @@ class _Run:
         Returns how many columns were added and ``L(pi)`` (``-inf`` when the deadline
         stopped the round before every agent was priced).
         """
-        node, edge = self.penalties(pi)
+        node, edge = self.rows.penalties(pi)
         dirty = self._dirty(node, edge, pi)
         added = 0
         for k, teg in enumerate(self.graphs):
@@ -478,7 +317,7 @@ class _Run:
             if self.deadline.expired():
                 return added, -math.inf
             res = cheapest_path(
-                teg, self.s.cost, node_penalty=self.agent_node_penalty(k, node, pi),
+                teg, self.s.cost, node_penalty=self.rows.agent_node_penalty(k, node, pi),
                 edge_penalty=edge, moves_first=True,
             )  # fmt: skip
             self.dp_calls += 1
