@@ -2,6 +2,7 @@
 
     python benchmarks/bench_bounds.py --part strength        # examples + generated scenarios
     python benchmarks/bench_bounds.py --part mapf --agents 100 --instances 1 2 3 4 5
+    python benchmarks/bench_bounds.py --part mapf --agents 50 --instances 1 --lp
     python benchmarks/bench_bounds.py --part milp16 --seeds 0 1 2 3 4
     python benchmarks/bench_bounds.py --part timelimit       # 32x32, 8 agents, chain, 20 s
 
@@ -13,8 +14,11 @@ Parts:
   :func:`dpcopt.certify.lower_bounds` closes (median over instances the MILP
   proves; target >= 0.5).
 - ``mapf``: MovingAI random-32-32-10-random-N with the first A agents under the
-  MAPF conventions: every bound, its time (target <= 60 s), against the LP bound
-  when ``--lp`` is given, and the CBS-family reference (random-1, 100 agents: 2347).
+  MAPF conventions: every bound of ``dpcopt bound`` (``--methods``), its time
+  (target <= 60 s), then the column-generation bound alone with the arc LP's
+  cliques (rounds, convergence: converged it *is* the LP bound), against the LP
+  method when ``--lp`` is given (both values must agree), and the CBS-family
+  reference (random-1, 100 agents: 2347). Wall and CPU seconds.
 - ``milp16``: the 16x16, 4-agent formation of bench_milp.py (seeded maps): time to
   optimal (target <= 30 s). Run the same command on the code before issue 12 for
   the ratio.
@@ -111,24 +115,51 @@ def _mapf(instance: int, agents: int) -> Scenario:
 
 
 def part_mapf(args) -> None:
-    from dpcopt.certify import lower_bounds
+    from dpcopt.bounds import colgen_bound
+    from dpcopt.certify import DEFAULT_METHODS, lower_bounds
+    from dpcopt.deadline import Deadline
+    from dpcopt.graph import default_horizon, time_expanded_graphs
+    from formulations.conflicts import cell_clique_rows, move_clique_rows
 
+    methods = tuple(args.methods) if args.methods else DEFAULT_METHODS
     for i in args.instances:
         s = _mapf(i, args.agents)
-        t = time.perf_counter()
-        rep = lower_bounds(s, time_limit=55.0)  # + loading and graphs: within 60 s
-        wall = time.perf_counter() - t
+        t, c = time.perf_counter(), time.process_time()
+        rep = lower_bounds(s, methods=methods, time_limit=55.0)  # + loading: within 60 s
+        wall, cpu = time.perf_counter() - t, time.process_time() - c
         ref = CBS_REFERENCE.get((i, args.agents))
         extra = f"  CBS reference {ref}" if ref else ""
         print(
             f"random-{i} {args.agents} agents: best {rep.lower_bound} ({rep.bound_source}), "
-            f"bounds {rep.bounds}, {wall:.1f}s{extra}",
+            f"bounds {rep.bounds}, wall {wall:.1f}s cpu {cpu:.1f}s{extra}",
+            flush=True,
+        )
+        # colgen alone, with the arc LP's cliques: converged, its value is the LP bound
+        t, c = time.perf_counter(), time.process_time()
+        graphs = time_expanded_graphs(s, default_horizon(s))
+        g = graphs[0].graph
+        cliques = (
+            cell_clique_rows(g, s.separation),
+            move_clique_rows(g, s.separation, s.separation_check),
+        )
+        cg = colgen_bound(s, graphs, deadline=Deadline(55.0), cliques=cliques)
+        wall, cpu = time.perf_counter() - t, time.process_time() - c
+        indep = rep.bounds.get("independent")
+        print(
+            f"  colgen: bound {cg.bound} (LP value {cg.value:.3f}, converged {cg.converged}) "
+            f"in {cg.iterations} rounds, {cg.columns} paths, {cg.rows} rows, {cg.dp_calls} DPs; "
+            f"wall {wall:.1f}s cpu {cpu:.1f}s; independent {indep}, WDG {rep.bounds.get('pairs')}"
+            + (f", {ref - cg.bound:+.0f} to the CBS bound {ref}" if ref else ""),
             flush=True,
         )
         if args.lp:
             lp = dpcopt.solve(s, method="lp", time_limit=args.lp_limit)
+            value = lp.extra.get("lp_value")
+            agree = "" if value is None else f", colgen - lp = {cg.value - value:+.2e}"
             print(
-                f"  lp: {lp.status} bound {lp.lower_bound} ({lp.bound_source}) in {lp.solve_time:.1f}s"
+                f"  lp: {lp.status} bound {lp.lower_bound} ({lp.bound_source}, value {value}) "
+                f"in {lp.solve_time:.1f}s{agree}",
+                flush=True,
             )
 
 
@@ -173,6 +204,9 @@ def main() -> None:
         help="generated scenarios as SIZExAGENTS (default: 8x3 12x4 16x4 24x6 32x8)",
     )  # fmt: skip
     p.add_argument("--lp", action="store_true")
+    p.add_argument(
+        "--methods", nargs="+", help="mapf: the bounds of dpcopt bound (default: its own)"
+    )
     p.add_argument("--lp-limit", type=float, default=300.0)
     args = p.parse_args()
     {

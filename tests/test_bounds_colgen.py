@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
@@ -67,10 +68,17 @@ def test_colgen_between_independent_and_the_milp_optimum(seed: int, own: bool) -
     graphs = _feasible_graphs(s)
     milp = dpcopt.solve(s, method="milp", warm_start=None)
     assume(milp.status == "optimal")
-    res = colgen_bound(s, graphs, cliques=None if own else _lp_cliques(s, graphs))
+    cliques = None if own else _lp_cliques(s, graphs)
+    res = colgen_bound(s, graphs, cliques=cliques)
     b = team_bound(s, graphs, methods=("independent",))
     assert b.bounds["independent"] - TOL <= res.bound <= milp.cost + TOL
     assert all(a <= c for a, c in zip(res.history, res.history[1:]))
+    # the optimal plan as the first columns: the same LP, reached from a feasible master
+    assume(milp.horizon == graphs[0].horizon)
+    cells = np.stack([np.asarray(milp.paths[a.name]) for a in s.agents])
+    seeded = colgen_bound(s, graphs, cliques=cliques, paths=graphs[0].graph.nodes(cells))
+    assert res.converged and seeded.converged
+    assert seeded.value == pytest.approx(res.value, abs=TOL)
 
 
 @settings(

@@ -280,6 +280,7 @@ def team_bound(
     upper: float | None = None,
     max_states: int = MAX_PAIR_STATES,
     cliques: tuple[list, list] | None = None,
+    paths: np.ndarray | None = None,
 ) -> TeamBound:
     """The strongest bound of ``methods`` within ``budget_share`` of the deadline's remaining time.
 
@@ -303,6 +304,9 @@ def team_bound(
     cliques : tuple, optional
         The separation cliques of the ``colgen`` master (:func:`colgen_bound`; default
         its own, from the model layer).
+    paths : numpy.ndarray, optional
+        ``(K, tau + 1)`` node ids of a plan at this horizon: the ``colgen`` master's
+        first columns (with it, the master is feasible from the first round).
 
     Returns
     -------
@@ -359,7 +363,9 @@ def team_bound(
     converged = False  # the LP of the vertex and swap rows (at least) is solved
     if "colgen" in methods and len(graphs) > 1 and not math.isinf(bounds.get("pairs", 0.0)):
         if not mine.expired():
-            cg = colgen_bound(scenario, graphs, deadline=mine, cliques=cliques, upper=upper)
+            cg = colgen_bound(
+                scenario, graphs, deadline=mine, cliques=cliques, upper=upper, paths=paths
+            )
             bounds["colgen"] = max(cg.bound, floor)
             converged = cg.converged and not cg.skipped
     # The Lagrangian relaxes a subset of colgen's rows: at its best it is that LP's value.
@@ -423,7 +429,8 @@ def with_team_bound(
     if outcome.horizon is None or outcome.paths is None:
         return outcome
     graphs = time_expanded_graphs(scenario, outcome.horizon)
-    team = team_bound(scenario, graphs, deadline=Deadline(time_limit), upper=plan_cost)
+    nodes = graphs[0].graph.nodes(np.asarray(outcome.paths))  # the plan seeds colgen's master
+    team = team_bound(scenario, graphs, deadline=Deadline(time_limit), upper=plan_cost, paths=nodes)
     old = -math.inf if outcome.lower_bound is None else outcome.lower_bound
     if not math.isfinite(team.value) or team.value <= old + 1e-9:
         return outcome

@@ -184,6 +184,8 @@ def colgen_bound(
     communication: bool = True,
     max_iterations: int = 10_000,
     upper: float | None = None,
+    paths: np.ndarray | None = None,
+    patience: int = 100,
 ) -> ColgenResult:
     """The LP bound of ``scenario`` at the graphs' horizon, by column generation.
 
@@ -207,6 +209,13 @@ def colgen_bound(
         The most pricing rounds.
     upper : float, optional
         A plan's cost: the loop stops once the bound reaches it.
+    paths : numpy.ndarray, optional
+        ``(K, tau + 1)`` node ids of a plan at this horizon (e.g. DPC's): its paths
+        start the master, which is then feasible without artificials from the first
+        round (better duals, fewer rounds).
+    patience : int, default 100
+        Stop after this many pricing rounds without a better bound (a tailing-off
+        loop; the bound so far stands).
 
     Returns
     -------
@@ -226,7 +235,8 @@ def colgen_bound(
     >>> res.converged, 4.0 <= res.bound <= 7.0
     (True, True)
     """
-    return _Run(scenario, graphs, deadline, cliques, communication, upper).loop(max_iterations)
+    run = _Run(scenario, graphs, deadline, cliques, communication, upper)
+    return run.loop(max_iterations, paths, patience)
 
 
 class _Run:
@@ -325,7 +335,7 @@ class _Run:
             added += self.add_path(k, res.nodes, duals)
         return added, float(prices.sum()) + self.row_dual_sum(pi)
 
-    def loop(self, max_iterations: int) -> ColgenResult:
+    def loop(self, max_iterations: int, paths: np.ndarray | None, patience: int) -> ColgenResult:
         """Separate, price (at smoothed duals first), repeat; keep the best Lagrangian bound."""
         prices = np.zeros(self.k_count)
         for k, teg in enumerate(self.graphs):
@@ -337,7 +347,10 @@ class _Run:
                 )
             prices[k] = res.cost
             self.add_path(k, res.nodes, None)
+            if paths is not None:
+                self.add_path(k, np.asarray(paths[k], dtype=np.int64), None)
         best_raw = float(prices.sum())
+        since = 0  # rounds without a better bound
         center = np.zeros(self.k_count)  # the duals of the best bound (Wentges' centre): 0 first
         history: list[float] = []
         value, converged, it = math.nan, False, 0
@@ -357,6 +370,7 @@ class _Run:
                     best_raw, center = bound, pi.copy()
                 if added or not math.isfinite(bound):
                     break
+            since = 0 if not history or self._round(best_raw) > history[-1] else since + 1
             history.append(self._round(best_raw))
             if added == 0 and math.isfinite(bound):  # priced at the master's duals: optimal
                 art = np.array(self.master.artificial, dtype=np.int64)
@@ -369,6 +383,8 @@ class _Run:
                 best_raw = max(best_raw, value)  # the master is the LP: its value is L
                 break
             if self.upper is not None and self._round(best_raw) >= self.upper - 1e-9:
+                break
+            if since >= patience:
                 break
         return ColgenResult(
             self._round(best_raw), float(value), converged, it, len(self.col_ids),
