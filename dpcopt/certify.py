@@ -25,7 +25,7 @@ import json
 import math
 from dataclasses import dataclass, field
 
-from dpcopt.bounds import BOUND_METHODS, team_bound
+from dpcopt.bounds import BOUND_METHODS, default_bound_methods, team_bound
 from dpcopt.deadline import Deadline
 from dpcopt.errors import OptionError
 from dpcopt.feasibility import endpoint_infeasibility
@@ -36,7 +36,9 @@ from dpcopt.scenario import Scenario
 __all__ = ["BoundReport", "lower_bounds", "METHODS"]
 
 METHODS = (*BOUND_METHODS, "lp")
-DEFAULT_METHODS = ("independent", "pairs", "lagrangian")  # lp on request: its model can be large
+# lp on request: its model can be large; colgen by default only under the time rule
+# (dpcopt.bounds.default_bound_methods says why)
+DEFAULT_METHODS = ("independent", "pairs", "lagrangian", "colgen")
 
 
 @dataclass(frozen=True)
@@ -178,7 +180,8 @@ def lower_bounds(
         The scenario; the bounds hold at its horizon (:func:`dpcopt.graph.default_horizon`).
     methods : tuple of str
         Among :data:`METHODS` (``independent``, ``pairs``, ``lagrangian``, ``colgen``,
-        ``lp``).
+        ``lp``). The default set drops ``colgen`` under the ``distance`` rule
+        (:func:`dpcopt.bounds.default_bound_methods`).
     time_limit : float, optional
         Seconds for all of them (each stops with its best bound so far).
 
@@ -222,6 +225,8 @@ def lower_bounds(
     reason = infeasibility_reason(scenario, graphs) or endpoint_infeasibility(scenario, tau)
     if reason is not None:
         return BoundReport(None, None, {}, deadline.elapsed(), tau, True, reason)
+    if methods == DEFAULT_METHODS:  # the default set (the CLI passes it as a list)
+        methods = default_bound_methods(scenario)
     share = 0.5 if "lp" in methods else 1.0
     own = tuple(m for m in methods if m in BOUND_METHODS) or ("independent",)
     cliques = _lp_cliques(scenario, graphs) if "colgen" in own else None

@@ -46,6 +46,7 @@ __all__ = [
     "BOUND_METHODS",
     "with_team_bound",
     "DEFAULT_BOUND_SHARE",
+    "default_bound_methods",
 ]
 
 BOUND_METHODS = ("independent", "pairs", "lagrangian", "colgen")
@@ -270,13 +271,45 @@ def _pair_delta(scenario, graphs, k, l, alone, deadline, max_states, timed) -> f
     return max(full.cost - pair[0] - pair[1], 0.0) if math.isfinite(full.cost) else math.inf
 
 
+def default_bound_methods(scenario: Scenario) -> tuple[str, ...]:
+    """The bounds worth their time on ``scenario`` (what :func:`team_bound` runs by default).
+
+    Every bound, but ``colgen`` only under the ``time`` rule. Under ``distance`` the LP
+    relaxation is (all but) the independent bound, because fractional agents share
+    cells over time at no cost; measured on the generated constrained scenarios of
+    ``benchmarks/bench_bounds.py`` (8x8 to 32x32, 3 to 8 agents) it never beat the pair
+    bound there and did not converge in 20 s at 24x24 and beyond, while under ``time``
+    (MAPF) it is the strongest bound (random-32-32-10, 100 agents: 2344 against 2339).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its cost rule is read.
+
+    Returns
+    -------
+    tuple of str
+        Names among :data:`BOUND_METHODS`, in their order.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap
+    >>> s = Scenario(grid=GridMap.empty(2, 1), agents=(Agent("a", (0, 0), (1, 0)),))
+    >>> default_bound_methods(s)[-1], s.cost
+    ('lagrangian', 'distance')
+    """
+    if scenario.cost == "time":
+        return BOUND_METHODS
+    return tuple(m for m in BOUND_METHODS if m != "colgen")
+
+
 def team_bound(
     scenario: Scenario,
     graphs: tuple[TimeExpandedGraph, ...],
     *,
     deadline: Deadline | None = None,
     budget_share: float = 1.0,
-    methods: tuple[str, ...] = BOUND_METHODS,
+    methods: tuple[str, ...] | None = None,
     upper: float | None = None,
     max_states: int = MAX_PAIR_STATES,
     cliques: tuple[list, list] | None = None,
@@ -295,8 +328,8 @@ def team_bound(
         value so far when their share of it runs out.
     budget_share : float
         The share of the deadline's remaining time the bounds may use (in ``(0, 1]``).
-    methods : tuple of str
-        Among :data:`BOUND_METHODS`.
+    methods : tuple of str, optional
+        Among :data:`BOUND_METHODS`; default :func:`default_bound_methods` of the scenario.
     upper : float, optional
         A known plan's cost (the Lagrangian ascent's target).
     max_states : int
@@ -331,6 +364,7 @@ def team_bound(
     >>> b.bounds["independent"], b.bounds["pairs"], b.source
     (4.0, 7.0, 'pairs')
     """
+    methods = default_bound_methods(scenario) if methods is None else methods
     unknown = set(methods) - set(BOUND_METHODS)
     if unknown:
         raise ValueError(f"unknown bound methods {sorted(unknown)}; expected {BOUND_METHODS}")
