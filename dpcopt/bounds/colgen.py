@@ -48,9 +48,8 @@ from dpcopt.scenario import Scenario
 
 __all__ = ["ColgenResult", "colgen_bound"]
 
-EPS = 1e-7  # reduced costs and violations below this are zero
-MAX_NEW_ROWS = 4000
-SMOOTHING = 0.5  # Wentges' dual smoothing: price at this mix of the best duals and the master's  # rows added per separation round (the most violated first)
+EPS = 1e-7  # reduced costs below this are zero
+SMOOTHING = 0.5  # Wentges' dual smoothing: price at this mix of the best duals and the master's
 
 
 @dataclass(frozen=True)
@@ -63,7 +62,8 @@ class ColgenResult:
         The best Lagrangian bound seen (rounded up under ``time``): a proved lower
         bound whether or not the loop converged (``inf``: some agent has no path).
     value : float
-        The last master LP value (an upper bound on the LP value until converged).
+        The last restricted master's value (some rows and paths only: neither bound
+        on the LP value until converged, then it is the LP value).
     converged : bool
         The master is optimal for the full LP: ``value`` is the LP relaxation's value.
     iterations : int
