@@ -36,8 +36,8 @@ from dpcopt.scenario import Scenario
 __all__ = ["BoundReport", "lower_bounds", "METHODS"]
 
 METHODS = (*BOUND_METHODS, "lp")
-# lp on request: its model can be large; colgen by default only under the time rule
-# (dpcopt.bounds.default_bound_methods says why)
+# lp on request: its model can be large; by default colgen under the time rule, lagrangian
+# under distance (dpcopt.bounds.default_bound_methods says why)
 DEFAULT_METHODS = ("independent", "pairs", "lagrangian", "colgen")
 
 
@@ -180,8 +180,8 @@ def lower_bounds(
         The scenario; the bounds hold at its horizon (:func:`dpcopt.graph.default_horizon`).
     methods : tuple of str
         Among :data:`METHODS` (``independent``, ``pairs``, ``lagrangian``, ``colgen``,
-        ``lp``). The default set drops ``colgen`` under the ``distance`` rule
-        (:func:`dpcopt.bounds.default_bound_methods`).
+        ``lp``). The default set is :func:`dpcopt.bounds.default_bound_methods`'s
+        (``colgen`` under the ``time`` rule, ``lagrangian`` under ``distance``).
     time_limit : float, optional
         Seconds for all of them (each stops with its best bound so far).
 

@@ -274,12 +274,15 @@ def _pair_delta(scenario, graphs, k, l, alone, deadline, max_states, timed) -> f
 def default_bound_methods(scenario: Scenario) -> tuple[str, ...]:
     """The bounds worth their time on ``scenario`` (what :func:`team_bound` runs by default).
 
-    Every bound, but ``colgen`` only under the ``time`` rule. Under ``distance`` the LP
-    relaxation is (all but) the independent bound, because fractional agents share
-    cells over time at no cost; measured on the generated constrained scenarios of
+    Under the ``time`` rule ``colgen`` replaces ``lagrangian``: its rounds are a
+    Lagrangian ascent over (at least) the same rows, which ends at their LP value, the
+    best any multipliers give; on random-32-32-10 with 100 agents (MAPF) it converges
+    in about 10 CPU seconds to the strongest bound (random-1: 2344, against 2339 for the
+    pairs and 2342 for 50 s of subgradient steps). Under ``distance`` the LP relaxation
+    is (all but) the independent bound, because fractional agents share cells over
+    time at no cost: on the generated constrained scenarios of
     ``benchmarks/bench_bounds.py`` (8x8 to 32x32, 3 to 8 agents) it never beat the pair
-    bound there and did not converge in 20 s at 24x24 and beyond, while under ``time``
-    (MAPF) it is the strongest bound (random-32-32-10, 100 agents: 2344 against 2339).
+    bound and did not converge in 20 s from 24x24 on, so the subgradient stays.
 
     Parameters
     ----------
@@ -295,12 +298,11 @@ def default_bound_methods(scenario: Scenario) -> tuple[str, ...]:
     --------
     >>> from dpcopt.scenario import Agent, GridMap
     >>> s = Scenario(grid=GridMap.empty(2, 1), agents=(Agent("a", (0, 0), (1, 0)),))
-    >>> default_bound_methods(s)[-1], s.cost
-    ('lagrangian', 'distance')
+    >>> s.cost, default_bound_methods(s)
+    ('distance', ('independent', 'pairs', 'lagrangian'))
     """
-    if scenario.cost == "time":
-        return BOUND_METHODS
-    return tuple(m for m in BOUND_METHODS if m != "colgen")
+    drop = "lagrangian" if scenario.cost == "time" else "colgen"
+    return tuple(m for m in BOUND_METHODS if m != drop)
 
 
 def team_bound(
@@ -394,16 +396,13 @@ def team_bound(
         bounds["pairs"] = floor + extra if math.isfinite(extra) else math.inf
         if timed and math.isfinite(bounds["pairs"]):
             bounds["pairs"] = float(math.ceil(bounds["pairs"] - 1e-6))
-    converged = False  # the LP of the vertex and swap rows (at least) is solved
     if "colgen" in methods and len(graphs) > 1 and not math.isinf(bounds.get("pairs", 0.0)):
         if not mine.expired():
             cg = colgen_bound(
                 scenario, graphs, deadline=mine, cliques=cliques, upper=upper, paths=paths
             )
             bounds["colgen"] = max(cg.bound, floor)
-            converged = cg.converged and not cg.skipped
-    # The Lagrangian relaxes a subset of colgen's rows: at its best it is that LP's value.
-    if "lagrangian" in methods and len(graphs) > 1 and scenario.separation > 0 and not converged:
+    if "lagrangian" in methods and len(graphs) > 1 and scenario.separation > 0:
         if not math.isinf(bounds.get("pairs", 0.0)) and not mine.expired():
             res = lagrangian_bound(scenario, graphs, deadline=mine, upper=upper)
             bounds["lagrangian"] = max(res.best, floor)
