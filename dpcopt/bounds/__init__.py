@@ -6,7 +6,8 @@ passed in; each module proves its own validity in its docstring:
 - :mod:`dpcopt.bounds.pair`: the exact optimum of a pair of agents (joint DP);
 - :mod:`dpcopt.bounds.combine`: pair extra costs -> a team bound (WDG vertex cover);
 - :mod:`dpcopt.bounds.lagrange`: a Lagrangian bound (subgradient on penalties);
-- :func:`team_bound`: both, under a deadline, the best of them.
+- :mod:`dpcopt.bounds.colgen`: the LP bound by column generation (DP pricing);
+- :func:`team_bound`: all of them, under a deadline, the best of them.
 
 Imports only model modules (scenario, graph, paths, deadline), so methods
 (``formulations``, ``dpcopt.dpc``) and orchestration may all use it.
@@ -19,6 +20,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from dpcopt.bounds.colgen import ColgenResult, colgen_bound
 from dpcopt.bounds.combine import vertex_cover_bound
 from dpcopt.bounds.lagrange import LagrangeResult, lagrangian_bound
 from dpcopt.bounds.pair import MAX_PAIR_STATES, PairOptimum, pair_optimum
@@ -39,12 +41,15 @@ __all__ = [
     "vertex_cover_bound",
     "lagrangian_bound",
     "LagrangeResult",
+    "colgen_bound",
+    "ColgenResult",
     "BOUND_METHODS",
     "with_team_bound",
     "DEFAULT_BOUND_SHARE",
+    "default_bound_methods",
 ]
 
-BOUND_METHODS = ("independent", "pairs", "lagrangian")
+BOUND_METHODS = ("independent", "pairs", "lagrangian", "colgen")
 DEFAULT_BOUND_SHARE = 0.25  # of a method's time limit spent on a strong bound (DPC)
 MIN_BOUND_TIME = 1.0  # seconds a bound may take without a limit, at least (also x2 the method's)
 TOLERANCE = 1e-9
@@ -62,8 +67,8 @@ class TeamBound:
     value : float
         The best bound, in the scenario's cost units; ``bounds[source]``.
     source : str
-        Which bound it is: a key of ``bounds`` (``"independent"``, ``"pairs"`` or
-        ``"lagrangian"``).
+        Which bound it is: a key of ``bounds`` (``"independent"``, ``"pairs"``,
+        ``"lagrangian"`` or ``"colgen"``).
     bounds : dict of str to float
         Every bound computed, by name.
     pair_extras : dict
@@ -277,15 +282,51 @@ def _pair_delta(scenario, graphs, k, l, alone, deadline, max_states, timed) -> f
     return max(full.cost - pair[0] - pair[1], 0.0) if math.isfinite(full.cost) else math.inf
 
 
+def default_bound_methods(scenario: Scenario) -> tuple[str, ...]:
+    """The bounds worth their time on ``scenario`` (what :func:`team_bound` runs by default).
+
+    Under the ``time`` rule ``colgen`` replaces ``lagrangian``: its rounds are a
+    Lagrangian ascent over (at least) the same rows, which ends at their LP value, the
+    best any multipliers give; on random-32-32-10 with 100 agents (MAPF) it converges
+    in about 10 CPU seconds to the strongest bound (random-1: 2344, against 2339 for the
+    pairs and 2342 for 50 s of subgradient steps). Under ``distance`` the LP relaxation
+    is (all but) the independent bound, because fractional agents share cells over
+    time at no cost: on the generated constrained scenarios of
+    ``benchmarks/bench_bounds.py`` (8x8 to 32x32, 3 to 8 agents) it never beat the pair
+    bound and did not converge in 20 s from 24x24 on, so the subgradient stays.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its cost rule is read.
+
+    Returns
+    -------
+    tuple of str
+        Names among :data:`BOUND_METHODS`, in their order.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap
+    >>> s = Scenario(grid=GridMap.empty(2, 1), agents=(Agent("a", (0, 0), (1, 0)),))
+    >>> s.cost, default_bound_methods(s)
+    ('distance', ('independent', 'pairs', 'lagrangian'))
+    """
+    drop = "lagrangian" if scenario.cost == "time" else "colgen"
+    return tuple(m for m in BOUND_METHODS if m != drop)
+
+
 def team_bound(
     scenario: Scenario,
     graphs: tuple[TimeExpandedGraph, ...],
     *,
     deadline: Deadline | None = None,
     budget_share: float = 1.0,
-    methods: tuple[str, ...] = BOUND_METHODS,
+    methods: tuple[str, ...] | None = None,
     upper: float | None = None,
     max_states: int = MAX_PAIR_STATES,
+    cliques: tuple[list, list] | None = None,
+    paths: np.ndarray | None = None,
 ) -> TeamBound:
     """The strongest bound of ``methods`` within ``budget_share`` of the deadline's remaining time.
 
@@ -300,12 +341,18 @@ def team_bound(
         value so far when their share of it runs out.
     budget_share : float
         The share of the deadline's remaining time the bounds may use (in ``(0, 1]``).
-    methods : tuple of str
-        Among :data:`BOUND_METHODS`.
+    methods : tuple of str, optional
+        Among :data:`BOUND_METHODS`; default :func:`default_bound_methods` of the scenario.
     upper : float, optional
         A known plan's cost (the Lagrangian ascent's target).
     max_states : int
         The pair kernel's cap.
+    cliques : tuple, optional
+        The separation cliques of the ``colgen`` master (:func:`colgen_bound`; default
+        its own, from the model layer).
+    paths : numpy.ndarray, optional
+        ``(K, tau + 1)`` node ids of a plan at this horizon: the ``colgen`` master's
+        first columns (with it, the master is feasible from the first round).
 
     Returns
     -------
@@ -330,6 +377,7 @@ def team_bound(
     >>> b.bounds["independent"], b.bounds["pairs"], b.source
     (4.0, 7.0, 'pairs')
     """
+    methods = default_bound_methods(scenario) if methods is None else methods
     unknown = set(methods) - set(BOUND_METHODS)
     if unknown:
         raise ValueError(f"unknown bound methods {sorted(unknown)}; expected {BOUND_METHODS}")
@@ -359,6 +407,12 @@ def team_bound(
         bounds["pairs"] = floor + extra if math.isfinite(extra) else math.inf
         if timed and math.isfinite(bounds["pairs"]):
             bounds["pairs"] = float(math.ceil(bounds["pairs"] - 1e-6))
+    if "colgen" in methods and len(graphs) > 1 and not math.isinf(bounds.get("pairs", 0.0)):
+        if not mine.expired():
+            cg = colgen_bound(
+                scenario, graphs, deadline=mine, cliques=cliques, upper=upper, paths=paths
+            )
+            bounds["colgen"] = max(cg.bound, floor)
     if "lagrangian" in methods and len(graphs) > 1 and scenario.separation > 0:
         if not math.isinf(bounds.get("pairs", 0.0)) and not mine.expired():
             res = lagrangian_bound(scenario, graphs, deadline=mine, upper=upper)
@@ -419,7 +473,8 @@ def with_team_bound(
     if outcome.horizon is None or outcome.paths is None:
         return outcome
     graphs = time_expanded_graphs(scenario, outcome.horizon)
-    team = team_bound(scenario, graphs, deadline=Deadline(time_limit), upper=plan_cost)
+    nodes = graphs[0].graph.nodes(np.asarray(outcome.paths))  # the plan seeds colgen's master
+    team = team_bound(scenario, graphs, deadline=Deadline(time_limit), upper=plan_cost, paths=nodes)
     old = -math.inf if outcome.lower_bound is None else outcome.lower_bound
     if not math.isfinite(team.value) or team.value <= old + 1e-9:
         return outcome
