@@ -23,7 +23,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         "bound",
         help="prove a lower bound on the optimal cost",
         description="Prove lower bounds on the optimal cost of a scenario (independent,"
-        " pairwise, Lagrangian, LP relaxation) and print the best; exit 0 with a bound,"
+        " pairwise, Lagrangian, column generation, LP relaxation) and print the best; exit 0 with a bound,"
         " 1 if the scenario is proved infeasible, 2 on bad input.",
     )
     p.add_argument("scenario", metavar="SCENARIO", help="scenario file (.yaml, .yml or .json)")
