@@ -7,6 +7,15 @@ every plan at this horizon from below (rounded up under the ``time`` rule,
 whose costs are integers). When the LP optimum is integral it is a plan, and
 optimal; an infeasible LP proves the scenario infeasible at this horizon.
 
+Two engines compute the same LP value. ``arcs`` hands the arc model to
+HiGHS whole. ``paths`` is column generation
+(:func:`dpcopt.bounds.colgen.colgen_bound`): a path master LP whose columns
+are priced by the DP kernel, with the arc model's separation cliques added
+only where the fractional solution overloads them (Dantzig-Wolfe: the flow
+polytope of a time-expanded DAG is the convex hull of its paths, so the two
+optima agree). The arc LP of 20 MovingAI agents does not solve in 300 s; the
+path LP of 100 converges in about 20 s.
+
 Examples
 --------
 >>> from dpcopt.scenario import Agent, GridMap, Scenario
@@ -25,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from dpcopt.bounds.colgen import colgen_bound
 from dpcopt.deadline import Deadline, TimeLimitReached
 from dpcopt.errors import OptionError
 from dpcopt.feasibility import endpoint_infeasibility
@@ -32,10 +42,18 @@ from dpcopt.graph import default_horizon, time_expanded_graphs
 from dpcopt.result import Outcome
 from dpcopt.scenario import Scenario
 from dpcopt.single import independent_paths, infeasibility_reason
+from formulations.conflicts import cell_clique_rows, move_clique_rows
 from formulations.highs import INTERFACES, run_highs
 from formulations.model import build_model
 
-__all__ = ["solve_lp", "check_lp_options"]
+__all__ = ["ENGINES", "solve_lp", "check_lp_options"]
+
+ENGINES = ("auto", "arcs", "paths")
+"""``lp``'s engines; ``auto`` is ``paths`` under the ``time`` rule from
+:data:`PATHS_FROM` agents on (where it was measured to win), else ``arcs``."""
+
+PATHS_FROM = 10
+"""``auto`` picks column generation from this many agents on (``time`` rule)."""
 
 
 def solve_lp(
@@ -46,6 +64,7 @@ def solve_lp(
     horizon: int | None = None,
     interface: str = "highspy",
     verbose: bool = False,
+    engine: str = "auto",
 ) -> Outcome:
     """Solve the LP relaxation of the exact model.
 
@@ -64,14 +83,32 @@ def solve_lp(
         highspy can be interrupted; cvxpy only obeys HiGHS's own time limit.
     verbose : bool
         HiGHS's raw log on stderr.
+    engine : {"auto", "arcs", "paths"}, default "auto"
+        ``arcs``: the arc model, solved whole. ``paths``: column generation
+        (module docstring); stopped by the time limit before it converges, it
+        still returns its best Lagrangian bound (``bound_source`` ``colgen``).
+        ``auto``: ``paths`` under the ``time`` rule from :data:`PATHS_FROM`
+        agents on, else ``arcs``.
 
     Returns
     -------
     Outcome
-        ``optimal`` with the plan when the relaxation is integral, ``unknown``
-        with ``lower_bound`` otherwise, ``infeasible`` when the LP is.
+        ``optimal`` with the plan when the relaxation is integral (``arcs``),
+        ``unknown`` with ``lower_bound`` otherwise, ``infeasible`` when the LP is
+        (``arcs``).
+
+    Examples
+    --------
+    Both engines give the same value:
+
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.from_rows(["@.@", "..."]), moves=4, cost="time",
+    ...     separation=1.0, separation_check="steps", horizon=5,
+    ...     agents=(Agent("a", (0, 1), (2, 1)), Agent("b", (2, 1), (0, 1))))
+    >>> solve_lp(s, engine="arcs").lower_bound == solve_lp(s, engine="paths").lower_bound
+    True
     """
-    check_lp_options({"horizon": horizon, "interface": interface})
+    check_lp_options({"horizon": horizon, "interface": interface, "engine": engine})
     deadline = Deadline(time_limit)
     tau = scenario.horizon if horizon is None else int(horizon)
     try:  # the searches on a large map keep the time limit too
@@ -85,6 +122,10 @@ def solve_lp(
     reason = endpoint_infeasibility(scenario, tau)
     if reason is not None:  # a cheap proof: no model needed
         return Outcome("infeasible", horizon=tau, message=reason)
+    if engine == "paths" or (
+        engine == "auto" and scenario.cost == "time" and scenario.num_agents >= PATHS_FROM
+    ):
+        return _solve_by_paths(scenario, tegs, tau, deadline)
     try:
         model = build_model(scenario, tau, deadline=deadline)
     except TimeLimitReached as stop:
@@ -154,12 +195,13 @@ def check_lp_options(options: Mapping[str, Any]) -> None:
     Parameters
     ----------
     options : mapping
-        ``horizon`` and ``interface`` are read.
+        ``horizon``, ``interface`` and ``engine`` (when given) are read.
 
     Raises
     ------
     OptionError
-        A ``horizon`` that is not an integer >= 0, an unknown ``interface``.
+        A ``horizon`` that is not an integer >= 0, an unknown ``interface`` or
+        ``engine``.
 
     Examples
     --------
@@ -177,6 +219,45 @@ def check_lp_options(options: Mapping[str, Any]) -> None:
         raise OptionError(
             f"expected one of {', '.join(INTERFACES)}", key="interface", value=interface
         )
+    engine = options.get("engine", "auto")
+    if not isinstance(engine, str) or engine not in ENGINES:
+        raise OptionError(f"expected one of {', '.join(ENGINES)}", key="engine", value=engine)
+
+
+def _solve_by_paths(scenario: Scenario, tegs, tau: int, deadline: Deadline) -> Outcome:
+    """The LP value by column generation, with the arc model's own separation cliques."""
+    r = scenario.separation
+    if r > 0:
+        graph = tegs[0].graph
+        cliques = (
+            cell_clique_rows(graph, r),
+            move_clique_rows(graph, r, scenario.separation_check),
+        )
+    else:
+        cliques = ([], [])
+    res = colgen_bound(scenario, tegs, deadline=deadline, cliques=cliques)
+    extra = {
+        "engine": "paths",
+        "converged": res.converged,
+        "iterations": res.iterations,
+        "columns": res.columns,
+        "rows": res.rows,
+        "dp_calls": res.dp_calls,
+    }
+    if res.converged:
+        extra["lp_value"] = res.value
+        how = f"the LP relaxation by column generation: converged in {res.iterations} rounds"
+    else:
+        how = (
+            f"column generation stopped after {res.iterations} rounds before converging:"
+            " a Lagrangian bound, at most the LP value"
+        )
+    if res.skipped:
+        how += f" (left out: {', '.join(res.skipped)})"
+    source = "lp" if res.converged and not res.skipped else "colgen"
+    return Outcome(
+        "unknown", lower_bound=res.bound, horizon=tau, message=how, extra=extra, bound_source=source
+    )
 
 
 def _out_of_time(scenario: Scenario, tegs, tau: int, message: str, extra: dict) -> Outcome:

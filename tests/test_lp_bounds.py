@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import dpcopt
@@ -122,3 +122,40 @@ def test_dpc_cost_is_above_the_optimum_on_the_crossing():
     assert milp.status == "optimal"
     if dpc.success and dpc.horizon == milp.horizon:
         assert milp.cost <= dpc.cost + TOL
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    seed=st.integers(0, 10_000),
+    cost=st.sampled_from(["time", "distance"]),
+    check=st.sampled_from(["steps", "motion"]),
+)
+def test_both_lp_engines_give_the_same_value(seed, cost, check):
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    free = [(x, y) for x in range(4) for y in range(4) if rng.random() > 0.15]
+    assume(len(free) >= 6)
+    picks = rng.choice(len(free), size=6, replace=False)
+    agents = tuple(Agent(f"a{i}", free[picks[i]], free[picks[i + 3]]) for i in range(3))
+    rows = ["".join("." if (x, y) in free else "@" for x in range(4)) for y in range(4)]
+    s = Scenario(
+        grid=GridMap.from_rows(rows),
+        agents=agents,
+        moves=4,
+        cost=cost,
+        horizon=8,
+        separation=1.0,
+        separation_check=check,
+    )
+    arcs = dpcopt.solve(s, method="lp", engine="arcs", precheck=False)
+    paths = dpcopt.solve(s, method="lp", engine="paths", precheck=False)
+    assume(arcs.status != "infeasible" and arcs.lower_bound is not None)
+    assert paths.extra["converged"]
+    assert paths.lower_bound == pytest.approx(arcs.lower_bound, abs=1e-6)
+
+
+def test_an_unknown_lp_engine_is_an_option_error():
+    s = Scenario(grid=GridMap.empty(2, 1), agents=(Agent("a", (0, 0), (1, 0)),))
+    with pytest.raises(dpcopt.errors.OptionError, match="engine"):
+        dpcopt.solve(s, method="lp", engine="simplex")
