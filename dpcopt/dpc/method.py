@@ -14,7 +14,7 @@ from dpcopt.dpc.loop import COST_TOLERANCE, Context, TeamPaths, consensus
 from dpcopt.dpc.options import Settings, check_count
 from dpcopt.dpc.penalties import TOLERANCE, pair_violations, penalty_model
 from dpcopt.dpc.repair import repair_step
-from dpcopt.dpc.start import prioritized_paths, priority_order
+from dpcopt.dpc.start import prioritized_start, priority_order
 from dpcopt.errors import OptionError
 from dpcopt.feasibility import endpoint_infeasibility
 from dpcopt.graph import default_horizon, minimum_horizon, time_expanded_graphs
@@ -374,9 +374,13 @@ def _run(
             patience = None if last and ctx.best_cost is None else settings.patience
             violation = None
             if stage == "prioritized":
-                placed = prioritized_paths(ctx, plan, priority_order(lower, rng, model.partners))
-                violation = pair_violations(model, plan.cells)
+                order = priority_order(lower, rng, model.partners)
+                placed, violation = prioritized_start(ctx, plan, order)
                 ctx.record(plan, violation, weights, "start", placed)
+                if violation.any() and not last and any(len(p) for p in model.partners):
+                    # A formation that cannot keep together needs a longer horizon, not weights.
+                    why = "stalled"
+                    break
                 replan, avoid, repair = "conflicts", settings.repair_avoid, repair_step
             else:
                 replan, avoid, repair = "all", settings.avoid, None

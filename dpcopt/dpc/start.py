@@ -14,6 +14,22 @@ the lowest cost: when an agent cannot avoid the others it still gets the
 least-violating path, and DPC's weights repair what is left. Communication
 constraints are priced against placed partners the same way, so in a chain
 or star the followers plan around the leader.
+
+Formations (:func:`prioritized_start`). A follower must stay within ``pi`` of
+a partner placed before it at *every* step. Measured on a block of 32
+vehicles (``formation_case`` in ``benchmarks/bench_dpc_scale.py``), the plain
+pass leaves 11 of them unplaceable: each placed vehicle takes its own
+cheapest path, all of them funnel into the same gaps between obstacles at
+full speed, and a follower that must detour around an obstacle its partner
+did not meet can neither catch up nor squeeze past the file. When the plain
+pass leaves violations in a team with communication constraints, a second
+pass prices every agent's distance to its *formation slot*
+(:func:`formation_slots`: its start-to-goal line, travelled by the whole team
+in step at a reduced speed), so that the block moves as a block, at a pace
+that leaves followers room to catch up; the pass with fewer violations is
+kept. The reference's pace comes from the horizon: when the slotted pass
+still fails, the horizon is too short for the formation to keep together
+around obstacles, and the caller extends it (:func:`dpcopt.dpc.solve_dpc`).
 """
 
 from __future__ import annotations
@@ -23,12 +39,34 @@ import math
 import numpy as np
 
 from dpcopt.dpc.loop import HARD_WEIGHT, Context, TeamPaths
-from dpcopt.dpc.penalties import add_communication
+from dpcopt.dpc.penalties import PenaltyModel, add_communication, pair_violations
 from dpcopt.dpc.table import SeparationTable
 from dpcopt.graph import TimeExpandedGraph
 from dpcopt.paths import cheapest_path
 
-__all__ = ["HARD_WEIGHT", "own_horizon", "priority_order", "prioritized_paths"]
+__all__ = [
+    "FORMATION_MARGIN",
+    "FORMATION_PRICE",
+    "HARD_WEIGHT",
+    "formation_slots",
+    "own_horizon",
+    "priority_order",
+    "prioritized_paths",
+    "prioritized_start",
+]
+
+FORMATION_PRICE = 0.3
+"""Price per step and per cell of distance from an agent's formation slot (:func:`formation_slots`).
+
+A tie-break among the paths that respect the hard prices, not a constraint:
+small against a move (1 or sqrt 2 under the distance rule) so that an agent
+still steps around an obstacle in its slot. Measured on the 32-vehicle block
+of ``benchmarks/bench_dpc_scale.py`` (horizon 100): 0.1 and 0.3 both place
+every vehicle, 0.3 leaves less to repair at shorter horizons.
+"""
+
+FORMATION_MARGIN = 0.1
+"""Share of the horizon, at the end, that the formation reference leaves free for stragglers."""
 
 
 def own_horizon(teg: TimeExpandedGraph) -> int:
@@ -129,12 +167,15 @@ def priority_order(
     return np.array(order, dtype=np.int64)
 
 
-def prioritized_paths(ctx: Context, plan: TeamPaths, order: np.ndarray) -> int:
+def prioritized_paths(
+    ctx: Context, plan: TeamPaths, order: np.ndarray, *, slots: np.ndarray | None = None
+) -> int:
     """Replace ``plan``'s paths by prioritized planning in ``order`` (in place).
 
     Each agent plans by its exact cheapest path under prohibitive prices
     (:data:`HARD_WEIGHT`) on its hinges against the agents placed before it,
-    first arriving by its :func:`own_horizon`, else over the team's horizon.
+    first arriving by its :func:`own_horizon`, else over the team's horizon
+    (with ``slots``: over the team's horizon only).
     Agents not reached before the deadline keep their paths (and count as
     not placed: they constrain no one). The plan gets the new table only
     when every agent was placed (otherwise its table is None).
@@ -147,6 +188,10 @@ def prioritized_paths(ctx: Context, plan: TeamPaths, order: np.ndarray) -> int:
         The starting paths, replaced in place.
     order : (K,) int array
         The planning order (:func:`priority_order`).
+    slots : (K, T + 1, 2) float array, optional
+        Each agent's formation slot per step (:func:`formation_slots`): when
+        given, every agent also pays :data:`FORMATION_PRICE` per step and
+        per cell of distance from its slot.
 
     Returns
     -------
@@ -196,12 +241,14 @@ def prioritized_paths(ctx: Context, plan: TeamPaths, order: np.ndarray) -> int:
         node = node.reshape(table.shape_node)
         if model.partners[k].size:
             add_communication(node, model, plan.cells, int(k), hard)
+        if slots is not None:
+            node += _slot_prices(model, slots[k])
         edge = table.edges(HARD_WEIGHT, extra)
         teg = ctx.tegs[k]
-        found = cheapest_path(
-            teg, ctx.rule, node_penalty=node, edge_penalty=edge, arrive_by=own_horizon(teg)
-        )
-        if not found.found or found.cost >= HARD_WEIGHT:
+        # In formation the slots set the pace: an agent hurrying to its own horizon leaves them.
+        own = None if slots is not None else own_horizon(teg)
+        found = cheapest_path(teg, ctx.rule, node_penalty=node, edge_penalty=edge, arrive_by=own)
+        if own is not None and (not found.found or found.cost >= HARD_WEIGHT):
             # Blocked within its own horizon: the agent may use the team's.
             found = cheapest_path(teg, ctx.rule, node_penalty=node, edge_penalty=edge)
         if found.found:
@@ -212,3 +259,124 @@ def prioritized_paths(ctx: Context, plan: TeamPaths, order: np.ndarray) -> int:
         count += 1
     plan.table = table if placed.all() else None
     return count
+
+
+def formation_slots(model: PenaltyModel, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
+    """Each agent's place in the formation at each step: its start-to-goal line, the team in step.
+
+    Every agent is at the same fraction ``min(t / t_ref, 1)`` of its straight
+    line from start to goal, so a team whose goals are its starts translated
+    keeps its shape. ``t_ref`` is the horizon less :data:`FORMATION_MARGIN`
+    of it (the reference arrives early, stragglers catch up), but no less
+    than the longest line's Chebyshev length (a slot never outruns one move
+    per step). The longer the horizon, the slower the reference, and the more
+    speed a follower has to catch up after a detour.
+
+    Parameters
+    ----------
+    model : PenaltyModel
+        Gives the horizon ``T``.
+    starts, goals : (K, 2) int arrays
+        The agents' start and goal cells ``(x, y)``.
+
+    Returns
+    -------
+    (K, T + 1, 2) float array
+        The slots, cells ``(x, y)`` off the grid in general.
+
+    Examples
+    --------
+    >>> from dpcopt.dpc.penalties import penalty_model
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(5, 2), agents=(Agent("a", (0, 0), (2, 0)),
+    ...     Agent("b", (0, 1), (4, 1))), moves=8)
+    >>> slots = formation_slots(penalty_model(s, 10), np.array(s.starts), np.array(s.goals))
+    >>> slots[:, :, 0].round(2).tolist()  # t_ref = 10 - 1: both arrive at step 9
+    [[0.0, 0.22, 0.44, 0.67, 0.89, 1.11, 1.33, 1.56, 1.78, 2.0, 2.0], [0.0, 0.44, 0.89, 1.33, 1.78, 2.22, 2.67, 3.11, 3.56, 4.0, 4.0]]
+    """
+    starts = np.asarray(starts, dtype=float)
+    goals = np.asarray(goals, dtype=float)
+    tau = model.horizon
+    span = float(np.abs(goals - starts).max()) if len(starts) else 0.0
+    t_ref = max(tau - max(1, math.ceil(FORMATION_MARGIN * tau)), math.ceil(span), 1)
+    frac = np.minimum(np.arange(tau + 1) / t_ref, 1.0)[None, :, None]
+    return starts[:, None, :] + frac * (goals - starts)[:, None, :]
+
+
+def prioritized_start(ctx: Context, plan: TeamPaths, order: np.ndarray) -> tuple[int, np.ndarray]:
+    """Prioritized planning (:func:`prioritized_paths`), then a formation pass if it left violations.
+
+    The formation pass (module docstring) runs only in a team with
+    communication constraints whose plain pass left a violation; it replaces
+    the plain plan when it has less total violation (then a lower cost).
+
+    Parameters
+    ----------
+    ctx : Context
+        As for :func:`prioritized_paths`.
+    plan : TeamPaths
+        The starting paths, replaced in place.
+    order : (K,) int array
+        The planning order (:func:`priority_order`).
+
+    Returns
+    -------
+    placed : int
+        The number of agents placed by the pass kept.
+    violation : (K, K, T + 1) float array
+        :func:`~dpcopt.dpc.penalties.pair_violations` of the plan kept.
+
+    Examples
+    --------
+    Two agents swap the ends of a corridor with a passing place (horizon 7):
+    the plain pass is valid, and no formation pass runs.
+
+    >>> import inspect
+    >>> from dpcopt.deadline import Deadline
+    >>> from dpcopt.dpc import solve_dpc
+    >>> from dpcopt.dpc.loop import Context, TeamPaths
+    >>> from dpcopt.dpc.options import Settings
+    >>> from dpcopt.dpc.penalties import penalty_model
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.single import independent_paths
+    >>> s = Scenario(grid=GridMap.from_rows(["@@..@@", "......"]), moves=4, cost="time",
+    ...     separation=1.0, separation_check="steps",
+    ...     agents=(Agent("a", (0, 1), (5, 1)), Agent("b", (5, 1), (0, 1))))
+    >>> tegs, model = time_expanded_graphs(s, 7), penalty_model(s, 7)
+    >>> alone, lower = independent_paths(s, tegs)
+    >>> defaults = {k: p.default for k, p in inspect.signature(solve_dpc).parameters.items()}
+    >>> settings = Settings(**{k: defaults[k] for k in Settings.__dataclass_fields__})
+    >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None),
+    ...     np.random.default_rng(0))
+    >>> plan = TeamPaths(model, model.graph.nodes(alone), model.graph.nodes(s.goals), s.cost)
+    >>> placed, violation = prioritized_start(ctx, plan, np.array([0, 1]))
+    >>> placed, bool(violation.any()), plan.costs.tolist()
+    (2, False, [5.0, 7.0])
+    """
+    model = ctx.model
+    placed = prioritized_paths(ctx, plan, order)
+    violation = pair_violations(model, plan.cells)
+    coupled = any(len(p) for p in model.partners)
+    if not violation.any() or not coupled or placed < len(order) or ctx.deadline.expired():
+        return placed, violation
+    plain = (plan.nodes.copy(), plan.table, float(violation.sum()), plan.cost)
+    slots = formation_slots(model, plan.cells[:, 0], model.graph.cells[plan.goals])
+    placed_f = prioritized_paths(ctx, plan, order, slots=slots)
+    violation_f = pair_violations(model, plan.cells)
+    if placed_f == len(order) and (float(violation_f.sum()), plan.cost) < plain[2:]:
+        return placed_f, violation_f
+    # The plain pass was better: put its paths (and table) back.
+    plan.table = None
+    for k in range(len(order)):
+        plan.set_agent(k, plain[0][k])
+    plan.table = plain[1]
+    return placed, violation
+
+
+def _slot_prices(model: PenaltyModel, slot: np.ndarray) -> np.ndarray:
+    """``FORMATION_PRICE`` times each node's distance from ``slot[t]``, ``(T + 1, N)``."""
+    cells = model.graph.cells.astype(float)
+    return FORMATION_PRICE * np.hypot(
+        cells[None, :, 0] - slot[:, None, 0], cells[None, :, 1] - slot[:, None, 1]
+    )
