@@ -12,7 +12,7 @@ from dpcopt.deadline import Deadline
 from dpcopt.dpc.improve import improve
 from dpcopt.dpc.loop import COST_TOLERANCE, Context, TeamPaths, consensus
 from dpcopt.dpc.options import Settings, check_count
-from dpcopt.dpc.penalties import TOLERANCE, pair_violations, penalty_model
+from dpcopt.dpc.penalties import TOLERANCE, penalty_model
 from dpcopt.dpc.repair import repair_step
 from dpcopt.dpc.start import prioritized_start, priority_order
 from dpcopt.errors import OptionError
@@ -375,7 +375,7 @@ def _run(
             violation = None
             if stage == "prioritized":
                 order = priority_order(lower, rng, model.partners)
-                placed, violation = prioritized_start(ctx, plan, order)
+                placed, violation = prioritized_start(ctx, plan, order, plain=len(horizons) == 1)
                 ctx.record(plan, violation, weights, "start", placed)
                 if violation.any() and not last and any(len(p) for p in model.partners):
                     # A formation that cannot keep together needs a longer horizon, not weights.

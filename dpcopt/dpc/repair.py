@@ -9,6 +9,9 @@ agents in the plan: fewest violations first, then the lowest cost. The new
 paths are kept when the group's violations do not grow (Li et al., AAAI 2022,
 accept the same number too, so that the search can cross plateaus).
 
+In a team with communication constraints the agents put back also pay
+their distance from their formation slots (:mod:`dpcopt.dpc.formation`).
+
 The group (:func:`neighbourhood`): the agents in a violated pair, their
 communication partners and the agents they ever conflicted with (``W > 0``),
 at most :data:`MAX_NEIGHBOURHOOD`, around one violated pair chosen at random
@@ -19,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from dpcopt.dpc.formation import formation_slots, slot_prices
 from dpcopt.dpc.loop import HARD_WEIGHT, Context, TeamPaths
 from dpcopt.dpc.penalties import add_communication, pair_violations
 from dpcopt.paths import cheapest_path
@@ -90,7 +94,12 @@ def neighbourhood(
 
 
 def replan_group(
-    ctx: Context, plan: TeamPaths, group: np.ndarray, *, jitter: bool = True
+    ctx: Context,
+    plan: TeamPaths,
+    group: np.ndarray,
+    *,
+    jitter: bool = True,
+    slots: np.ndarray | None = None,
 ) -> TeamPaths:
     """A copy of ``plan`` with ``group`` replanned one by one, hard against everyone placed.
 
@@ -108,6 +117,10 @@ def replan_group(
         The agents to replan.
     jitter : bool
         Add the seeded tie-breaking prices of ``settings.jitter`` (default True).
+    slots : (K, T + 1, 2) float array, optional
+        Formation slots (:func:`~dpcopt.dpc.formation.formation_slots`):
+        each agent replanned also pays its distance from its slot
+        (:func:`~dpcopt.dpc.formation.slot_prices`). Default none.
 
     Returns
     -------
@@ -158,6 +171,8 @@ def replan_group(
         node = node.reshape(table.shape_node)
         if model.partners[j].size:
             add_communication(node, model, trial.cells, int(j), hard)
+        if slots is not None:
+            node += slot_prices(model, slots[j])
         if jitter and ctx.settings.jitter > 0:
             node += (ctx.settings.jitter / node.shape[0]) * ctx.rng.random(node.shape)
         edge = table.edges(HARD_WEIGHT, extra)
@@ -237,7 +252,11 @@ def repair_step(ctx: Context, plan: TeamPaths, violation: np.ndarray, weights: n
     group = neighbourhood(ctx, violation, weights)
     if len(group) == 0:
         return 0
-    trial = replan_group(ctx, plan, group)
+    slots = None
+    if any(len(p) for p in ctx.model.partners):
+        # A formation repaired keeps its shape (dpcopt.dpc.formation), else it breaks elsewhere.
+        slots = formation_slots(ctx.model, plan.cells[:, 0], ctx.model.graph.cells[plan.goals])
+    trial = replan_group(ctx, plan, group, slots=slots)
     before = pair_violations(ctx.model, plan.cells, rows=group).sum()
     after = pair_violations(ctx.model, trial.cells, rows=group).sum()
     if after > before + 1e-12:

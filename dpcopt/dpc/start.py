@@ -24,7 +24,7 @@ full speed, and a follower that must detour around an obstacle its partner
 did not meet can neither catch up nor squeeze past the file. When the plain
 pass leaves violations in a team with communication constraints, a second
 pass prices every agent's distance to its *formation slot*
-(:func:`formation_slots`: its start-to-goal line, travelled by the whole team
+(:func:`~dpcopt.dpc.formation.formation_slots`: its start-to-goal line, travelled by the whole team
 in step at a reduced speed), so that the block moves as a block, at a pace
 that leaves followers room to catch up; the pass with fewer violations is
 kept. The reference's pace comes from the horizon: when the slotted pass
@@ -38,35 +38,21 @@ import math
 
 import numpy as np
 
-from dpcopt.dpc.loop import HARD_WEIGHT, Context, TeamPaths
-from dpcopt.dpc.penalties import PenaltyModel, add_communication, pair_violations
+from dpcopt.dpc.formation import formation_slots, slot_prices
+from dpcopt.dpc.loop import HARD_WEIGHT, Context, TeamPaths, violating_agents
+from dpcopt.dpc.penalties import add_communication, pair_violations
+from dpcopt.dpc.repair import replan_group
 from dpcopt.dpc.table import SeparationTable
 from dpcopt.graph import TimeExpandedGraph
 from dpcopt.paths import cheapest_path
 
 __all__ = [
-    "FORMATION_MARGIN",
-    "FORMATION_PRICE",
     "HARD_WEIGHT",
-    "formation_slots",
     "own_horizon",
     "priority_order",
     "prioritized_paths",
     "prioritized_start",
 ]
-
-FORMATION_PRICE = 0.3
-"""Price per step and per cell of distance from an agent's formation slot (:func:`formation_slots`).
-
-A tie-break among the paths that respect the hard prices, not a constraint:
-small against a move (1 or sqrt 2 under the distance rule) so that an agent
-still steps around an obstacle in its slot. Measured on the 32-vehicle block
-of ``benchmarks/bench_dpc_scale.py`` (horizon 100): 0.1 and 0.3 both place
-every vehicle, 0.3 leaves less to repair at shorter horizons.
-"""
-
-FORMATION_MARGIN = 0.1
-"""Share of the horizon, at the end, that the formation reference leaves free for stragglers."""
 
 
 def own_horizon(teg: TimeExpandedGraph) -> int:
@@ -189,8 +175,8 @@ def prioritized_paths(
     order : (K,) int array
         The planning order (:func:`priority_order`).
     slots : (K, T + 1, 2) float array, optional
-        Each agent's formation slot per step (:func:`formation_slots`): when
-        given, every agent also pays :data:`FORMATION_PRICE` per step and
+        Each agent's formation slot per step (:func:`~dpcopt.dpc.formation.formation_slots`): when
+        given, every agent also pays :data:`~dpcopt.dpc.formation.FORMATION_PRICE` per step and
         per cell of distance from its slot.
 
     Returns
@@ -242,7 +228,7 @@ def prioritized_paths(
         if model.partners[k].size:
             add_communication(node, model, plan.cells, int(k), hard)
         if slots is not None:
-            node += _slot_prices(model, slots[k])
+            node += slot_prices(model, slots[k])
         edge = table.edges(HARD_WEIGHT, extra)
         teg = ctx.tegs[k]
         # In formation the slots set the pace: an agent hurrying to its own horizon leaves them.
@@ -261,49 +247,9 @@ def prioritized_paths(
     return count
 
 
-def formation_slots(model: PenaltyModel, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
-    """Each agent's place in the formation at each step: its start-to-goal line, the team in step.
-
-    Every agent is at the same fraction ``min(t / t_ref, 1)`` of its straight
-    line from start to goal, so a team whose goals are its starts translated
-    keeps its shape. ``t_ref`` is the horizon less :data:`FORMATION_MARGIN`
-    of it (the reference arrives early, stragglers catch up), but no less
-    than the longest line's Chebyshev length (a slot never outruns one move
-    per step). The longer the horizon, the slower the reference, and the more
-    speed a follower has to catch up after a detour.
-
-    Parameters
-    ----------
-    model : PenaltyModel
-        Gives the horizon ``T``.
-    starts, goals : (K, 2) int arrays
-        The agents' start and goal cells ``(x, y)``.
-
-    Returns
-    -------
-    (K, T + 1, 2) float array
-        The slots, cells ``(x, y)`` off the grid in general.
-
-    Examples
-    --------
-    >>> from dpcopt.dpc.penalties import penalty_model
-    >>> from dpcopt.scenario import Agent, GridMap, Scenario
-    >>> s = Scenario(grid=GridMap.empty(5, 2), agents=(Agent("a", (0, 0), (2, 0)),
-    ...     Agent("b", (0, 1), (4, 1))), moves=8)
-    >>> slots = formation_slots(penalty_model(s, 10), np.array(s.starts), np.array(s.goals))
-    >>> slots[:, :, 0].round(2).tolist()  # t_ref = 10 - 1: both arrive at step 9
-    [[0.0, 0.22, 0.44, 0.67, 0.89, 1.11, 1.33, 1.56, 1.78, 2.0, 2.0], [0.0, 0.44, 0.89, 1.33, 1.78, 2.22, 2.67, 3.11, 3.56, 4.0, 4.0]]
-    """
-    starts = np.asarray(starts, dtype=float)
-    goals = np.asarray(goals, dtype=float)
-    tau = model.horizon
-    span = float(np.abs(goals - starts).max()) if len(starts) else 0.0
-    t_ref = max(tau - max(1, math.ceil(FORMATION_MARGIN * tau)), math.ceil(span), 1)
-    frac = np.minimum(np.arange(tau + 1) / t_ref, 1.0)[None, :, None]
-    return starts[:, None, :] + frac * (goals - starts)[:, None, :]
-
-
-def prioritized_start(ctx: Context, plan: TeamPaths, order: np.ndarray) -> tuple[int, np.ndarray]:
+def prioritized_start(
+    ctx: Context, plan: TeamPaths, order: np.ndarray, *, plain: bool = True
+) -> tuple[int, np.ndarray]:
     """Prioritized planning (:func:`prioritized_paths`), then a formation pass if it left violations.
 
     The formation pass (module docstring) runs only in a team with
@@ -318,6 +264,10 @@ def prioritized_start(ctx: Context, plan: TeamPaths, order: np.ndarray) -> tuple
         The starting paths, replaced in place.
     order : (K,) int array
         The planning order (:func:`priority_order`).
+    plain : bool
+        Run the plain pass (default True). False, in a team with
+        communication constraints: the formation pass only (the plain one
+        failed at a shorter horizon already).
 
     Returns
     -------
@@ -355,28 +305,66 @@ def prioritized_start(ctx: Context, plan: TeamPaths, order: np.ndarray) -> tuple
     (2, False, [5.0, 7.0])
     """
     model = ctx.model
-    placed = prioritized_paths(ctx, plan, order)
-    violation = pair_violations(model, plan.cells)
     coupled = any(len(p) for p in model.partners)
-    if not violation.any() or not coupled or placed < len(order) or ctx.deadline.expired():
-        return placed, violation
-    plain = (plan.nodes.copy(), plan.table, float(violation.sum()), plan.cost)
+    if plain or not coupled:
+        placed = prioritized_paths(ctx, plan, order)
+        violation = pair_violations(model, plan.cells)
+        if not violation.any() or not coupled or placed < len(order) or ctx.deadline.expired():
+            return placed, violation
+        kept = (plan.nodes.copy(), plan.table, float(violation.sum()), plan.cost)
+    else:
+        placed, violation, kept = 0, None, None
     slots = formation_slots(model, plan.cells[:, 0], model.graph.cells[plan.goals])
     placed_f = prioritized_paths(ctx, plan, order, slots=slots)
     violation_f = pair_violations(model, plan.cells)
-    if placed_f == len(order) and (float(violation_f.sum()), plan.cost) < plain[2:]:
+    if placed_f == len(order):
+        violation_f = _settle(ctx, plan, violation_f, slots)
+    if kept is None or (
+        placed_f == len(order) and (float(violation_f.sum()), plan.cost) < kept[2:]
+    ):
         return placed_f, violation_f
     # The plain pass was better: put its paths (and table) back.
     plan.table = None
     for k in range(len(order)):
-        plan.set_agent(k, plain[0][k])
-    plan.table = plain[1]
+        plan.set_agent(k, kept[0][k])
+    plan.table = kept[1]
     return placed, violation
 
 
-def _slot_prices(model: PenaltyModel, slot: np.ndarray) -> np.ndarray:
-    """``FORMATION_PRICE`` times each node's distance from ``slot[t]``, ``(T + 1, N)``."""
-    cells = model.graph.cells.astype(float)
-    return FORMATION_PRICE * np.hypot(
-        cells[None, :, 0] - slot[:, None, 0], cells[None, :, 1] - slot[:, None, 1]
-    )
+SETTLE_ROUNDS = 3
+"""Rounds of :func:`_settle` after a formation pass (each replans every agent still violating)."""
+
+SETTLE_MAX_SHARE = 0.125
+""":func:`_settle` runs while at most this share of the team (plus 2) violates."""
+
+
+def _settle(ctx: Context, plan: TeamPaths, violation: np.ndarray, slots: np.ndarray) -> np.ndarray:
+    """Put back each agent still violating, with its partners and the agents it violates against.
+
+    Placed late, such an agent had to fit around paths that ignored it; now that
+    everyone is placed, its group replanned hard against the rest (slots
+    priced) usually fits. A group's new paths are kept when its violations do
+    not grow. Returns the violations of ``plan`` (changed in place).
+    """
+    model = ctx.model
+    for _ in range(SETTLE_ROUNDS):
+        bad = violating_agents(violation)
+        if len(bad) == 0 or len(bad) > SETTLE_MAX_SHARE * len(plan.nodes) + 2:
+            # Many agents violating: the horizon is too short, not the order (the caller extends it).
+            break
+        if ctx.deadline.expired():
+            break
+        for k in ctx.rng.permutation(bad):
+            rows = pair_violations(model, plan.cells, rows=np.array([k]))
+            if not rows.any() or ctx.deadline.expired():
+                continue
+            near = np.flatnonzero(rows[0].any(axis=1))
+            group = np.unique(np.concatenate([[k], near, model.partners[k]])).astype(np.int64)
+            trial = replan_group(ctx, plan, group, slots=slots)
+            before = pair_violations(model, plan.cells, rows=group).sum()
+            after = pair_violations(model, trial.cells, rows=group).sum()
+            if after <= before + 1e-12:
+                for j in group:
+                    plan.set_agent(int(j), trial.nodes[j])
+        violation = pair_violations(model, plan.cells)
+    return violation
