@@ -9,8 +9,12 @@ agents in the plan: fewest violations first, then the lowest cost. The new
 paths are kept when the group's violations do not grow (Li et al., AAAI 2022,
 accept the same number too, so that the search can cross plateaus).
 
-In a team with communication constraints the agents put back also pay
-their distance from their formation slots (:mod:`dpcopt.dpc.formation`).
+In a team with communication constraints the agents put back pay, one
+step in two (a seeded coin), their distance from their formation slots
+(:mod:`dpcopt.dpc.formation`): kept in shape, a formation's repair rarely
+breaks it elsewhere, but a greedy re-insertion that fails with slots may fit
+without them (measured on the 64-vehicle block at horizon 144: a last
+violated pair that 25 slotted repairs could not remove).
 
 The group (:func:`neighbourhood`): the agents in a violated pair, their
 communication partners and the agents they ever conflicted with (``W > 0``),
@@ -27,50 +31,60 @@ from dpcopt.dpc.loop import HARD_WEIGHT, Context, TeamPaths
 from dpcopt.dpc.penalties import add_communication, pair_violations
 from dpcopt.paths import cheapest_path
 
-__all__ = ["MAX_NEIGHBOURHOOD", "neighbourhood", "replan_group", "repair_step"]
+__all__ = ["MAX_NEIGHBOURHOOD", "close_agents", "neighbourhood", "replan_group", "repair_step"]
 
 MAX_NEIGHBOURHOOD = 12
 """The most agents one repair step takes out of the plan (MAPF-LNS2 uses 8)."""
 
 
 def neighbourhood(
-    ctx: Context, violation: np.ndarray, weights: np.ndarray, *, size: int = MAX_NEIGHBOURHOOD
+    ctx: Context,
+    violation: np.ndarray,
+    weights: np.ndarray,
+    *,
+    size: int = MAX_NEIGHBOURHOOD,
+    cells: np.ndarray | None = None,
 ) -> np.ndarray:
     """The agents of a repair step (module docstring), sorted.
 
-    One violated agent is drawn, with the agents it violates against; then,
-    breadth first, each member's communication partners, the agents it ever
-    had a weight against and those it violates against join, in random
-    order, until ``size`` agents.
+        One violated agent is drawn, with the agents it violates against (and,
+    in a formation, the agents close to it); then,
+        breadth first, each member's communication partners, the agents it ever
+        had a weight against and those it violates against join, in random
+        order, until ``size`` agents.
 
-    Parameters
-    ----------
-    ctx : Context
-        Gives the partners (``ctx.model.partners``) and the rng.
-    violation : (K, K, T + 1) float array
-        ``V`` of the current plan.
-    weights : (K, K, T + 1) float array
-        The weights (``W[k, l] > 0`` somewhere: ``k`` and ``l`` conflicted before).
-    size : int
-        The most agents (default :data:`MAX_NEIGHBOURHOOD`); the violated
-        agent's own conflicts always join, even beyond it.
+        Parameters
+        ----------
+        ctx : Context
+            Gives the partners (``ctx.model.partners``) and the rng.
+        violation : (K, K, T + 1) float array
+            ``V`` of the current plan.
+        weights : (K, K, T + 1) float array
+            The weights (``W[k, l] > 0`` somewhere: ``k`` and ``l`` conflicted before).
+        size : int
+            The most agents (default :data:`MAX_NEIGHBOURHOOD`); the violated
+            agent's own conflicts always join, even beyond it.
+        cells : (K, T + 1, 2) int array, optional
+            The plan's paths. Given, in a team with communication constraints,
+            the agents within :data:`CROWD_RADIUS` of the drawn agent where it
+            violates join right after its conflicts (:func:`close_agents`).
 
-    Returns
-    -------
-    int array
-        The group, increasing; empty when nothing is violated.
+        Returns
+        -------
+        int array
+            The group, increasing; empty when nothing is violated.
 
-    Examples
-    --------
-    A violated pair whose agents have no partners and no past conflicts is
-    its own neighbourhood (``ctx`` is only read for the partners and the rng).
+        Examples
+        --------
+        A violated pair whose agents have no partners and no past conflicts is
+        its own neighbourhood (``ctx`` is only read for the partners and the rng).
 
-    >>> from types import SimpleNamespace
-    >>> v = np.zeros((4, 4, 2)); v[1, 2, 0] = v[2, 1, 0] = 1.0
-    >>> ctx = SimpleNamespace(model=SimpleNamespace(partners=(np.array([], int),) * 4),
-    ...     rng=np.random.default_rng(0))
-    >>> neighbourhood(ctx, v, np.zeros((4, 4, 2))).tolist()
-    [1, 2]
+        >>> from types import SimpleNamespace
+        >>> v = np.zeros((4, 4, 2)); v[1, 2, 0] = v[2, 1, 0] = 1.0
+        >>> ctx = SimpleNamespace(model=SimpleNamespace(partners=(np.array([], int),) * 4),
+        ...     rng=np.random.default_rng(0))
+        >>> neighbourhood(ctx, v, np.zeros((4, 4, 2))).tolist()
+        [1, 2]
     """
     pairs = violation.any(axis=2)
     bad = np.flatnonzero(pairs.any(axis=1))
@@ -78,6 +92,12 @@ def neighbourhood(
         return bad
     seed = int(ctx.rng.choice(bad))
     group = [seed, *np.flatnonzero(pairs[seed]).tolist()]
+    if cells is not None and any(len(p) for p in ctx.model.partners):
+        # In a formation the seed is hemmed in by the vehicles around it, not by its conflicts.
+        steps = np.flatnonzero(violation[seed].any(axis=0))
+        crowd = close_agents(cells, seed, steps, CROWD_RADIUS)
+        group += [int(l) for l in ctx.rng.permutation(crowd) if int(l) not in group]
+        group = group[: max(size, 2)]
     ring = list(group)
     while ring and len(group) < size:
         k = ring.pop(0)
@@ -91,6 +111,45 @@ def neighbourhood(
             group.append(int(l))
             ring.append(int(l))
     return np.array(sorted(set(group)), dtype=np.int64)
+
+
+CROWD_RADIUS = 2.9
+"""In a formation, agents this close to a violating one where it violates join its repair group."""
+
+
+def close_agents(cells: np.ndarray, k: int, steps: np.ndarray, radius: float) -> np.ndarray:
+    """The agents within ``radius`` of agent ``k`` at any of ``steps``, ``k`` left out.
+
+    The agents that block a violating agent are near it in space and time,
+    whether or not they ever conflicted with it: a repair that moves only
+    the agents in conflict leaves the crowd around them in place.
+
+    Parameters
+    ----------
+    cells : (K, T + 1, 2) int array
+        Every agent's path.
+    k : int
+        The agent.
+    steps : int array
+        The steps looked at (e.g. those where ``k`` violates).
+    radius : float
+        The distance, in cells (Euclidean, inclusive).
+
+    Returns
+    -------
+    int array
+        The agents, increasing.
+
+    Examples
+    --------
+    >>> cells = np.array([[[0, 0], [1, 0]], [[3, 0], [2, 0]], [[0, 5], [0, 5]]])
+    >>> close_agents(cells, 0, np.array([1]), 1.5).tolist()
+    [1]
+    """
+    at = cells[:, steps, :] - cells[k, steps, :][None]
+    near = (np.hypot(at[..., 0], at[..., 1]) <= radius).any(axis=1)
+    near[k] = False
+    return np.flatnonzero(near)
 
 
 def replan_group(
@@ -249,12 +308,13 @@ def repair_step(ctx: Context, plan: TeamPaths, violation: np.ndarray, weights: n
     >>> repair_step(ctx, plan, v, np.zeros_like(v)), bool(pair_violations(model, plan.cells).any())
     (2, False)
     """
-    group = neighbourhood(ctx, violation, weights)
+    group = neighbourhood(ctx, violation, weights, cells=plan.cells)
     if len(group) == 0:
         return 0
     slots = None
-    if any(len(p) for p in ctx.model.partners):
-        # A formation repaired keeps its shape (dpcopt.dpc.formation), else it breaks elsewhere.
+    if any(len(p) for p in ctx.model.partners) and ctx.rng.random() < 0.5:
+        # Half the time a formation repaired keeps its shape (dpcopt.dpc.formation); the other
+        # half its agents may leave their slots: which greedy re-insertion fits varies.
         slots = formation_slots(ctx.model, plan.cells[:, 0], ctx.model.graph.cells[plan.goals])
     trial = replan_group(ctx, plan, group, slots=slots)
     before = pair_violations(ctx.model, plan.cells, rows=group).sum()

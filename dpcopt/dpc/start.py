@@ -331,10 +331,14 @@ def prioritized_start(
     return placed, violation
 
 
-SETTLE_ROUNDS = 3
-"""Rounds of :func:`_settle` after a formation pass (each replans every agent still violating)."""
+SETTLE_ROUNDS = 1
+"""Rounds of :func:`_settle` after a formation pass (each replans every agent still violating).
 
-SETTLE_MAX_SHARE = 0.125
+One: a second round rarely finds more, and the consensus's repair
+(:func:`dpcopt.dpc.repair.repair_step`, groups with the crowd around) follows.
+"""
+
+SETTLE_MAX_SHARE = 0.25
 """:func:`_settle` runs while at most this share of the team (plus 2) violates."""
 
 
@@ -343,8 +347,8 @@ def _settle(ctx: Context, plan: TeamPaths, violation: np.ndarray, slots: np.ndar
 
     Placed late, such an agent had to fit around paths that ignored it; now that
     everyone is placed, its group replanned hard against the rest (slots
-    priced) usually fits. A group's new paths are kept when its violations do
-    not grow. Returns the violations of ``plan`` (changed in place).
+    priced, else, when that does not help, unpriced) usually fits. A group's
+    new paths are kept when its violations do not grow. Returns the violations of ``plan`` (changed in place).
     """
     model = ctx.model
     for _ in range(SETTLE_ROUNDS):
@@ -360,9 +364,14 @@ def _settle(ctx: Context, plan: TeamPaths, violation: np.ndarray, slots: np.ndar
                 continue
             near = np.flatnonzero(rows[0].any(axis=1))
             group = np.unique(np.concatenate([[k], near, model.partners[k]])).astype(np.int64)
-            trial = replan_group(ctx, plan, group, slots=slots)
             before = pair_violations(model, plan.cells, rows=group).sum()
+            trial = replan_group(ctx, plan, group, slots=slots)
             after = pair_violations(model, trial.cells, rows=group).sum()
+            if after >= before - 1e-12:
+                # Greedy re-insertion in shape failed: the group may fit out of its slots.
+                other = replan_group(ctx, plan, group)
+                found = pair_violations(model, other.cells, rows=group).sum()
+                trial, after = (other, found) if found < after else (trial, after)
             if after <= before + 1e-12:
                 for j in group:
                     plan.set_agent(int(j), trial.nodes[j])
