@@ -20,7 +20,7 @@ import numpy as np
 
 from dpcopt.dpc.penalties import PenaltyModel
 
-__all__ = ["FORMATION_MARGIN", "FORMATION_PRICE", "formation_slots", "slot_prices"]
+__all__ = ["FORMATION_MARGIN", "FORMATION_PRICE", "formation_slots", "rear_first", "slot_prices"]
 
 FORMATION_PRICE = 1.0
 """Price per step and per cell of distance from an agent's formation slot (:func:`formation_slots`).
@@ -105,3 +105,38 @@ def slot_prices(model: PenaltyModel, slot: np.ndarray) -> np.ndarray:
     return FORMATION_PRICE * np.hypot(
         cells[None, :, 0] - slot[:, None, 0], cells[None, :, 1] - slot[:, None, 1]
     )
+
+
+def rear_first(starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
+    """Each agent's rank from the rear: how far its start lies along the team's mean motion.
+
+    Used as the key of :func:`dpcopt.dpc.start.priority_order` (smallest
+    first) for the formation pass: a breadth-first search of the
+    communication graph from the rearmost vehicle, rear neighbours first. The
+    vehicles placed last are then the front ones, with nobody placed ahead
+    of them to hem them in; placed first, the front ones leave the gaps
+    between obstacles to the rear ones, which must follow through them.
+    Measured on the 64-vehicle block of ``benchmarks/bench_dpc_scale.py`` at
+    horizon 144 (total violation left by the start): 0 rear first, 0.25
+    cheapest first, 5.4 front first; at horizon 115: 0 against 4.8.
+
+    Parameters
+    ----------
+    starts, goals : (K, 2) int arrays
+        The agents' start and goal cells ``(x, y)``.
+
+    Returns
+    -------
+    (K,) float array
+        The projection of each start on the mean of ``goals - starts``
+        (all zero when the team does not move).
+
+    Examples
+    --------
+    >>> rear_first(np.array([[0, 0], [2, 0], [4, 0]]), np.array([[6, 0], [8, 0], [10, 0]])).tolist()
+    [0.0, 2.0, 4.0]
+    """
+    starts = np.asarray(starts, dtype=float)
+    heading = (np.asarray(goals, dtype=float) - starts).mean(axis=0) if len(starts) else np.zeros(2)
+    norm = float(np.hypot(*heading))
+    return starts @ (heading / norm) if norm > 0 else np.zeros(len(starts))

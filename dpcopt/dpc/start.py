@@ -38,7 +38,7 @@ import math
 
 import numpy as np
 
-from dpcopt.dpc.formation import formation_slots, slot_prices
+from dpcopt.dpc.formation import formation_slots, rear_first, slot_prices
 from dpcopt.dpc.loop import HARD_WEIGHT, Context, TeamPaths, violating_agents
 from dpcopt.dpc.penalties import add_communication, pair_violations
 from dpcopt.dpc.repair import replan_group
@@ -253,7 +253,9 @@ def prioritized_start(
     """Prioritized planning (:func:`prioritized_paths`), then a formation pass if it left violations.
 
     The formation pass (module docstring) runs only in a team with
-    communication constraints whose plain pass left a violation; it replaces
+    communication constraints whose plain pass left a violation, in its own
+    order (a breadth-first search of the communication graph from the
+    rearmost vehicle: :func:`~dpcopt.dpc.formation.rear_first`); it replaces
     the plain plan when it has less total violation (then a lower cost).
 
     Parameters
@@ -263,7 +265,7 @@ def prioritized_start(
     plan : TeamPaths
         The starting paths, replaced in place.
     order : (K,) int array
-        The planning order (:func:`priority_order`).
+        The planning order of the plain pass (:func:`priority_order`).
     plain : bool
         Run the plain pass (default True). False, in a team with
         communication constraints: the formation pass only (the plain one
@@ -314,7 +316,9 @@ def prioritized_start(
         kept = (plan.nodes.copy(), plan.table, float(violation.sum()), plan.cost)
     else:
         placed, violation, kept = 0, None, None
-    slots = formation_slots(model, plan.cells[:, 0], model.graph.cells[plan.goals])
+    starts, goals = plan.cells[:, 0], model.graph.cells[plan.goals]
+    slots = formation_slots(model, starts, goals)
+    order = priority_order(rear_first(starts, goals), ctx.rng, model.partners)
     placed_f = prioritized_paths(ctx, plan, order, slots=slots)
     violation_f = pair_violations(model, plan.cells)
     if placed_f == len(order):
