@@ -164,7 +164,9 @@ def replan_group(
 
     Agents of ``group`` not yet replanned are out of the plan: they constrain no
     one. The order: the agent with the most partners already placed first,
-    ties at random. An agent that finds no path keeps its old one.
+    ties at random. An agent that finds no path keeps its old one; so do the
+    agents not yet replanned when the deadline strikes (a time limit of a
+    large team's long horizon is otherwise overrun by a whole group's DPs).
 
     Parameters
     ----------
@@ -224,6 +226,12 @@ def replan_group(
     hard[group] = 0.0
     pending = set(int(j) for j in group)
     while pending:
+        if ctx.deadline.expired():
+            # Out of time: the rest keep their paths (back in the table). Every caller judges
+            # the trial by its violations, so a half-replanned group is simply rejected.
+            for j in sorted(pending):
+                table.add(trial.cells[j])
+            break
         j = _next_agent(ctx, pending)
         pending.discard(j)
         node, _, extra = table.priced(HARD_WEIGHT)
