@@ -215,6 +215,8 @@ def section_formation(args, out):
         ]
         out += rows
         _summary(f"formation {n} ({limit:g} s)", rows)
+        # The horizon that kept the block together (dpcopt.dpc.formation: the pace is the horizon's).
+        print(f"  horizons of the plans: {[r.get('horizon') for r in rows]}", flush=True)
 
 
 SECTIONS = {
