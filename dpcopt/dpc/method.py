@@ -167,7 +167,11 @@ def solve_dpc(
         When the horizon is open and every stage at a horizon stalled
         (``patience``) without a valid plan, with iterations and time left,
         try a longer one (:func:`extended_horizon`), up to this many times,
-        ``>= 0`` (default 3); the weights restart at 0 on each. Centralized
+        ``>= 0`` (default 3); the weights restart at 0 on each. Under
+        communication constraints a prioritized start that is not valid
+        extends the horizon at once, skipping the stages left at this one: a
+        formation that cannot keep together needs a slower pace, which only a
+        longer horizon gives (:mod:`dpcopt.dpc.formation`). Centralized
         only.
     patience : int
         A stage stops after this many iterations in a row without a new
