@@ -9,13 +9,12 @@ from typing import Any
 import numpy as np
 
 from dpcopt.deadline import Deadline
-from dpcopt.dpc.conflicts import team_violations
 from dpcopt.dpc.improve import improve
 from dpcopt.dpc.loop import COST_TOLERANCE, Context, TeamPaths, consensus
 from dpcopt.dpc.options import Settings, check_count
 from dpcopt.dpc.penalties import TOLERANCE, penalty_model
 from dpcopt.dpc.repair import repair_step
-from dpcopt.dpc.start import prioritized_paths, priority_order
+from dpcopt.dpc.start import prioritized_start, priority_order
 from dpcopt.dpc.weights import PairWeights
 from dpcopt.errors import OptionError
 from dpcopt.feasibility import endpoint_infeasibility
@@ -169,7 +168,11 @@ def solve_dpc(
         When the horizon is open and every stage at a horizon stalled
         (``patience``) without a valid plan, with iterations and time left,
         try a longer one (:func:`extended_horizon`), up to this many times,
-        ``>= 0`` (default 3); the weights restart at 0 on each. Centralized
+        ``>= 0`` (default 3); the weights restart at 0 on each. Under
+        communication constraints a prioritized start that is not valid
+        extends the horizon at once, skipping the stages left at this one: a
+        formation that cannot keep together needs a slower pace, which only a
+        longer horizon gives (:mod:`dpcopt.dpc.formation`). Centralized
         only.
     patience : int
         A stage stops after this many iterations in a row without a new
@@ -394,9 +397,13 @@ def _run(
             patience = None if last and ctx.best_cost is None else settings.patience
             violation = None
             if stage == "prioritized":
-                placed = prioritized_paths(ctx, plan, priority_order(lower, rng, model.partners))
-                violation = team_violations(model, plan.cells)
+                order = priority_order(lower, rng, model.partners)
+                placed, violation = prioritized_start(ctx, plan, order, plain=len(horizons) == 1)
                 ctx.record(plan, violation, weights, "start", placed)
+                if violation.any() and not last and any(len(p) for p in model.partners):
+                    # A formation that cannot keep together needs a longer horizon, not weights.
+                    why = "stalled"
+                    break
                 replan, avoid, repair = "conflicts", settings.repair_avoid, repair_step
             else:
                 replan, avoid, repair = "all", settings.avoid, None

@@ -9,6 +9,13 @@ agents in the plan: fewest violations first, then the lowest cost. The new
 paths are kept when the group's violations do not grow (Li et al., AAAI 2022,
 accept the same number too, so that the search can cross plateaus).
 
+In a team with communication constraints the agents put back pay, one
+step in two (a seeded coin), their distance from their formation slots
+(:mod:`dpcopt.dpc.formation`): kept in shape, a formation's repair rarely
+breaks it elsewhere, but a greedy re-insertion that fails with slots may fit
+without them (measured on the 64-vehicle block at horizon 144: a last
+violated pair that 25 slotted repairs could not remove).
+
 The group (:func:`neighbourhood`): the agents in a violated pair, their
 communication partners and the agents they ever conflicted with (``W > 0``),
 at most :data:`MAX_NEIGHBOURHOOD`, around one violated pair chosen at random
@@ -20,12 +27,13 @@ from __future__ import annotations
 import numpy as np
 
 from dpcopt.dpc.conflicts import PairViolations
+from dpcopt.dpc.formation import formation_slots, slot_prices
 from dpcopt.dpc.loop import HARD_WEIGHT, Context, TeamPaths
 from dpcopt.dpc.penalties import add_communication, pair_violations
 from dpcopt.dpc.weights import PairWeights
 from dpcopt.paths import cheapest_path
 
-__all__ = ["MAX_NEIGHBOURHOOD", "neighbourhood", "replan_group", "repair_step"]
+__all__ = ["MAX_NEIGHBOURHOOD", "close_agents", "neighbourhood", "replan_group", "repair_step"]
 
 MAX_NEIGHBOURHOOD = 12
 """The most agents one repair step takes out of the plan (MAPF-LNS2 uses 8)."""
@@ -37,13 +45,14 @@ def neighbourhood(
     weights: PairWeights | np.ndarray,
     *,
     size: int = MAX_NEIGHBOURHOOD,
+    cells: np.ndarray | None = None,
 ) -> np.ndarray:
     """The agents of a repair step (module docstring), sorted.
 
-    One violated agent is drawn, with the agents it violates against; then,
-    breadth first, each member's communication partners, the agents it ever
-    had a weight against and those it violates against join, in random
-    order, until ``size`` agents.
+    One violated agent is drawn, with the agents it violates against (and,
+    in a formation, the agents close to it); then, breadth first, each
+    member's communication partners, the agents it ever had a weight against
+    and those it violates against join, in random order, until ``size`` agents.
 
     Parameters
     ----------
@@ -56,6 +65,10 @@ def neighbourhood(
     size : int
         The most agents (default :data:`MAX_NEIGHBOURHOOD`); the violated
         agent's own conflicts always join, even beyond it.
+    cells : (K, T + 1, 2) int array, optional
+        The plan's paths. Given, in a team with communication constraints,
+        the agents within :data:`CROWD_RADIUS` of the drawn agent where it
+        violates join right after its conflicts (:func:`close_agents`).
 
     Returns
     -------
@@ -83,6 +96,12 @@ def neighbourhood(
         return bad
     seed = int(ctx.rng.choice(bad))
     group = [seed, *violation.partners(seed).tolist()]
+    if cells is not None and any(len(p) for p in ctx.model.partners):
+        # In a formation the seed is hemmed in by the vehicles around it, not by its conflicts.
+        steps = np.flatnonzero(violation[seed].any(axis=0))
+        crowd = close_agents(cells, seed, steps, CROWD_RADIUS)
+        group += [int(l) for l in ctx.rng.permutation(crowd) if int(l) not in group]
+        group = group[: max(size, 2)]
     ring = list(group)
     while ring and len(group) < size:
         k = ring.pop(0)
@@ -96,14 +115,60 @@ def neighbourhood(
     return np.array(sorted(set(group)), dtype=np.int64)
 
 
+CROWD_RADIUS = 2.9
+"""In a formation, agents this close to a violating one where it violates join its repair group."""
+
+
+def close_agents(cells: np.ndarray, k: int, steps: np.ndarray, radius: float) -> np.ndarray:
+    """The agents within ``radius`` of agent ``k`` at any of ``steps``, ``k`` left out.
+
+    The agents that block a violating agent are near it in space and time,
+    whether or not they ever conflicted with it: a repair that moves only
+    the agents in conflict leaves the crowd around them in place.
+
+    Parameters
+    ----------
+    cells : (K, T + 1, 2) int array
+        Every agent's path.
+    k : int
+        The agent.
+    steps : int array
+        The steps looked at (e.g. those where ``k`` violates).
+    radius : float
+        The distance, in cells (Euclidean, inclusive).
+
+    Returns
+    -------
+    int array
+        The agents, increasing.
+
+    Examples
+    --------
+    >>> cells = np.array([[[0, 0], [1, 0]], [[3, 0], [2, 0]], [[0, 5], [0, 5]]])
+    >>> close_agents(cells, 0, np.array([1]), 1.5).tolist()
+    [1]
+    """
+    at = cells[:, steps, :] - cells[k, steps, :][None]
+    near = (np.hypot(at[..., 0], at[..., 1]) <= radius).any(axis=1)
+    near[k] = False
+    return np.flatnonzero(near)
+
+
 def replan_group(
-    ctx: Context, plan: TeamPaths, group: np.ndarray, *, jitter: bool = True
+    ctx: Context,
+    plan: TeamPaths,
+    group: np.ndarray,
+    *,
+    jitter: bool = True,
+    slots: np.ndarray | None = None,
 ) -> TeamPaths:
     """A copy of ``plan`` with ``group`` replanned one by one, hard against everyone placed.
 
     Agents of ``group`` not yet replanned are out of the plan: they constrain no
     one. The order: the agent with the most partners already placed first,
-    ties at random. An agent that finds no path keeps its old one.
+    ties at random. An agent that finds no path keeps its old one; so do the
+    agents not yet replanned when the deadline strikes (a time limit of a
+    large team's long horizon is otherwise overrun by a whole group's DPs).
 
     Parameters
     ----------
@@ -115,6 +180,10 @@ def replan_group(
         The agents to replan.
     jitter : bool
         Add the seeded tie-breaking prices of ``settings.jitter`` (default True).
+    slots : (K, T + 1, 2) float array, optional
+        Formation slots (:func:`~dpcopt.dpc.formation.formation_slots`):
+        each agent replanned also pays its distance from its slot
+        (:func:`~dpcopt.dpc.formation.slot_prices`). Default none.
 
     Returns
     -------
@@ -159,12 +228,20 @@ def replan_group(
     hard[group] = 0.0
     pending = set(int(j) for j in group)
     while pending:
+        if ctx.deadline.expired():
+            # Out of time: the rest keep their paths (back in the table). Every caller judges
+            # the trial by its violations, so a half-replanned group is simply rejected.
+            for j in sorted(pending):
+                table.add(trial.cells[j])
+            break
         j = _next_agent(ctx, pending)
         pending.discard(j)
         node, _, extra = table.priced(HARD_WEIGHT)
         node = node.reshape(table.shape_node)
         if model.partners[j].size:
             add_communication(node, model, trial.cells, int(j), hard)
+        if slots is not None:
+            node += slot_prices(model, slots[j])
         if jitter and ctx.settings.jitter > 0:
             node += (ctx.settings.jitter / node.shape[0]) * ctx.rng.random(node.shape)
         edge = table.edges(HARD_WEIGHT, extra)
@@ -245,10 +322,15 @@ def repair_step(
     >>> repair_step(ctx, plan, v, PairWeights(2, 7)), bool(pair_violations(model, plan.cells).any())
     (2, False)
     """
-    group = neighbourhood(ctx, violation, weights)
+    group = neighbourhood(ctx, violation, weights, cells=plan.cells)
     if len(group) == 0:
         return 0
-    trial = replan_group(ctx, plan, group)
+    slots = None
+    if any(len(p) for p in ctx.model.partners) and ctx.rng.random() < 0.5:
+        # Half the time a formation repaired keeps its shape (dpcopt.dpc.formation); the other
+        # half its agents may leave their slots: which greedy re-insertion fits varies.
+        slots = formation_slots(ctx.model, plan.cells[:, 0], ctx.model.graph.cells[plan.goals])
+    trial = replan_group(ctx, plan, group, slots=slots)
     before = pair_violations(ctx.model, plan.cells, rows=group).sum()
     after = pair_violations(ctx.model, trial.cells, rows=group).sum()
     if after > before + 1e-12:
