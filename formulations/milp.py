@@ -59,6 +59,7 @@ def solve_milp(
     horizon: int | None = None,
     strategy: str = "budget",
     interface: str = "auto",
+    joint: bool = True,
     verbose: bool = False,
 ) -> Outcome:
     """Solve the scenario exactly (or to ``mip_gap``) as a mixed-integer linear programme.
@@ -93,6 +94,12 @@ def solve_milp(
     interface : {"auto", "cvxpy", "highspy"}
         ``auto`` is highspy (interruptible, takes MIP starts); cvxpy is held
         only by HiGHS's own time limit.
+    joint : bool
+        Under ``"budget"``, try the joint searches before any MILP (default True):
+        for up to :data:`formulations.search.MAX_DP_AGENTS` agents, the team's DP under
+        growing budgets (:mod:`formulations.joint_dp`), and for each allocation
+        the joint feasibility search (:mod:`formulations.joint`). Both are exact,
+        and past their state caps they hand over to the MILPs.
 
     Returns
     -------
@@ -106,7 +113,7 @@ def solve_milp(
         If ``mip_gap`` is not a number in ``[0, 1)``, ``horizon`` not an integer
         ``>= 0``, ``strategy`` or ``interface`` not one of its choices, or
         ``warm_start`` a method name (only :func:`dpcopt.solve` runs one) or a plan
-        that does not fit the scenario.
+        that does not fit the scenario, or ``joint`` not a bool.
 
     Examples
     --------
@@ -121,6 +128,8 @@ def solve_milp(
     ('optimal', 6.0, 4.0, (2, 5, 2))
     >>> solve_milp(s, warm_start=None, strategy="direct").lower_bound
     6.0
+    >>> solve_milp(s, warm_start=None, joint=False).extra["joint"]["dp"]  # MILPs only
+    []
     >>> solve_milp(s, warm_start=None, horizon=1).status  # too short to reach the goals
     'infeasible'
     >>> solve_milp(s, mip_gap=2.0)
@@ -129,6 +138,8 @@ def solve_milp(
     dpcopt.errors.OptionError: mip_gap: expected a relative gap in [0, 1) (got 2.0)
     """
     _check_options(mip_gap, horizon, strategy, interface)
+    if not isinstance(joint, bool):
+        raise OptionError("expected true or false", key="joint", value=joint)
     deadline = Deadline(time_limit)
     tau = default_horizon(scenario) if horizon is None else int(horizon)
     tegs = time_expanded_graphs(scenario, tau)
@@ -143,6 +154,7 @@ def solve_milp(
         return Outcome("infeasible", horizon=tau, message=message, extra={"strategy": strategy})
     gap = DEFAULT_MIP_GAP if mip_gap is None else float(mip_gap)
     search = Search(scenario, tau, alone, deadline, gap, interface, progress, verbose)
+    search.use_joint = joint
     extra_strategy = {"strategy": strategy}
     if start_plan is not None:
         accepted = search.offer(np.array(start_plan.array))

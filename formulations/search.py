@@ -18,6 +18,7 @@ bound, and runs one of two strategies:
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -26,6 +27,8 @@ from dpcopt.graph import time_expanded_graphs
 from dpcopt.paths import cheapest_path
 from dpcopt.result import Outcome
 from formulations.highs import SolverRun, run_highs
+from formulations.joint import joint_feasible
+from formulations.joint_dp import joint_optimum
 from formulations.levels import Levels, agent_extras
 from formulations.linear import LinearModel
 from formulations.model import build_model
@@ -38,6 +41,7 @@ MAX_SPLIT = 16  # allocations of one level solved one by one; more: one model fo
 MAX_SPLIT_LEVELS = 6  # levels split into allocations before whole-level models take over
 MAX_SPLIT_PAIRED = 400  # the same, when two-agent models prune the allocations (3-8 agents)
 MAX_ENUMERATE = 20000  # allocations of one level worth listing at all
+MAX_DP_AGENTS = 6  # the joint DP first up to this many agents (past its state cap: levels)
 
 
 class Search:
@@ -109,6 +113,10 @@ class Search:
         self.pair_bounds: dict[tuple[int, int], float] = {}
         self.dp_pairs: dict[str, int] = {}
         self.last_build = 0.0  # seconds the last model took to build
+        self.use_joint = True  # allocations tried by the joint search before a MILP
+        self.joint_stats = {"empty": 0, "plans": 0, "undecided": 0, "rejected": 0}
+        self.joint_stats.update(time=0.0, peak_states=0, dp=[])
+        self.graphs = None
 
     def offer(self, paths: np.ndarray) -> bool:
         """A start plan: kept as the incumbent if the project's validator accepts it.
@@ -315,6 +323,12 @@ class Search:
                 max_split = MAX_SPLIT_PAIRED
             if team > 1e-7:  # start at the strongest bound: lower levels are proved empty
                 level = levels.after(team - 1e-6)
+        if self.use_joint and 2 <= k_count <= MAX_DP_AGENTS:
+            proved = self._joint_budget(max(team, 0.0))
+            if proved is None:  # the joint DP settled it (or the time ran out)
+                return
+            if level is not None and proved >= level - 1e-9:
+                level = levels.after(proved)
         while level is not None:
             # Every plan costs at least floor + level: lower levels are settled.
             self.lower = max(self.lower, self._round(self.floor + level))
@@ -407,6 +421,13 @@ class Search:
                 self.state = "limit"
                 return True
             caps = self.alone + np.array(extra)
+            verdict = self._joint(caps)
+            if verdict is False:  # no plan at these costs: the allocation is empty
+                continue
+            if verdict is True:  # a validated plan at floor + level, and lower levels are empty
+                self.lower = max(self.lower, min(self.best_cost, self.floor + level))
+                self.state = "optimal" if self.best_cost <= self.lower + 1e-6 else "gap"
+                return True
             model = self._build(caps, self.floor + level)
             if model is None:
                 return True
@@ -420,6 +441,88 @@ class Search:
                 self.state = "limit" if run.kind == "limit" else "error"
                 return True
         return False
+
+    def _joint(self, caps: np.ndarray) -> bool | None:
+        """The joint search on one allocation (:mod:`formulations.joint`); None: undecided.
+
+        A plan it finds becomes the incumbent only through :meth:`offer` (the
+        validator); a plan the validator rejects leaves the question to the MILP.
+        """
+        if not self.use_joint:
+            return None
+        started = time.perf_counter()
+        out = joint_feasible(self.scenario, self._graphs(), caps, deadline=self.deadline)
+        stats = self.joint_stats
+        stats["time"] = stats["time"] + time.perf_counter() - started
+        stats["peak_states"] = max(stats["peak_states"], out.states)
+        if out.verdict is None:
+            stats["undecided"] += 1
+            return None
+        if out.verdict is False:
+            stats["empty"] += 1
+            return False
+        if not self.offer(out.paths):
+            stats["rejected"] += 1
+            return None
+        stats["plans"] += 1
+        return True
+
+    def _joint_budget(self, team: float) -> float | None:
+        """The joint DP (:mod:`formulations.joint_dp`) under growing budgets.
+
+        Starts one step above the pair bound ``team`` (a level) and grows by half each
+        time nothing is found, up to the incumbent's cost. Returns the largest level
+        proved empty (the search goes on above it), or None when the search is over:
+        the DP found the optimum (``state`` ``"optimal"``) or the time ran out.
+        """
+        step = 1.0 if self.timed else 2.0 - math.sqrt(2.0)
+        lam, proved = team + max(step, 0.5 * team), team
+        while True:
+            if self.best_paths is not None:
+                lam = min(lam, self.best_cost - self.floor)
+            started = time.perf_counter()
+            out = joint_optimum(
+                self.scenario, self._graphs(), self.alone, self.floor + lam, deadline=self.deadline
+            )
+            self.joint_stats["dp"].append(
+                {
+                    "budget": round(self.floor + lam, 6),
+                    "cost": out.cost,
+                    "states": out.states,
+                    "seconds": round(time.perf_counter() - started, 3),
+                }
+            )
+            if out.cost is None:
+                if self.deadline.expired():
+                    self.state = "limit"
+                    return None
+                return proved  # too many joint states: the level search takes over
+            if math.isfinite(out.cost) and self.offer(out.paths):
+                self.lower = max(self.lower, min(self.best_cost, out.cost))
+                self.state = "optimal"  # the least cost of every plan within the budget
+                return None
+            if math.isfinite(out.cost):  # the validator rejected the plan: trust the MILP
+                return proved
+            if lam >= self._largest_extra():  # the budget held every plan: there is none
+                self.state = "infeasible"
+                return None
+            proved = lam  # every plan costs more than floor + lam
+            self.lower = max(self.lower, self._outside(self.floor + lam))
+            if self.best_paths is not None and self.floor + lam >= self.best_cost - 1e-7:
+                self.lower = max(self.lower, self.best_cost)
+                self.state = "optimal"  # nothing within the incumbent's cost is cheaper
+                return None
+            lam = lam + max(step, 0.5 * lam)
+
+    def _largest_extra(self) -> float:
+        """An extra over the independent bound that no plan exceeds (every agent moves always)."""
+        per_step = 1.0 if self.timed else math.sqrt(2.0)
+        return self.tau * per_step * self.scenario.num_agents - self.floor
+
+    def _graphs(self) -> tuple:
+        if self.graphs is None:
+            self.graphs = time_expanded_graphs(self.scenario, self.tau)
+        return self.graphs
 
     def _whole_level(self, levels: Levels, level: float) -> float | None:
         """One model holding every plan up to a level at least twice ``level``.
@@ -546,6 +649,7 @@ class Search:
                 else {}
             ),
             **({"pair_dp": self.dp_pairs} if self.dp_pairs else {}),
+            "joint": {**self.joint_stats, "time": round(self.joint_stats["time"], 6)},
             **({"model": self.last_model.sizes()} if self.last_model is not None else {}),
         }
         message = self._summary()

@@ -232,11 +232,12 @@ def _check(s: Scenario, **options) -> None:
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_milp_matches_brute_force(name):
+@pytest.mark.parametrize("joint", [True, False])
+def test_milp_matches_brute_force(name, joint):
     s = _scenario(name)
     if CASES[name][2]:  # the case is only worth its name if its constraints change the optimum
         assert brute_force(s) > brute_force(_scenario(name, constrained=False))
-    _check(s)
+    _check(s, joint=joint)
 
 
 @pytest.mark.parametrize(
@@ -263,7 +264,7 @@ def test_every_branch_of_the_budget_search_matches_brute_force(monkeypatch, name
 
     for key, value in limits.items():
         monkeypatch.setattr(search, key, value)
-    _check(_scenario(name))
+    _check(_scenario(name), joint=False)  # the joint searches would settle it first
 
 
 def test_leaving_the_goal_is_charged():
@@ -310,3 +311,4 @@ def tiny_scenarios(draw):
 @given(tiny_scenarios())
 def test_milp_matches_brute_force_on_random_tiny_scenarios(s):
     _check(s)
+    _check(s, joint=False)

@@ -82,7 +82,7 @@ def test_a_tight_time_limit_gives_a_consistent_status_and_bound():
 
 def test_model_size_is_reported():
     # cold: with DPC's plan the pair bound alone proves it optimal, no model is built
-    r = dpcopt.solve(_two_way_scenario(), method="milp", warm_start=None)
+    r = dpcopt.solve(_two_way_scenario(), method="milp", warm_start=None, joint=False)
     size = r.extra["model"]
     for key in ("variables", "constraints", "nonzeros", "build_time"):
         assert size[key] >= 0

@@ -1,0 +1,312 @@
+"""The team's exact optimum under a cost budget, by a DP over joint states.
+
+For a handful of tightly coupled agents (a formation whose members must all
+stay within ``pi`` of each other), the joint states that a plan of cost
+``<= budget`` can pass through are few, while the MILP's relaxation is weak.
+This DP is the team version of the pair kernel (:mod:`dpcopt.bounds.pair`):
+over the time steps, the least cost of reaching each joint state (one node
+per agent), the agents expanded one after another and filtered by the pair
+rules (:class:`formulations.joint_rules.PairRules`), equal states merged at
+their least cost. A state is kept only while its cost so far plus every
+agent's cheapest cost to go stays within the budget (the A* bound), and
+each agent is held to its graph capped at its bound alone plus the team's
+slack (:func:`formulations.budget.capped_graphs`).
+
+Under ``time`` an agent has a *done* slot (at its goal for good, entered
+for free from the goal): it pays 1 per step until it is done, the cost of
+:mod:`dpcopt.paths`. The DP is exact: the least cost of a final state is
+the team's optimum when it is ``<= budget``; no final state proves that
+every plan costs more than the budget. Past ``max_states`` joint states at
+one step (or the deadline) the answer is undecided.
+
+Examples
+--------
+Two agents swapping the ends of a 3-by-2 grid: one steps aside, 2 more than
+the independent bound 4.
+
+>>> from dpcopt.scenario import Agent, GridMap, Scenario
+>>> from dpcopt.graph import time_expanded_graphs
+>>> from dpcopt.single import independent_paths
+>>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
+...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0)
+>>> tegs = time_expanded_graphs(s, 4)
+>>> alone = independent_paths(s, tegs)[1]
+>>> out = joint_optimum(s, tegs, alone, 10.0)
+>>> out.cost, out.paths.shape
+(6.0, (2, 5, 2))
+>>> joint_optimum(s, tegs, alone, 5.0).cost  # nothing within 5
+inf
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from dpcopt.deadline import Deadline
+from dpcopt.graph import TimeExpandedGraph
+from dpcopt.scenario import Scenario
+from formulations.budget import COST_TOLERANCE, capped_graphs
+from formulations.joint_rules import PairRules, distinct
+
+__all__ = ["JointOptimum", "joint_optimum", "MAX_DP_STATES"]
+
+MAX_DP_STATES = 300_000  # joint states kept at one step (candidates: eight times as many)
+
+
+@dataclass(frozen=True)
+class JointOptimum:
+    """The answer of :func:`joint_optimum`.
+
+    Attributes
+    ----------
+    cost : float or None
+        The team's optimal cost when it is within the budget; ``inf`` when every plan
+        costs more than the budget (or there is none); ``None`` when undecided.
+    paths : numpy.ndarray or None
+        With a finite ``cost``, an optimal plan as ``(K, tau + 1, 2)`` cells.
+    states : int
+        The most joint states held at one step.
+
+    Raises
+    ------
+    ValueError
+        If ``paths`` is given exactly when ``cost`` is not finite.
+
+    Examples
+    --------
+    >>> JointOptimum(math.inf, None, 3).cost
+    inf
+    >>> JointOptimum(None, np.zeros((1, 1, 2)), 3)
+    Traceback (most recent call last):
+    ...
+    ValueError: paths come with a finite cost only
+    """
+
+    cost: float | None
+    paths: np.ndarray | None
+    states: int
+
+    def __post_init__(self) -> None:
+        finite = self.cost is not None and math.isfinite(self.cost)
+        if (self.paths is not None) != finite:
+            raise ValueError("paths come with a finite cost only")
+
+
+def joint_optimum(
+    scenario: Scenario,
+    tegs: tuple[TimeExpandedGraph, ...],
+    alone: np.ndarray,
+    budget: float,
+    *,
+    max_states: int = MAX_DP_STATES,
+    deadline: Deadline | None = None,
+) -> JointOptimum:
+    """The team's least cost if it is ``<= budget``, by the joint DP of the module docstring.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (cost rule, separation and its check, communication windows).
+    tegs : tuple of TimeExpandedGraph
+        The horizon-pruned graphs, one per agent.
+    alone : numpy.ndarray
+        Shape ``(K,)``: each agent's cheapest cost alone at this horizon.
+    budget : float
+        Only plans of total cost ``<= budget`` (plus
+        :data:`formulations.budget.COST_TOLERANCE`) are searched.
+    max_states : int
+        Give up (``cost=None``) when one step holds more joint states, or one
+        agent's expansion more than eight times as many candidates.
+    deadline : Deadline, optional
+        Checked at every step and agent; when it has run out, ``cost=None``.
+
+    Returns
+    -------
+    JointOptimum
+        The optimum and a plan, ``inf`` (nothing within the budget) or undecided.
+
+    Examples
+    --------
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> from dpcopt.graph import time_expanded_graphs
+    >>> from dpcopt.single import independent_paths
+    >>> s = Scenario(grid=GridMap.empty(3, 3), agents=(Agent("a", (0, 0), (2, 2)),
+    ...     Agent("b", (2, 2), (0, 0))), moves=8, cost="distance", horizon=4,
+    ...     separation=1.0)
+    >>> tegs = time_expanded_graphs(s, 4)
+    >>> alone = independent_paths(s, tegs)[1]
+    >>> round(joint_optimum(s, tegs, alone, 20.0).cost - float(alone.sum()), 4)
+    1.1716
+    """
+    alone = np.asarray(alone, dtype=float)
+    k_count = len(tegs)
+    slack = float(budget) - float(alone.sum())
+    if slack < -COST_TOLERANCE:
+        return JointOptimum(math.inf, None, 0)
+    capped = capped_graphs(scenario, tegs, alone + max(slack, 0.0))
+    graphs = capped.graphs
+    if any(g.is_empty for g in graphs):
+        return JointOptimum(math.inf, None, 0)
+    graph = graphs[0].graph
+    tau, n = graphs[0].horizon, graph.num_nodes
+    timed = scenario.cost == "time"
+    goals = np.array([g.goal for g in graphs], dtype=np.int64)
+    # Node n is the done slot (time rule): at the goal for good. Move slot m_count enters it.
+    m_count = graph.num_moves
+    nb = np.full((n + 1, m_count + 1), -1, dtype=np.int64)
+    nb[:n, :m_count] = graph.neighbors
+    step = np.append(graph.move_cost(scenario.cost), 0.0)  # entering / staying done is free
+    if timed:
+        to_go = [np.append(graph.hops_from(np.array([g]))[0], 0).astype(float) for g in goals]
+    else:
+        to_go = [np.append(graph.lengths_from(np.array([g]))[0], np.inf) for g in goals]
+    rules = PairRules(scenario, graph, tau)
+    pos = np.array([[g.start for g in graphs]], dtype=np.int64)
+    if not rules.start_ok(graph.cells[pos[0]]):
+        return JointOptimum(math.inf, None, 1)
+    value = np.zeros(1)
+    top = float(budget) + COST_TOLERANCE
+    limits = scenario.communication_limits(tau)
+    static = not timed and bool((limits == limits[:1]).all()) and float(n + 1) ** k_count < 2.0**62
+    seen = _Seen(n + 1) if static else None
+    if seen is not None:
+        seen.improves(pos, value)
+    best = (math.inf, 0, 0)
+    if static and (pos == goals[None, :]).all():
+        best = (0.0, 0, 0)
+        top = COST_TOLERANCE
+    parents: list[np.ndarray] = []
+    layers = [pos]
+    peak = 1
+    for t in range(tau):
+        parent = np.arange(len(pos))
+        new, cost = pos.copy(), value.copy()
+        moves = np.zeros((len(pos), k_count), dtype=np.int64)
+        rest = sum(to_go[k][pos[:, k]] for k in range(k_count))  # cost to go of the unmoved
+        for k in range(k_count):
+            if deadline is not None and deadline.expired():
+                return JointOptimum(None, None, peak)
+            table = nb.copy()
+            if timed:
+                table[goals[k], m_count] = n  # enter done
+                table[n, m_count] = n  # stay done
+            src = new[:, k]
+            cand = table[src]  # (S, M + 1)
+            ok = cand >= 0
+            dst = np.where(ok, cand, 0)
+            reach = np.append(graphs[k].reach[t + 1], True)
+            ok &= reach[dst]
+            if capped.move_ok[k] is not None:
+                ok[:, :m_count] &= capped.move_ok[k][np.minimum(src, n - 1)]
+            paid = step if not timed else np.where(np.arange(m_count + 1) < m_count, 1.0, 0.0)
+            bound = cost[:, None] + paid[None, :] + rest[:, None] - to_go[k][src][:, None]
+            bound = bound + to_go[k][dst]
+            ok &= bound <= top
+            s_idx, m_idx = np.nonzero(ok)
+            if len(s_idx) > 8 * max_states:
+                return JointOptimum(None, None, peak)
+            node_k = cand[s_idx, m_idx]
+            if k:  # the pair rules on physical cells: the done slot is the goal, a wait
+                phys_old = np.where(pos[parent[s_idx]] == n, goals[None, :], pos[parent[s_idx]])
+                phys_new = np.where(new[s_idx] == n, goals[None, :], new[s_idx])
+                keep = rules.pair_ok(
+                    phys_old,
+                    phys_new,
+                    moves[s_idx],
+                    k,
+                    np.where(node_k == n, goals[k], node_k),
+                    np.where(m_idx == m_count, 0, m_idx),
+                    t + 1,
+                )
+                s_idx, m_idx, node_k = s_idx[keep], m_idx[keep], node_k[keep]
+            rest = rest[s_idx] - to_go[k][new[s_idx, k]] + to_go[k][node_k]
+            cost = cost[s_idx] + paid[m_idx]
+            parent, new, moves = parent[s_idx], new[s_idx], moves[s_idx]
+            new[:, k] = node_k
+            moves[:, k] = np.where(m_idx == m_count, 0, m_idx)
+            if len(parent) == 0:
+                break
+        if len(parent) == 0:  # no state goes on: the best plan so far (if any) is the optimum
+            break
+        first = distinct(new, None, n + 1, value=cost)
+        new, cost, parent = new[first], cost[first], parent[first]
+        if seen is not None:  # drop states reached before at no more cost (see below)
+            fresh = seen.improves(new, cost)
+            new, cost, parent = new[fresh], cost[fresh], parent[fresh]
+            at_goal = (new == goals[None, :]).all(axis=1)
+            if at_goal.any():
+                i = int(np.flatnonzero(at_goal)[np.argmin(cost[at_goal])])
+                if cost[i] < best[0]:
+                    best = (float(cost[i]), t + 1, i)
+                    top = min(top, best[0] + COST_TOLERANCE)
+        pos, value = new, cost
+        peak = max(peak, len(pos))
+        if len(pos) > max_states:
+            return JointOptimum(None, None, peak)
+        parents.append(parent)
+        layers.append(pos)
+        if len(pos) == 0:
+            break
+    if seen is not None:
+        if not math.isfinite(best[0]):
+            return JointOptimum(math.inf, None, peak)
+        cost_found, reached, index = best
+    else:
+        final = ((pos == goals[None, :]) | (pos == n)).all(axis=1)
+        if len(layers) <= tau or not final.any():
+            return JointOptimum(math.inf, None, peak)
+        index = int(np.flatnonzero(final)[np.argmin(value[final])])
+        cost_found, reached = float(value[index]), tau
+    nodes = np.tile(goals, (tau + 1, 1))
+    for t in range(reached, 0, -1):
+        nodes[t] = layers[t][index]
+        index = int(parents[t - 1][index])
+    nodes[0] = layers[0][index]
+    nodes = np.where(nodes == n, goals[None, :], nodes)
+    return JointOptimum(cost_found, graph.cells[nodes.T].astype(np.int64), peak)
+
+
+class _Seen:
+    """The least cost at which each joint state was reached so far, at any step.
+
+    Under ``distance`` with communication limits that do not change over the
+    horizon, a joint wait is free and keeps every rule, so a state reached at
+    step ``t`` at cost ``c`` is at least as good as the same state at a later
+    step at cost ``>= c``: the later one is dropped. (Its moves one step later
+    are moves the earlier one had: every node reachable at the later step is
+    reachable at the earlier one and still reaches its goal in time.) Each step
+    then holds only the states reached for the first time or more cheaply.
+    """
+
+    def __init__(self, n_nodes: int) -> None:
+        self.n_nodes = n_nodes
+        self.keys = np.zeros((0,), dtype=np.int64)
+        self.cost = np.zeros(0)
+
+    def improves(self, pos: np.ndarray, cost: np.ndarray) -> np.ndarray:
+        """Which states improve on the table (which is updated with them)."""
+        keys = _key(pos, self.n_nodes)
+        where = np.searchsorted(self.keys, keys)
+        hit = where < len(self.keys)
+        hit[hit] = self.keys[where[hit]] == keys[hit]
+        fresh = np.ones(len(keys), dtype=bool)
+        fresh[hit] = cost[hit] < self.cost[where[hit]] - 1e-9
+        self.cost[where[hit & fresh]] = cost[hit & fresh]
+        add = fresh & ~hit
+        if add.any():
+            keys_all = np.concatenate([self.keys, keys[add]])
+            cost_all = np.concatenate([self.cost, cost[add]])
+            order = np.argsort(keys_all, kind="stable")
+            self.keys, self.cost = keys_all[order], cost_all[order]
+        return fresh
+
+
+def _key(pos: np.ndarray, n_nodes: int) -> np.ndarray:
+    """One int64 per joint state (the caller checks that ``n_nodes ** K`` fits)."""
+    key = np.zeros(len(pos), dtype=np.int64)
+    for k in range(pos.shape[1] - 1, -1, -1):
+        key = key * n_nodes + pos[:, k]
+    return key
