@@ -15,9 +15,10 @@ Parts:
 - ``mapf``: MovingAI random-32-32-10-random-N with the first A agents under the
   MAPF conventions: every bound, its time (target <= 60 s), against the LP bound
   when ``--lp`` is given, and the CBS-family reference (random-1, 100 agents: 2347).
-- ``milp16``: the 16x16, 4-agent formation of bench_milp.py (seeded maps): time to
-  optimal (target <= 30 s). Run the same command on the code before issue 12 for
-  the ratio.
+- ``milp16``: the 16x16, 4-agent formation of bench_milp.py (seeded maps, both
+  directions): time to optimal (target <= 30 s), with the milp's joint searches
+  on and off (``--joint``; off is the search before them), CPU seconds, and the
+  median of the per-instance time ratios.
 - ``timelimit``: milp and lp on a generated 32x32, 8-agent chain scenario with
   ``time_limit=20``: wall time (target: the limit plus a few seconds).
 
@@ -133,20 +134,36 @@ def part_mapf(args) -> None:
 
 
 def part_milp16(args) -> None:
+    """Each seeded 16x16 formation with the joint searches off (the search before them) and on."""
     sys.path.insert(0, str(REPO / "benchmarks"))
     from bench_milp import formation, random_grid
 
-    times = []
+    every = {"off": {"joint": False}, "on": {}}
+    variants = every if args.joint == "both" else {args.joint: every[args.joint]}
+    times: dict[str, list[float]] = {v: [] for v in variants}
+    ratios = []
     for seed in args.seeds:
         for mirror in (False, True):
             s = formation(random_grid(16, 0.10, seed=seed), mirror)
-            r = dpcopt.solve(s, method="milp", time_limit=args.milp_limit)
-            times.append(r.solve_time)
-            print(
-                f"16x16 seed {seed} mirror {mirror}: {r.status} {r.cost} in {r.solve_time:.2f}s",
-                flush=True,
-            )
-    print(f"median {statistics.median(times):.2f}s over {len(times)}")
+            row = {}
+            for name, opts in variants.items():
+                cpu = time.process_time()
+                r = dpcopt.solve(s, method="milp", time_limit=args.milp_limit, **opts)
+                cpu = time.process_time() - cpu
+                times[name].append(r.solve_time)
+                row[name] = r.solve_time
+                cost = "-" if r.cost is None else f"{r.cost:.4f}"
+                print(
+                    f"16x16 seed {seed} mirror {mirror} joint {name}: {r.status} {cost} "
+                    f"bound {r.lower_bound:.4f} in {r.solve_time:.2f}s (cpu {cpu:.2f}s)",
+                    flush=True,
+                )
+            if len(row) == 2:
+                ratios.append(row["on"] / row["off"])
+    for name, values in times.items():
+        print(f"joint {name}: median {statistics.median(values):.2f}s over {len(values)}")
+    if ratios:
+        print(f"median ratio on/off {statistics.median(ratios):.3f} (per instance)")
 
 
 def part_timelimit(args) -> None:
@@ -171,6 +188,10 @@ def main() -> None:
         "--sizes", type=lambda t: tuple(int(x) for x in t.split("x")), nargs="+",
         default=[(8, 3), (12, 4), (16, 4), (24, 6), (32, 8)],
         help="generated scenarios as SIZExAGENTS (default: 8x3 12x4 16x4 24x6 32x8)",
+    )  # fmt: skip
+    p.add_argument(
+        "--joint", choices=("both", "on", "off"), default="both",
+        help="milp16: the milp with its joint searches on, off (the search before them), or both",
     )  # fmt: skip
     p.add_argument("--lp", action="store_true")
     p.add_argument("--lp-limit", type=float, default=300.0)

@@ -10,6 +10,7 @@ Parts:
   its mirror image; pi = 3 for all pairs, r = 1, horizon 14). Target: optimal in <= 2 s.
 - ``grid16``: a seeded 16x16 map with 10 % obstacles, the same formation (4 agents,
   pi = 3, r = 1, horizon 26), translated and mirrored. Target: optimal in <= 30 s.
+  Also with ``joint=False`` (the milp's search before its joint searches).
 - ``formation``: the crossing on empty n x n maps, n = 8, 10, 12, ... until the MILP
   no longer proves optimality within the time limit.
 - ``mapf``: MovingAI random-32-32-10-random-1 under the MAPF conventions with
@@ -23,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import time
 from pathlib import Path
 
 import numpy as np
@@ -68,7 +70,9 @@ def random_grid(size: int, density: float, seed: int) -> GridMap:
 
 
 def measure(s: Scenario, repeat: int, **options) -> dict:
+    cpu = time.process_time()
     runs = [dpcopt.solve(s, method="milp", **options) for _ in range(repeat)]
+    cpu = (time.process_time() - cpu) / repeat
     r = runs[-1]
     return {
         "status": r.status,
@@ -78,6 +82,7 @@ def measure(s: Scenario, repeat: int, **options) -> dict:
         "times": [round(x.solve_time, 2) for x in runs],
         "models": len(r.extra.get("models", [])),
         "variables": r.extra.get("model", {}).get("variables"),
+        "cpu": cpu,
     }
 
 
@@ -97,7 +102,7 @@ def line(name: str, m: dict, extra: str = "") -> str:
     bound = "-" if m["bound"] is None else f"{m['bound']:.4f}"
     return (
         f"{name:34s} {m['status']:9s} cost {cost:>10s} bound {bound:>10s} "
-        f"median {m['time']:7.2f}s {m['times']}  models {m['models']}  {extra}"
+        f"median {m['time']:7.2f}s {m['times']} cpu {m['cpu']:.2f}s  models {m['models']}  {extra}"
     )
 
 
@@ -124,7 +129,12 @@ def part_grid16(args) -> None:
     grid = random_grid(16, 0.10, seed=args.seed)
     for mirror in (False, True):
         s = formation(grid, mirror).with_horizon(26)
-        for label, opts in (("", {}), (" + dpc start", {"warm_start": "dpc"})):
+        variants = (
+            ("", {}),
+            (" + dpc start", {"warm_start": "dpc"}),
+            (" joint off", {"joint": False}),  # the search before the joint searches
+        )
+        for label, opts in variants:
             m = measure(s, 1, time_limit=args.time_limit, **opts)
             tail = dpc_gap(s, m["cost"] if m["status"] == "optimal" else None) if not opts else ""
             print(line(f"{s.name}{label}", m, tail))

@@ -13,27 +13,31 @@ bound, and runs one of two strategies:
   level with a plan is the optimum, and each level found empty raises the
   proved bound. When a level has too many allocations, one model capping
   every agent at a higher level covers all levels up to it at once.
+
+Before any MILP, for up to :data:`MAX_DP_AGENTS` agents, the joint DP of
+the team (:mod:`formulations.joint_dp`) runs under growing budgets: it finds
+the optimum, or proves every level up to its budget empty, and hands over
+to the levels past its state cap. Each allocation is first put to the joint
+feasibility search (:mod:`formulations.joint`). Both are exact; the steps
+that need no full-team MILP live in :mod:`formulations.search_steps`, the
+outcome in :mod:`formulations.search_report`.
 """
 
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 
 from dpcopt.deadline import TimeLimitReached
 from dpcopt.graph import time_expanded_graphs
-from dpcopt.paths import cheapest_path
-from dpcopt.result import Outcome
 from formulations.highs import SolverRun, run_highs
-from formulations.joint import joint_feasible
-from formulations.joint_dp import joint_optimum
-from formulations.levels import Levels, agent_extras
+from formulations.levels import Levels
 from formulations.linear import LinearModel
 from formulations.model import build_model
-from formulations.pairs import MAX_PAIR_AGENTS, PairCache, interacting_pairs, team_bound
-from formulations.status import kind_of
+from formulations.pairs import MAX_PAIR_AGENTS, PairCache, interacting_pairs
+from formulations.search_report import SearchReport
+from formulations.search_steps import SearchSteps
 
 __all__ = ["Search", "MAX_SPLIT", "MAX_SPLIT_LEVELS"]
 
@@ -44,7 +48,7 @@ MAX_ENUMERATE = 20000  # allocations of one level worth listing at all
 MAX_DP_AGENTS = 6  # the joint DP first up to this many agents (past its state cap: levels)
 
 
-class Search:
+class Search(SearchSteps, SearchReport):
     """State of one ``milp`` call: the best plan, the best proved bound, the models solved.
 
     Run one strategy (:meth:`direct` or :meth:`budget`) once, then read :meth:`outcome`.
@@ -363,50 +367,10 @@ class Search:
         # every level is infeasible: there is no plan at this horizon
         self.state = "infeasible" if self.best_paths is None else "optimal"
 
-    def _pair_bounds(self, extras: list[np.ndarray]) -> float:
-        """Each interacting pair's own optimum, and the team bound they imply (a level)."""
-        cache = self.pair_cache
-        top = (self.best_cost - self.floor) if self.best_paths is not None else math.inf
-        for k, l in cache.pairs:
-            if self.deadline.expired():
-                break
-            self.pair_bounds[k, l] = cache.pair_bound(
-                k, l, (extras[k], extras[l]), top, self.deadline
-            )
-        if any(math.isinf(b) for b in self.pair_bounds.values()):
-            return math.inf
-        return team_bound(len(extras), self.pair_bounds)
-
     def _no_time_to_build(self) -> bool:
         """Model building cannot be interrupted: do not start one the deadline cannot hold."""
         left = self.deadline.remaining()
         return left is not None and left < self.last_build
-
-    def _dp_pair_bounds(self) -> float:
-        """Each conflicting pair's exact extra cost by the pair DP, and the team bound they imply.
-
-        Pairs whose own cheapest paths do not conflict have extra 0 exactly,
-        so this is every pair's optimum (skipped pairs bound nothing).
-        """
-        from dpcopt.bounds import pair_bounds
-
-        graphs = time_expanded_graphs(self.scenario, self.tau)
-        cells = np.stack(
-            [g.graph.cells[cheapest_path(g, self.scenario.cost).nodes] for g in graphs]
-        )
-        deltas, skipped = pair_bounds(
-            self.scenario, graphs, self.alone, cells, deadline=self.deadline
-        )
-        self.dp_pairs = {"computed": len(deltas), "skipped": skipped}
-        if any(math.isinf(d) for d in deltas.values()):
-            return math.inf
-        self.pair_bounds.update({p: d for p, d in deltas.items() if d > 1e-9})
-        team = team_bound(self.scenario.num_agents, self.pair_bounds)
-        self.lower = max(self.lower, self._round(self.floor + team))
-        return team
-
-    def _meets_pairs(self, extra: tuple[float, ...]) -> bool:
-        return all(extra[k] + extra[l] >= b - 1e-7 for (k, l), b in self.pair_bounds.items())
 
     def _split(self, allocations: list[tuple[float, ...]], level: float) -> bool:
         """One model per allocation of ``level``; True when a plan (then optimal) is found."""
@@ -441,88 +405,6 @@ class Search:
                 self.state = "limit" if run.kind == "limit" else "error"
                 return True
         return False
-
-    def _joint(self, caps: np.ndarray) -> bool | None:
-        """The joint search on one allocation (:mod:`formulations.joint`); None: undecided.
-
-        A plan it finds becomes the incumbent only through :meth:`offer` (the
-        validator); a plan the validator rejects leaves the question to the MILP.
-        """
-        if not self.use_joint:
-            return None
-        started = time.perf_counter()
-        out = joint_feasible(self.scenario, self._graphs(), caps, deadline=self.deadline)
-        stats = self.joint_stats
-        stats["time"] = stats["time"] + time.perf_counter() - started
-        stats["peak_states"] = max(stats["peak_states"], out.states)
-        if out.verdict is None:
-            stats["undecided"] += 1
-            return None
-        if out.verdict is False:
-            stats["empty"] += 1
-            return False
-        if not self.offer(out.paths):
-            stats["rejected"] += 1
-            return None
-        stats["plans"] += 1
-        return True
-
-    def _joint_budget(self, team: float) -> float | None:
-        """The joint DP (:mod:`formulations.joint_dp`) under growing budgets.
-
-        Starts one step above the pair bound ``team`` (a level) and grows by half each
-        time nothing is found, up to the incumbent's cost. Returns the largest level
-        proved empty (the search goes on above it), or None when the search is over:
-        the DP found the optimum (``state`` ``"optimal"``) or the time ran out.
-        """
-        step = 1.0 if self.timed else 2.0 - math.sqrt(2.0)
-        lam, proved = team + max(step, 0.5 * team), team
-        while True:
-            if self.best_paths is not None:
-                lam = min(lam, self.best_cost - self.floor)
-            started = time.perf_counter()
-            out = joint_optimum(
-                self.scenario, self._graphs(), self.alone, self.floor + lam, deadline=self.deadline
-            )
-            self.joint_stats["dp"].append(
-                {
-                    "budget": round(self.floor + lam, 6),
-                    "cost": out.cost,
-                    "states": out.states,
-                    "seconds": round(time.perf_counter() - started, 3),
-                }
-            )
-            if out.cost is None:
-                if self.deadline.expired():
-                    self.state = "limit"
-                    return None
-                return proved  # too many joint states: the level search takes over
-            if math.isfinite(out.cost) and self.offer(out.paths):
-                self.lower = max(self.lower, min(self.best_cost, out.cost))
-                self.state = "optimal"  # the least cost of every plan within the budget
-                return None
-            if math.isfinite(out.cost):  # the validator rejected the plan: trust the MILP
-                return proved
-            if lam >= self._largest_extra():  # the budget held every plan: there is none
-                self.state = "infeasible"
-                return None
-            proved = lam  # every plan costs more than floor + lam
-            self.lower = max(self.lower, self._outside(self.floor + lam))
-            if self.best_paths is not None and self.floor + lam >= self.best_cost - 1e-7:
-                self.lower = max(self.lower, self.best_cost)
-                self.state = "optimal"  # nothing within the incumbent's cost is cheaper
-                return None
-            lam = lam + max(step, 0.5 * lam)
-
-    def _largest_extra(self) -> float:
-        """An extra over the independent bound that no plan exceeds (every agent moves always)."""
-        per_step = 1.0 if self.timed else math.sqrt(2.0)
-        return self.tau * per_step * self.scenario.num_agents - self.floor
-
-    def _graphs(self) -> tuple:
-        if self.graphs is None:
-            self.graphs = time_expanded_graphs(self.scenario, self.tau)
-        return self.graphs
 
     def _whole_level(self, levels: Levels, level: float) -> float | None:
         """One model holding every plan up to a level at least twice ``level``.
@@ -563,116 +445,3 @@ class Search:
             )
         self.state = "limit" if run.kind == "limit" else "error"
         return None
-
-    def _extras(self) -> list[np.ndarray]:
-        s = self.scenario
-        limit = (self.best_cost - self.floor) if self.best_paths is not None else math.inf
-        top = self.tau * (math.sqrt(2.0) if s.cost == "distance" else 1.0)
-        return [
-            agent_extras(
-                s.cost,
-                s.moves,
-                (a.goal[0] - a.start[0], a.goal[1] - a.start[1]),
-                bound=float(self.alone[k]),
-                horizon=self.tau,
-                limit=min(limit, top),
-            )
-            for k, a in enumerate(s.agents)
-        ]
-
-    def _summary(self) -> str | None:
-        """What the models did, in words that agree with the status (no raw status alone)."""
-        n = len(self.records)
-        if not n:
-            if self.state == "optimal" and self.best_paths is not None:
-                return "the start plan meets the proved bound: no model needed"
-            return None
-        kinds: dict[str, int] = {}
-        for r in self.records:
-            kind = kind_of(r["raw_status"])
-            kinds[kind] = kinds.get(kind, 0) + 1
-        parts = []
-        if kinds.get("optimal"):
-            parts.append(f"{kinds['optimal']} with a plan")
-        if kinds.get("infeasible"):
-            what = "empty" if self.state != "infeasible" else "infeasible"
-            parts.append(f"{kinds['infeasible']} proved {what}")
-        if kinds.get("limit"):
-            parts.append(f"{kinds['limit']} stopped at the time limit")
-        if kinds.get("error"):
-            parts.append(f"{kinds['error']} with a solver error")
-        text = f"{_plural(n, 'model')} solved ({', '.join(parts)})"
-        if self.state == "optimal" and self.best_paths is not None:
-            text += "; no plan costs less than this one"
-        return text
-
-    def outcome(self) -> Outcome:
-        """The result of the search so far, as the front door expects it.
-
-        Returns
-        -------
-        Outcome
-            ``infeasible`` when a model without binding caps (or the pair bounds) proved
-            that no plan exists; ``optimal`` with the incumbent when the search proved it;
-            else ``feasible`` (a plan) or ``unknown`` (none), with the best proved bound
-            and a message saying why the search stopped. ``extra`` holds the independent
-            bound, one record per model solved, the solver time, and the pair data.
-
-        Examples
-        --------
-        >>> from dpcopt.scenario import Agent, GridMap, Scenario
-        >>> from dpcopt.deadline import Deadline
-        >>> from dpcopt.graph import time_expanded_graphs
-        >>> from dpcopt.single import independent_paths
-        >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
-        ...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0)
-        >>> paths, alone = independent_paths(s, time_expanded_graphs(s, 4))
-        >>> search = Search(s, 4, alone, Deadline(None), 1e-7, "auto", False)
-        >>> search.outcome().status  # before any strategy ran: no plan, no proof
-        'unknown'
-        >>> search.budget()
-        >>> out = search.outcome()
-        >>> out.status, out.lower_bound, out.extra["independent_bound"]
-        ('optimal', 6.0, 4.0)
-        """
-        extra = {
-            "independent_bound": self.floor,
-            "models": self.records,
-            "solve_time": round(self.solver_time, 6),
-            **(
-                {
-                    "pair_models": self.pair_cache.solved,
-                    "pair_time": round(self.pair_cache.solve_time, 6),
-                    "pair_bounds": {f"{k}-{l}": b for (k, l), b in self.pair_bounds.items()},
-                }
-                if self.pair_cache is not None
-                else {}
-            ),
-            **({"pair_dp": self.dp_pairs} if self.dp_pairs else {}),
-            "joint": {**self.joint_stats, "time": round(self.joint_stats["time"], 6)},
-            **({"model": self.last_model.sizes()} if self.last_model is not None else {}),
-        }
-        message = self._summary()
-        if self.state == "infeasible":
-            return Outcome(
-                "infeasible", horizon=self.tau, message=_why_infeasible(message), extra=extra
-            )
-        has_plan = self.best_paths is not None
-        lower = min(self.lower, self.best_cost) if has_plan else self.lower
-        if self.state == "optimal" and has_plan:
-            return Outcome("optimal", self.best_paths, self.best_cost, self.tau, message, extra)
-        status = "feasible" if has_plan else "unknown"
-        note = {"gap": "stopped at mip_gap", "limit": "time limit reached"}.get(
-            self.state, "solver error"
-        )
-        message = f"{note}; {message}" if message else note
-        return Outcome(status, self.best_paths, lower, self.tau, message, extra)
-
-
-def _plural(n: int, word: str) -> str:
-    return f"{n} {word}{'s' if n != 1 else ''}"
-
-
-def _why_infeasible(raw: str | None) -> str:
-    text = "no plan satisfies the separation and communication constraints at this horizon"
-    return f"{text} ({raw})" if raw else text
