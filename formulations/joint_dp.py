@@ -164,6 +164,15 @@ def joint_optimum(
     else:
         to_go = [np.append(graph.lengths_from(np.array([g]))[0], np.inf) for g in goals]
     rules = PairRules(scenario, graph, tau)
+    need_old = rules.r > 0 and not rules.motion  # only the swap rule reads the last nodes
+    tables = []
+    for k in range(k_count):
+        table = nb.copy()
+        if timed:
+            table[goals[k], m_count] = n  # enter done
+            table[n, m_count] = n  # stay done
+        tables.append(table)
+    paid = step if not timed else np.where(np.arange(m_count + 1) < m_count, 1.0, 0.0)
     pos = np.array([[g.start for g in graphs]], dtype=np.int64)
     if not rules.start_ok(graph.cells[pos[0]]):
         return JointOptimum(math.inf, None, 1)
@@ -189,33 +198,25 @@ def joint_optimum(
         for k in range(k_count):
             if deadline is not None and deadline.expired():
                 return JointOptimum(None, None, peak)
-            table = nb.copy()
-            if timed:
-                table[goals[k], m_count] = n  # enter done
-                table[n, m_count] = n  # stay done
             src = new[:, k]
-            cand = table[src]  # (S, M + 1)
+            cand = tables[k][src]  # (S, M + 1)
             ok = cand >= 0
             dst = np.where(ok, cand, 0)
             reach = np.append(graphs[k].reach[t + 1], True)
             ok &= reach[dst]
             if capped.move_ok[k] is not None:
                 ok[:, :m_count] &= capped.move_ok[k][np.minimum(src, n - 1)]
-            paid = step if not timed else np.where(np.arange(m_count + 1) < m_count, 1.0, 0.0)
-            bound = cost[:, None] + paid[None, :] + rest[:, None] - to_go[k][src][:, None]
-            bound = bound + to_go[k][dst]
-            ok &= bound <= top
+            base = cost + rest - to_go[k][src]
+            ok &= base[:, None] + paid[None, :] + to_go[k][dst] <= top
             s_idx, m_idx = np.nonzero(ok)
             if len(s_idx) > 8 * max_states:
                 return JointOptimum(None, None, peak)
             node_k = cand[s_idx, m_idx]
             if k:  # the pair rules on physical cells: the done slot is the goal, a wait
-                phys_old = np.where(pos[parent[s_idx]] == n, goals[None, :], pos[parent[s_idx]])
-                phys_new = np.where(new[s_idx] == n, goals[None, :], new[s_idx])
                 keep = rules.pair_ok(
-                    phys_old,
-                    phys_new,
-                    moves[s_idx],
+                    _physical(pos[parent[s_idx]], goals, n) if need_old else None,
+                    _physical(new[s_idx, :k], goals[:k], n),
+                    moves[s_idx, :k],
                     k,
                     np.where(node_k == n, goals[k], node_k),
                     np.where(m_idx == m_count, 0, m_idx),
@@ -267,6 +268,12 @@ def joint_optimum(
     nodes[0] = layers[0][index]
     nodes = np.where(nodes == n, goals[None, :], nodes)
     return JointOptimum(cost_found, graph.cells[nodes.T].astype(np.int64), peak)
+
+
+def _physical(nodes: np.ndarray, goals: np.ndarray, n: int) -> np.ndarray:
+    """The grid nodes of joint states: the done slot ``n`` is the agent's goal."""
+    done = nodes == n
+    return np.where(done, goals[None, : nodes.shape[1]], nodes) if done.any() else nodes
 
 
 class _Seen:

@@ -162,12 +162,13 @@ class PairRules:
 
         Parameters
         ----------
-        old : numpy.ndarray
-            ``(S, K)``: every agent's node at step ``t - 1``.
+        old : numpy.ndarray or None
+            ``(S, K)``: every agent's node at step ``t - 1``; read only by the swap
+            rule (``steps`` with ``r > 0``), else it may be None.
         new : numpy.ndarray
-            ``(S, K)``: the nodes at ``t`` of the agents ``< k`` (moved already).
+            ``(S, >= k)``: the nodes at ``t`` of the agents ``< k`` (moved already).
         moves : numpy.ndarray
-            ``(S, K)``: the move slots of the agents ``< k`` over the step.
+            ``(S, >= k)``: the move slots of the agents ``< k`` over the step.
         k : int
             The agent being moved.
         node_k, move_k : numpy.ndarray
@@ -180,26 +181,31 @@ class PairRules:
         numpy.ndarray
             ``(S,)`` bool: the candidate breaks no rule with an agent ``< k``.
         """
-        ok = np.ones(len(new), dtype=bool)
-        xk, yk = self.x[node_k], self.y[node_k]
+        # The candidates left after each agent j: most fail early, so later checks are cheap.
+        left = np.arange(len(new))
         w = 2 * self.reach + 1
         for j in range(k):
-            ex, ey = xk - self.x[new[:, j]], yk - self.y[new[:, j]]
+            nk, nj = node_k[left], new[left, j]
+            ex, ey = self.x[nk] - self.x[nj], self.y[nk] - self.y[nj]
             d2 = ex * ex + ey * ey
+            ok = np.ones(len(left), dtype=bool)
             pi = self.limits[t, j, k]
             if math.isfinite(pi):
                 ok &= d2 <= (pi + TOLERANCE) ** 2
-            if self.r <= 0:
-                continue
-            ok &= d2 >= self.min_d2
-            if self.table is not None:
-                inside = (np.abs(ex) <= self.reach) & (np.abs(ey) <= self.reach) & ok
-                idx = np.flatnonzero(inside)
-                flat = (
-                    ((ex[idx] + self.reach) * w + (ey[idx] + self.reach)) * self.m_count
-                    + move_k[idx]
-                ) * self.m_count + moves[idx, j]
-                ok[idx[self.table[flat]]] = False
-            else:  # steps: a swap is the only conflict during a step
-                ok &= ~((node_k == old[:, j]) & (old[:, k] == new[:, j]))
-        return ok
+            if self.r > 0:
+                ok &= d2 >= self.min_d2
+                if self.table is not None:
+                    inside = np.flatnonzero(
+                        (np.abs(ex) <= self.reach) & (np.abs(ey) <= self.reach) & ok
+                    )
+                    flat = (
+                        ((ex[inside] + self.reach) * w + (ey[inside] + self.reach)) * self.m_count
+                        + move_k[left[inside]]
+                    ) * self.m_count + moves[left[inside], j]
+                    ok[inside[self.table[flat]]] = False
+                else:  # steps: a swap is the only conflict during a step
+                    ok &= ~((nk == old[left, j]) & (old[left, k] == nj))
+            left = left[ok]
+        out = np.zeros(len(new), dtype=bool)
+        out[left] = True
+        return out
