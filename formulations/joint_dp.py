@@ -53,7 +53,8 @@ from formulations.joint_rules import PairRules, distinct
 
 __all__ = ["JointOptimum", "joint_optimum", "MAX_DP_STATES"]
 
-MAX_DP_STATES = 300_000  # joint states kept at one step (candidates: eight times as many)
+MAX_DP_STATES = 300_000  # joint states kept at one step
+CHUNK = 20_000  # joint states expanded at once (bounds the memory of the candidates)
 
 
 @dataclass(frozen=True)
@@ -118,8 +119,7 @@ def joint_optimum(
         Only plans of total cost ``<= budget`` (plus
         :data:`formulations.budget.COST_TOLERANCE`) are searched.
     max_states : int
-        Give up (``cost=None``) when one step holds more joint states, or one
-        agent's expansion more than eight times as many candidates.
+        Give up (``cost=None``) when one step holds more joint states.
     deadline : Deadline, optional
         Checked at every step and agent; when it has run out, ``cost=None``.
 
@@ -163,16 +163,8 @@ def joint_optimum(
         to_go = [np.append(graph.hops_from(np.array([g]))[0], 0).astype(float) for g in goals]
     else:
         to_go = [np.append(graph.lengths_from(np.array([g]))[0], np.inf) for g in goals]
-    rules = PairRules(scenario, graph, tau)
-    need_old = rules.r > 0 and not rules.motion  # only the swap rule reads the last nodes
-    tables = []
-    for k in range(k_count):
-        table = nb.copy()
-        if timed:
-            table[goals[k], m_count] = n  # enter done
-            table[n, m_count] = n  # stay done
-        tables.append(table)
-    paid = step if not timed else np.where(np.arange(m_count + 1) < m_count, 1.0, 0.0)
+    expand = _Expander(scenario, capped, to_go, nb, step)
+    rules = expand.rules
     pos = np.array([[g.start for g in graphs]], dtype=np.int64)
     if not rules.start_ok(graph.cells[pos[0]]):
         return JointOptimum(math.inf, None, 1)
@@ -191,45 +183,16 @@ def joint_optimum(
     layers = [pos]
     peak = 1
     for t in range(tau):
-        parent = np.arange(len(pos))
-        new, cost = pos.copy(), value.copy()
-        moves = np.zeros((len(pos), k_count), dtype=np.int64)
-        rest = sum(to_go[k][pos[:, k]] for k in range(k_count))  # cost to go of the unmoved
-        for k in range(k_count):
+        pieces = []
+        for lo in range(0, len(pos), CHUNK):  # memory: one chunk's candidates at a time
             if deadline is not None and deadline.expired():
                 return JointOptimum(None, None, peak)
-            src = new[:, k]
-            cand = tables[k][src]  # (S, M + 1)
-            ok = cand >= 0
-            dst = np.where(ok, cand, 0)
-            reach = np.append(graphs[k].reach[t + 1], True)
-            ok &= reach[dst]
-            if capped.move_ok[k] is not None:
-                ok[:, :m_count] &= capped.move_ok[k][np.minimum(src, n - 1)]
-            base = cost + rest - to_go[k][src]
-            ok &= base[:, None] + paid[None, :] + to_go[k][dst] <= top
-            s_idx, m_idx = np.nonzero(ok)
-            if len(s_idx) > 8 * max_states:
-                return JointOptimum(None, None, peak)
-            node_k = cand[s_idx, m_idx]
-            if k:  # the pair rules on physical cells: the done slot is the goal, a wait
-                keep = rules.pair_ok(
-                    _physical(pos[parent[s_idx]], goals, n) if need_old else None,
-                    _physical(new[s_idx, :k], goals[:k], n),
-                    moves[s_idx, :k],
-                    k,
-                    np.where(node_k == n, goals[k], node_k),
-                    np.where(m_idx == m_count, 0, m_idx),
-                    t + 1,
-                )
-                s_idx, m_idx, node_k = s_idx[keep], m_idx[keep], node_k[keep]
-            rest = rest[s_idx] - to_go[k][new[s_idx, k]] + to_go[k][node_k]
-            cost = cost[s_idx] + paid[m_idx]
-            parent, new, moves = parent[s_idx], new[s_idx], moves[s_idx]
-            new[:, k] = node_k
-            moves[:, k] = np.where(m_idx == m_count, 0, m_idx)
-            if len(parent) == 0:
-                break
+            piece = expand.advance(pos[lo : lo + CHUNK], value[lo : lo + CHUNK], t, top)
+            keep = distinct(piece[0], None, n + 1, value=piece[1])
+            pieces.append((piece[0][keep], piece[1][keep], piece[2][keep] + lo))
+        new = np.concatenate([p[0] for p in pieces])
+        cost = np.concatenate([p[1] for p in pieces])
+        parent = np.concatenate([p[2] for p in pieces])
         if len(parent) == 0:  # no state goes on: the best plan so far (if any) is the optimum
             break
         first = distinct(new, None, n + 1, value=cost)
@@ -268,6 +231,67 @@ def joint_optimum(
     nodes[0] = layers[0][index]
     nodes = np.where(nodes == n, goals[None, :], nodes)
     return JointOptimum(cost_found, graph.cells[nodes.T].astype(np.int64), peak)
+
+
+class _Expander:
+    """One step of the DP for a chunk of joint states: the agents moved one after another."""
+
+    def __init__(self, scenario, capped, to_go, nb, step) -> None:
+        graphs = capped.graphs
+        self.graphs, self.move_ok, self.to_go = graphs, capped.move_ok, to_go
+        graph = graphs[0].graph
+        self.n, self.m_count = graph.num_nodes, graph.num_moves
+        self.k_count = len(graphs)
+        self.goals = np.array([g.goal for g in graphs], dtype=np.int64)
+        timed = scenario.cost == "time"
+        self.rules = PairRules(scenario, graph, graphs[0].horizon)
+        self.need_old = self.rules.r > 0 and not self.rules.motion  # the swap rule only
+        self.tables = []
+        for k in range(self.k_count):
+            table = nb.copy()
+            if timed:
+                table[self.goals[k], self.m_count] = self.n  # enter done
+                table[self.n, self.m_count] = self.n  # stay done
+            self.tables.append(table)
+        waits = np.arange(self.m_count + 1) < self.m_count
+        self.paid = np.where(waits, 1.0, 0.0) if timed else step
+
+    def advance(self, pos: np.ndarray, value: np.ndarray, t: int, top: float) -> tuple:
+        """``(nodes, cost, parent)`` at ``t + 1`` of the states ``pos`` at ``t`` (within ``top``)."""
+        n, m_count, goals, to_go = self.n, self.m_count, self.goals, self.to_go
+        parent = np.arange(len(pos))
+        new, cost = pos.copy(), value.copy()
+        moves = np.zeros((len(pos), self.k_count), dtype=np.int64)
+        rest = sum(to_go[k][pos[:, k]] for k in range(self.k_count))  # to go of the unmoved
+        for k in range(self.k_count):
+            src = new[:, k]
+            cand = self.tables[k][src]  # (S, M + 1)
+            ok = cand >= 0
+            dst = np.where(ok, cand, 0)
+            ok &= np.append(self.graphs[k].reach[t + 1], True)[dst]
+            if self.move_ok[k] is not None:
+                ok[:, :m_count] &= self.move_ok[k][np.minimum(src, n - 1)]
+            base = cost + rest - to_go[k][src]
+            ok &= base[:, None] + self.paid[None, :] + to_go[k][dst] <= top
+            s_idx, m_idx = np.nonzero(ok)
+            node_k = cand[s_idx, m_idx]
+            if k:  # the pair rules on physical cells: the done slot is the goal, a wait
+                keep = self.rules.pair_ok(
+                    _physical(pos[parent[s_idx]], goals, n) if self.need_old else None,
+                    _physical(new[s_idx, :k], goals[:k], n),
+                    moves[s_idx, :k],
+                    k,
+                    np.where(node_k == n, goals[k], node_k),
+                    np.where(m_idx == m_count, 0, m_idx),
+                    t + 1,
+                )
+                s_idx, m_idx, node_k = s_idx[keep], m_idx[keep], node_k[keep]
+            rest = rest[s_idx] - to_go[k][new[s_idx, k]] + to_go[k][node_k]
+            cost = cost[s_idx] + self.paid[m_idx]
+            parent, new, moves = parent[s_idx], new[s_idx], moves[s_idx]
+            new[:, k] = node_k
+            moves[:, k] = np.where(m_idx == m_count, 0, m_idx)
+        return new, cost, parent
 
 
 def _physical(nodes: np.ndarray, goals: np.ndarray, n: int) -> np.ndarray:
