@@ -19,6 +19,7 @@ import time
 
 import numpy as np
 
+from dpcopt.deadline import Deadline
 from dpcopt.graph import time_expanded_graphs
 from dpcopt.paths import cheapest_path
 from formulations.joint import joint_feasible
@@ -26,7 +27,9 @@ from formulations.joint_dp import joint_optimum
 from formulations.levels import agent_extras
 from formulations.pairs import team_bound
 
-__all__ = ["SearchSteps"]
+__all__ = ["SearchSteps", "DP_SHARE"]
+
+DP_SHARE = 0.75  # of the time left, at most, for one run of the joint DP
 
 
 class SearchSteps:
@@ -108,7 +111,8 @@ class SearchSteps:
         """The joint DP (:mod:`formulations.joint_dp`) under growing budgets.
 
         Starts one step above the pair bound ``team`` (a level) and grows by half each
-        time nothing is found, up to the incumbent's cost. Returns the largest level
+        time nothing is found, up to the incumbent's cost; each run gets at most
+        :data:`DP_SHARE` of the time left. Returns the largest level
         proved empty (the search goes on above it), or None when the search is over:
         the DP found the optimum (``state`` ``"optimal"``) or the time ran out.
         """
@@ -118,8 +122,11 @@ class SearchSteps:
             if self.best_paths is not None:
                 lam = min(lam, self.best_cost - self.floor)
             started = time.perf_counter()
+            left = self.deadline.remaining()
+            # A share of what is left, so that the level search still has time if the DP stalls.
+            share = Deadline(None if left is None else DP_SHARE * left)
             out = joint_optimum(
-                self.scenario, self._graphs(), self.alone, self.floor + lam, deadline=self.deadline
+                self.scenario, self._graphs(), self.alone, self.floor + lam, deadline=share
             )
             self.joint_stats["dp"].append(
                 {
@@ -130,7 +137,7 @@ class SearchSteps:
                 }
             )
             if out.cost is None:
-                if self.deadline.expired():
+                if self.deadline.expired():  # (the DP's own share running out is not the end)
                     self.state = "limit"
                     return None
                 return proved  # too many joint states: the level search takes over
