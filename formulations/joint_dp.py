@@ -54,6 +54,7 @@ from formulations.joint_rules import PairRules, distinct
 __all__ = ["JointOptimum", "joint_optimum", "MAX_DP_STATES"]
 
 MAX_DP_STATES = 300_000  # joint states kept at one step
+MAX_DP_STORED = 4_000_000  # joint states kept over all steps (for the plan), at most
 CHUNK = 20_000  # joint states expanded at once (bounds the memory of the candidates)
 
 
@@ -119,7 +120,8 @@ def joint_optimum(
         Only plans of total cost ``<= budget`` (plus
         :data:`formulations.budget.COST_TOLERANCE`) are searched.
     max_states : int
-        Give up (``cost=None``) when one step holds more joint states.
+        Give up (``cost=None``) when one step holds more joint states (or all the
+        steps more than :data:`MAX_DP_STORED`).
     deadline : Deadline, optional
         Checked at every step and agent; when it has run out, ``cost=None``.
 
@@ -181,6 +183,7 @@ def joint_optimum(
         top = COST_TOLERANCE
     parents: list[np.ndarray] = []
     layers = [pos]
+    stored = 1
     peak = 1
     for t in range(tau):
         pieces = []
@@ -208,10 +211,11 @@ def joint_optimum(
                     top = min(top, best[0] + COST_TOLERANCE)
         pos, value = new, cost
         peak = max(peak, len(pos))
-        if len(pos) > max_states:
+        stored += len(pos)
+        if len(pos) > max_states or stored > MAX_DP_STORED:
             return JointOptimum(None, None, peak)
-        parents.append(parent)
-        layers.append(pos)
+        parents.append(parent.astype(np.int32))  # kept for every step: half the memory
+        layers.append(pos.astype(np.int32))
         if len(pos) == 0:
             break
     if seen is not None:
