@@ -259,24 +259,33 @@ class _Expander:
             self.tables.append(table)
         waits = np.arange(self.m_count + 1) < self.m_count
         self.paid = np.where(waits, 1.0, 0.0) if timed else step
+        # deltas[k][v, m]: what move m from v adds to cost so far + cost to go (inf: illegal).
+        self.deltas = []
+        for k, table in enumerate(self.tables):
+            with np.errstate(invalid="ignore"):
+                delta = self.paid[None, :] + to_go[k][table] - to_go[k][:, None]
+            delta[(table < 0) | np.isnan(delta)] = np.inf
+            if self.move_ok[k] is not None:
+                delta[: self.n, : self.m_count][~self.move_ok[k]] = np.inf
+            self.deltas.append(delta)
+        # moves as the pair rules see them: entering or staying done is a wait
+        self.physical_move = np.append(np.arange(self.m_count), 0)
 
     def advance(self, pos: np.ndarray, value: np.ndarray, t: int, top: float) -> tuple:
         """``(nodes, cost, parent)`` at ``t + 1`` of the states ``pos`` at ``t`` (within ``top``)."""
-        n, m_count, goals, to_go = self.n, self.m_count, self.goals, self.to_go
+        n, goals, to_go = self.n, self.goals, self.to_go
         parent = np.arange(len(pos))
         new, cost = pos.copy(), value.copy()
         moves = np.zeros((len(pos), self.k_count), dtype=np.int64)
-        rest = sum(to_go[k][pos[:, k]] for k in range(self.k_count))  # to go of the unmoved
+        rest = sum(to_go[k][pos[:, k]] for k in range(self.k_count))
+        slack = top - cost - rest  # what the A* bound leaves
         for k in range(self.k_count):
             src = new[:, k]
             cand = self.tables[k][src]  # (S, M + 1)
-            ok = cand >= 0
-            dst = np.where(ok, cand, 0)
-            ok &= np.append(self.graphs[k].reach[t + 1], True)[dst]
-            if self.move_ok[k] is not None:
-                ok[:, :m_count] &= self.move_ok[k][np.minimum(src, n - 1)]
-            base = cost + rest - to_go[k][src]
-            ok &= base[:, None] + self.paid[None, :] + to_go[k][dst] <= top
+            delta = self.deltas[k][src]
+            # reach at t + 1, then the done slot (always), then -1 (illegal: never)
+            reach = np.concatenate([self.graphs[k].reach[t + 1], [True, False]])
+            ok = (delta <= slack[:, None]) & reach[cand]
             s_idx, m_idx = np.nonzero(ok)
             node_k = cand[s_idx, m_idx]
             if k:  # the pair rules on physical cells: the done slot is the goal, a wait
@@ -286,15 +295,15 @@ class _Expander:
                     moves[s_idx, :k],
                     k,
                     np.where(node_k == n, goals[k], node_k),
-                    np.where(m_idx == m_count, 0, m_idx),
+                    self.physical_move[m_idx],
                     t + 1,
                 )
                 s_idx, m_idx, node_k = s_idx[keep], m_idx[keep], node_k[keep]
-            rest = rest[s_idx] - to_go[k][new[s_idx, k]] + to_go[k][node_k]
+            slack = slack[s_idx] - delta[s_idx, m_idx]
             cost = cost[s_idx] + self.paid[m_idx]
             parent, new, moves = parent[s_idx], new[s_idx], moves[s_idx]
             new[:, k] = node_k
-            moves[:, k] = np.where(m_idx == m_count, 0, m_idx)
+            moves[:, k] = self.physical_move[m_idx]
         return new, cost, parent
 
 
