@@ -30,6 +30,7 @@ from formulations.pairs import team_bound
 __all__ = ["SearchSteps", "DP_SHARE"]
 
 DP_SHARE = 0.75  # of the time left, at most, for one run of the joint DP
+INCUMBENT_MARGIN = 1e-6  # below the incumbent's cost: what the DP must beat (costs exact to 1e-9)
 
 
 class SearchSteps:
@@ -119,18 +120,20 @@ class SearchSteps:
         step = 1.0 if self.timed else 2.0 - math.sqrt(2.0)
         lam, proved = team + max(step, 0.5 * team), team
         while True:
-            if self.best_paths is not None:
-                lam = min(lam, self.best_cost - self.floor)
+            budget = self.floor + lam
+            if self.best_paths is not None and budget >= self.best_cost - INCUMBENT_MARGIN:
+                # Only plans cheaper than the incumbent matter: states that tie it are dropped
+                # (often most of them), and nothing found proves the incumbent optimal.
+                lam = self.best_cost - self.floor
+                budget = self.best_cost - INCUMBENT_MARGIN
             started = time.perf_counter()
             left = self.deadline.remaining()
             # A share of what is left, so that the level search still has time if the DP stalls.
             share = Deadline(None if left is None else DP_SHARE * left)
-            out = joint_optimum(
-                self.scenario, self._graphs(), self.alone, self.floor + lam, deadline=share
-            )
+            out = joint_optimum(self.scenario, self._graphs(), self.alone, budget, deadline=share)
             self.joint_stats["dp"].append(
                 {
-                    "budget": round(self.floor + lam, 6),
+                    "budget": round(budget, 6),
                     "cost": out.cost,
                     "states": out.states,
                     "seconds": round(time.perf_counter() - started, 3),
@@ -147,15 +150,15 @@ class SearchSteps:
                 return None
             if math.isfinite(out.cost):  # the validator rejected the plan: trust the MILP
                 return proved
+            if self.best_paths is not None and budget >= self.best_cost - 2 * INCUMBENT_MARGIN:
+                self.lower = max(self.lower, self.best_cost)
+                self.state = "optimal"  # no plan is cheaper than the incumbent
+                return None
             if lam >= self._largest_extra():  # the budget held every plan: there is none
                 self.state = "infeasible"
                 return None
             proved = lam  # every plan costs more than floor + lam
             self.lower = max(self.lower, self._outside(self.floor + lam))
-            if self.best_paths is not None and self.floor + lam >= self.best_cost - 1e-7:
-                self.lower = max(self.lower, self.best_cost)
-                self.state = "optimal"  # nothing within the incumbent's cost is cheaper
-                return None
             lam = lam + max(step, 0.5 * lam)
 
     def _largest_extra(self) -> float:
