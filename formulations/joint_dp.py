@@ -252,7 +252,7 @@ class _Expander:
         self.need_old = self.rules.r > 0 and not self.rules.motion  # the swap rule only
         self.tables = []
         for k in range(self.k_count):
-            table = nb.copy()
+            table = nb.astype(np.int32)
             if timed:
                 table[self.goals[k], self.m_count] = self.n  # enter done
                 table[self.n, self.m_count] = self.n  # stay done
@@ -269,14 +269,14 @@ class _Expander:
                 delta[: self.n, : self.m_count][~self.move_ok[k]] = np.inf
             self.deltas.append(delta)
         # moves as the pair rules see them: entering or staying done is a wait
-        self.physical_move = np.append(np.arange(self.m_count), 0)
+        self.physical_move = np.append(np.arange(self.m_count), 0).astype(np.int32)
 
     def advance(self, pos: np.ndarray, value: np.ndarray, t: int, top: float) -> tuple:
         """``(nodes, cost, parent)`` at ``t + 1`` of the states ``pos`` at ``t`` (within ``top``)."""
         n, goals, to_go = self.n, self.goals, self.to_go
-        parent = np.arange(len(pos))
-        new, cost = pos.copy(), value.copy()
-        moves = np.zeros((len(pos), self.k_count), dtype=np.int64)
+        parent = np.arange(len(pos), dtype=np.int32)
+        new, cost = pos.astype(np.int32), value.copy()
+        moves = np.zeros((len(pos), self.k_count), dtype=np.int32)
         rest = sum(to_go[k][pos[:, k]] for k in range(self.k_count))
         slack = top - cost - rest  # what the A* bound leaves
         for k in range(self.k_count):

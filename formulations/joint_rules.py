@@ -111,7 +111,7 @@ class PairRules:
         self.r = float(scenario.separation)
         self.motion = scenario.separation_check == "motion"
         self.limits = scenario.communication_limits(tau)  # (tau + 1, K, K), inf: unlinked
-        self.x, self.y = graph.cells[:, 0].astype(np.int64), graph.cells[:, 1].astype(np.int64)
+        self.x, self.y = graph.cells[:, 0].astype(np.int32), graph.cells[:, 1].astype(np.int32)
         r_low = self.r - TOLERANCE
         self.min_d2 = r_low * r_low if r_low > 0 else -1.0
         offsets = graph.offsets.astype(float)
@@ -182,7 +182,7 @@ class PairRules:
             ``(S,)`` bool: the candidate breaks no rule with an agent ``< k``.
         """
         # The candidates left after each agent j: most fail early, so later checks are cheap.
-        left = np.arange(len(new))
+        left = np.arange(len(new), dtype=np.int32)
         w = 2 * self.reach + 1
         for j in range(k):
             nk, nj = node_k[left], new[left, j]
