@@ -81,7 +81,9 @@ def test_milp_stops_when_a_build_runs_out_of_time(monkeypatch, strategy):
         raise TimeLimitReached("time limit of 60 s reached during model building (arcs)")
 
     monkeypatch.setattr(search, "build_model", out_of_time)
-    r = dpcopt.solve(SCENARIO, method="milp", time_limit=60, warm_start=None, strategy=strategy)
+    r = dpcopt.solve(
+        SCENARIO, method="milp", time_limit=60, warm_start=None, strategy=strategy, joint=False
+    )  # joint=False: the joint searches would settle it before any model is built
     assert seen and all(d is not None for d in seen)  # every build is given the deadline
     assert r.status == "unknown" and r.paths is None and "time limit" in r.message
     assert r.lower_bound >= _alone() - 1e-9
