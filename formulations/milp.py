@@ -96,7 +96,7 @@ def solve_milp(
         only by HiGHS's own time limit.
     joint : bool
         Under ``"budget"``, try the joint searches before any MILP (default True):
-        for up to :data:`formulations.search.MAX_DP_AGENTS` agents, the team's DP under
+        for up to :data:`formulations.search_steps.MAX_DP_AGENTS` agents, the team's DP under
         growing budgets (:mod:`formulations.joint_dp`), and for each allocation
         the joint feasibility search (:mod:`formulations.joint`). Both are exact,
         and past their state caps they hand over to the MILPs.

@@ -14,7 +14,7 @@ bound, and runs one of two strategies:
   proved bound. When a level has too many allocations, one model capping
   every agent at a higher level covers all levels up to it at once.
 
-Before any MILP, for up to :data:`MAX_DP_AGENTS` agents, the joint DP of
+Before any MILP, for up to :data:`formulations.search_steps.MAX_DP_AGENTS` agents, the joint DP of
 the team (:mod:`formulations.joint_dp`) runs under growing budgets: it finds
 the optimum, or proves every level up to its budget empty, and hands over
 to the levels past its state cap. Each allocation is first put to the joint
@@ -37,7 +37,7 @@ from formulations.linear import LinearModel
 from formulations.model import build_model
 from formulations.pairs import MAX_PAIR_AGENTS, PairCache, interacting_pairs
 from formulations.search_report import SearchReport
-from formulations.search_steps import SearchSteps
+from formulations.search_steps import MAX_DP_AGENTS, SearchSteps
 
 __all__ = ["Search", "MAX_SPLIT", "MAX_SPLIT_LEVELS"]
 
@@ -45,7 +45,6 @@ MAX_SPLIT = 16  # allocations of one level solved one by one; more: one model fo
 MAX_SPLIT_LEVELS = 6  # levels split into allocations before whole-level models take over
 MAX_SPLIT_PAIRED = 400  # the same, when two-agent models prune the allocations (3-8 agents)
 MAX_ENUMERATE = 20000  # allocations of one level worth listing at all
-MAX_DP_AGENTS = 6  # the joint DP first up to this many agents (past its state cap: levels)
 
 
 class Search(SearchSteps, SearchReport):

@@ -27,9 +27,11 @@ from formulations.joint_dp import joint_optimum
 from formulations.levels import agent_extras
 from formulations.pairs import team_bound
 
-__all__ = ["SearchSteps", "DP_SHARE"]
+__all__ = ["SearchSteps", "DP_SHARE", "MAX_DP_AGENTS"]
 
+MAX_DP_AGENTS = 6  # the joint searches up to this many agents (past their state caps: MILPs)
 DP_SHARE = 0.75  # of the time left, at most, for one run of the joint DP
+JOINT_STRIKES = 2  # undecided joint feasibility searches before the MILPs alone go on
 INCUMBENT_MARGIN = 1e-6  # below the incumbent's cost: what the DP must beat (costs exact to 1e-9)
 
 
@@ -88,12 +90,18 @@ class SearchSteps:
 
         A plan it finds becomes the incumbent only through :meth:`offer` (the
         validator); a plan the validator rejects leaves the question to the MILP.
+        Only for up to ``MAX_DP_AGENTS`` agents, and no more once it has been
+        undecided :data:`JOINT_STRIKES` times (its states outgrow it on this scenario).
         """
-        if not self.use_joint:
+        stats = self.joint_stats
+        if (
+            not self.use_joint
+            or self.scenario.num_agents > MAX_DP_AGENTS
+            or stats["undecided"] >= JOINT_STRIKES
+        ):
             return None
         started = time.perf_counter()
         out = joint_feasible(self.scenario, self._graphs(), caps, deadline=self.deadline)
-        stats = self.joint_stats
         stats["time"] = stats["time"] + time.perf_counter() - started
         stats["peak_states"] = max(stats["peak_states"], out.states)
         if out.verdict is None:
