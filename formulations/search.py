@@ -13,6 +13,14 @@ bound, and runs one of two strategies:
   level with a plan is the optimum, and each level found empty raises the
   proved bound. When a level has too many allocations, one model capping
   every agent at a higher level covers all levels up to it at once.
+
+Before any MILP, for up to :data:`formulations.search_steps.MAX_DP_AGENTS` agents, the joint DP of
+the team (:mod:`formulations.joint_dp`) runs under growing budgets: it finds
+the optimum, or proves every level up to its budget empty, and hands over
+to the levels past its state cap. Each allocation is first put to the joint
+feasibility search (:mod:`formulations.joint`). Both are exact; the steps
+that need no full-team MILP live in :mod:`formulations.search_steps`, the
+outcome in :mod:`formulations.search_report`.
 """
 
 from __future__ import annotations
@@ -23,14 +31,13 @@ import numpy as np
 
 from dpcopt.deadline import TimeLimitReached
 from dpcopt.graph import time_expanded_graphs
-from dpcopt.paths import cheapest_path
-from dpcopt.result import Outcome
 from formulations.highs import SolverRun, run_highs
-from formulations.levels import Levels, agent_extras
+from formulations.levels import Levels
 from formulations.linear import LinearModel
 from formulations.model import build_model
-from formulations.pairs import MAX_PAIR_AGENTS, PairCache, interacting_pairs, team_bound
-from formulations.status import kind_of
+from formulations.pairs import MAX_PAIR_AGENTS, PairCache, interacting_pairs
+from formulations.search_report import SearchReport
+from formulations.search_steps import MAX_DP_AGENTS, SearchSteps
 
 __all__ = ["Search", "MAX_SPLIT", "MAX_SPLIT_LEVELS"]
 
@@ -40,7 +47,7 @@ MAX_SPLIT_PAIRED = 400  # the same, when two-agent models prune the allocations 
 MAX_ENUMERATE = 20000  # allocations of one level worth listing at all
 
 
-class Search:
+class Search(SearchSteps, SearchReport):
     """State of one ``milp`` call: the best plan, the best proved bound, the models solved.
 
     Run one strategy (:meth:`direct` or :meth:`budget`) once, then read :meth:`outcome`.
@@ -109,6 +116,10 @@ class Search:
         self.pair_bounds: dict[tuple[int, int], float] = {}
         self.dp_pairs: dict[str, int] = {}
         self.last_build = 0.0  # seconds the last model took to build
+        self.use_joint = True  # allocations tried by the joint search before a MILP
+        self.joint_stats = {"empty": 0, "plans": 0, "undecided": 0, "rejected": 0}
+        self.joint_stats.update(time=0.0, peak_states=0, dp=[])
+        self.graphs = None
 
     def offer(self, paths: np.ndarray) -> bool:
         """A start plan: kept as the incumbent if the project's validator accepts it.
@@ -315,6 +326,12 @@ class Search:
                 max_split = MAX_SPLIT_PAIRED
             if team > 1e-7:  # start at the strongest bound: lower levels are proved empty
                 level = levels.after(team - 1e-6)
+        if self.use_joint and 2 <= k_count <= MAX_DP_AGENTS:
+            proved = self._joint_budget(max(team, 0.0))
+            if proved is None:  # the joint DP settled it (or the time ran out)
+                return
+            if level is not None and proved >= level - 1e-9:
+                level = levels.after(proved)
         while level is not None:
             # Every plan costs at least floor + level: lower levels are settled.
             self.lower = max(self.lower, self._round(self.floor + level))
@@ -349,50 +366,10 @@ class Search:
         # every level is infeasible: there is no plan at this horizon
         self.state = "infeasible" if self.best_paths is None else "optimal"
 
-    def _pair_bounds(self, extras: list[np.ndarray]) -> float:
-        """Each interacting pair's own optimum, and the team bound they imply (a level)."""
-        cache = self.pair_cache
-        top = (self.best_cost - self.floor) if self.best_paths is not None else math.inf
-        for k, l in cache.pairs:
-            if self.deadline.expired():
-                break
-            self.pair_bounds[k, l] = cache.pair_bound(
-                k, l, (extras[k], extras[l]), top, self.deadline
-            )
-        if any(math.isinf(b) for b in self.pair_bounds.values()):
-            return math.inf
-        return team_bound(len(extras), self.pair_bounds)
-
     def _no_time_to_build(self) -> bool:
         """Model building cannot be interrupted: do not start one the deadline cannot hold."""
         left = self.deadline.remaining()
         return left is not None and left < self.last_build
-
-    def _dp_pair_bounds(self) -> float:
-        """Each conflicting pair's exact extra cost by the pair DP, and the team bound they imply.
-
-        Pairs whose own cheapest paths do not conflict have extra 0 exactly,
-        so this is every pair's optimum (skipped pairs bound nothing).
-        """
-        from dpcopt.bounds import pair_bounds
-
-        graphs = time_expanded_graphs(self.scenario, self.tau)
-        cells = np.stack(
-            [g.graph.cells[cheapest_path(g, self.scenario.cost).nodes] for g in graphs]
-        )
-        deltas, skipped = pair_bounds(
-            self.scenario, graphs, self.alone, cells, deadline=self.deadline
-        )
-        self.dp_pairs = {"computed": len(deltas), "skipped": skipped}
-        if any(math.isinf(d) for d in deltas.values()):
-            return math.inf
-        self.pair_bounds.update({p: d for p, d in deltas.items() if d > 1e-9})
-        team = team_bound(self.scenario.num_agents, self.pair_bounds)
-        self.lower = max(self.lower, self._round(self.floor + team))
-        return team
-
-    def _meets_pairs(self, extra: tuple[float, ...]) -> bool:
-        return all(extra[k] + extra[l] >= b - 1e-7 for (k, l), b in self.pair_bounds.items())
 
     def _split(self, allocations: list[tuple[float, ...]], level: float) -> bool:
         """One model per allocation of ``level``; True when a plan (then optimal) is found."""
@@ -407,6 +384,13 @@ class Search:
                 self.state = "limit"
                 return True
             caps = self.alone + np.array(extra)
+            verdict = self._joint(caps)
+            if verdict is False:  # no plan at these costs: the allocation is empty
+                continue
+            if verdict is True:  # a validated plan at floor + level, and lower levels are empty
+                self.lower = max(self.lower, min(self.best_cost, self.floor + level))
+                self.state = "optimal" if self.best_cost <= self.lower + 1e-6 else "gap"
+                return True
             model = self._build(caps, self.floor + level)
             if model is None:
                 return True
@@ -460,115 +444,3 @@ class Search:
             )
         self.state = "limit" if run.kind == "limit" else "error"
         return None
-
-    def _extras(self) -> list[np.ndarray]:
-        s = self.scenario
-        limit = (self.best_cost - self.floor) if self.best_paths is not None else math.inf
-        top = self.tau * (math.sqrt(2.0) if s.cost == "distance" else 1.0)
-        return [
-            agent_extras(
-                s.cost,
-                s.moves,
-                (a.goal[0] - a.start[0], a.goal[1] - a.start[1]),
-                bound=float(self.alone[k]),
-                horizon=self.tau,
-                limit=min(limit, top),
-            )
-            for k, a in enumerate(s.agents)
-        ]
-
-    def _summary(self) -> str | None:
-        """What the models did, in words that agree with the status (no raw status alone)."""
-        n = len(self.records)
-        if not n:
-            if self.state == "optimal" and self.best_paths is not None:
-                return "the start plan meets the proved bound: no model needed"
-            return None
-        kinds: dict[str, int] = {}
-        for r in self.records:
-            kind = kind_of(r["raw_status"])
-            kinds[kind] = kinds.get(kind, 0) + 1
-        parts = []
-        if kinds.get("optimal"):
-            parts.append(f"{kinds['optimal']} with a plan")
-        if kinds.get("infeasible"):
-            what = "empty" if self.state != "infeasible" else "infeasible"
-            parts.append(f"{kinds['infeasible']} proved {what}")
-        if kinds.get("limit"):
-            parts.append(f"{kinds['limit']} stopped at the time limit")
-        if kinds.get("error"):
-            parts.append(f"{kinds['error']} with a solver error")
-        text = f"{_plural(n, 'model')} solved ({', '.join(parts)})"
-        if self.state == "optimal" and self.best_paths is not None:
-            text += "; no plan costs less than this one"
-        return text
-
-    def outcome(self) -> Outcome:
-        """The result of the search so far, as the front door expects it.
-
-        Returns
-        -------
-        Outcome
-            ``infeasible`` when a model without binding caps (or the pair bounds) proved
-            that no plan exists; ``optimal`` with the incumbent when the search proved it;
-            else ``feasible`` (a plan) or ``unknown`` (none), with the best proved bound
-            and a message saying why the search stopped. ``extra`` holds the independent
-            bound, one record per model solved, the solver time, and the pair data.
-
-        Examples
-        --------
-        >>> from dpcopt.scenario import Agent, GridMap, Scenario
-        >>> from dpcopt.deadline import Deadline
-        >>> from dpcopt.graph import time_expanded_graphs
-        >>> from dpcopt.single import independent_paths
-        >>> s = Scenario(grid=GridMap.empty(3, 2), agents=(Agent("a", (0, 0), (2, 0)),
-        ...     Agent("b", (2, 0), (0, 0))), moves=4, cost="time", horizon=4, separation=1.0)
-        >>> paths, alone = independent_paths(s, time_expanded_graphs(s, 4))
-        >>> search = Search(s, 4, alone, Deadline(None), 1e-7, "auto", False)
-        >>> search.outcome().status  # before any strategy ran: no plan, no proof
-        'unknown'
-        >>> search.budget()
-        >>> out = search.outcome()
-        >>> out.status, out.lower_bound, out.extra["independent_bound"]
-        ('optimal', 6.0, 4.0)
-        """
-        extra = {
-            "independent_bound": self.floor,
-            "models": self.records,
-            "solve_time": round(self.solver_time, 6),
-            **(
-                {
-                    "pair_models": self.pair_cache.solved,
-                    "pair_time": round(self.pair_cache.solve_time, 6),
-                    "pair_bounds": {f"{k}-{l}": b for (k, l), b in self.pair_bounds.items()},
-                }
-                if self.pair_cache is not None
-                else {}
-            ),
-            **({"pair_dp": self.dp_pairs} if self.dp_pairs else {}),
-            **({"model": self.last_model.sizes()} if self.last_model is not None else {}),
-        }
-        message = self._summary()
-        if self.state == "infeasible":
-            return Outcome(
-                "infeasible", horizon=self.tau, message=_why_infeasible(message), extra=extra
-            )
-        has_plan = self.best_paths is not None
-        lower = min(self.lower, self.best_cost) if has_plan else self.lower
-        if self.state == "optimal" and has_plan:
-            return Outcome("optimal", self.best_paths, self.best_cost, self.tau, message, extra)
-        status = "feasible" if has_plan else "unknown"
-        note = {"gap": "stopped at mip_gap", "limit": "time limit reached"}.get(
-            self.state, "solver error"
-        )
-        message = f"{note}; {message}" if message else note
-        return Outcome(status, self.best_paths, lower, self.tau, message, extra)
-
-
-def _plural(n: int, word: str) -> str:
-    return f"{n} {word}{'s' if n != 1 else ''}"
-
-
-def _why_infeasible(raw: str | None) -> str:
-    text = "no plan satisfies the separation and communication constraints at this horizon"
-    return f"{text} ({raw})" if raw else text
