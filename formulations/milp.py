@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from dpcopt.deadline import Deadline
+from dpcopt.deadline import Deadline, TimeLimitReached
 from dpcopt.errors import OptionError
 from dpcopt.feasibility import endpoint_infeasibility
 from dpcopt.graph import default_horizon, time_expanded_graphs
@@ -141,8 +141,12 @@ def solve_milp(
     if not isinstance(joint, bool):
         raise OptionError("expected true or false", key="joint", value=joint)
     deadline = Deadline(time_limit)
-    tau = default_horizon(scenario) if horizon is None else int(horizon)
-    tegs = time_expanded_graphs(scenario, tau)
+    tau = None if horizon is None else int(horizon)
+    try:  # the searches on a large map keep the time limit too
+        tau = default_horizon(scenario, deadline=deadline) if tau is None else tau
+        tegs = time_expanded_graphs(scenario, tau, deadline=deadline)
+    except TimeLimitReached as stop:
+        return Outcome("unknown", horizon=tau, message=str(stop), extra={"strategy": strategy})
     reason = infeasibility_reason(scenario, tegs)
     reason = reason or endpoint_infeasibility(scenario, tau)
     if reason is not None:  # cheap proofs first: no model, no HiGHS

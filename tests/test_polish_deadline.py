@@ -48,3 +48,15 @@ def test_energy_bound_keeps_its_time_limit(horizon):
     assert b.status == "unknown" and b.bound is None
     assert "graph building" in b.message
     assert b.horizon == horizon
+
+
+@pytest.mark.parametrize("method", ["dpc", "milp"])
+def test_dpc_and_milp_stop_in_the_graph_searches(method):
+    if method == "dpc":
+        from dpcopt.dpc import solve_dpc as solve
+    else:
+        from formulations.milp import solve_milp as solve
+
+    out = solve(_big(), time_limit=TINY)
+    assert out.status == "unknown"
+    assert "graph building" in out.message

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from dpcopt.deadline import Deadline
+from dpcopt.deadline import Deadline, TimeLimitReached
 from dpcopt.dpc.improve import improve
 from dpcopt.dpc.loop import COST_TOLERANCE, Context, TeamPaths, consensus
 from dpcopt.dpc.options import Settings, check_count
@@ -308,16 +308,19 @@ def solve_dpc(
     # stop a little early so that the limit holds (5 %, at most half a second).
     margin = 0.0 if time_limit is None else min(0.5, 0.05 * float(time_limit))
     deadline = Deadline(None if time_limit is None else float(time_limit) - margin)
+    tau = None
     if horizon is not None:
         tau = int(horizon)
     elif start_horizon is not None:
         # below the fewest steps no plan exists: start there instead of proving that
         fewest = minimum_horizon(scenario)  # inf when a goal is unreachable: proved below
         tau = int(start_horizon) if math.isinf(fewest) else max(int(start_horizon), int(fewest))
-    else:
-        tau = default_horizon(scenario)
+    try:  # the searches on a large map keep the time limit too
+        tau = default_horizon(scenario, deadline=deadline) if tau is None else tau
+        tegs = time_expanded_graphs(scenario, tau, deadline=deadline)
+    except TimeLimitReached as stop:
+        return Outcome("unknown", horizon=tau, message=str(stop))
     setup = {"start": deadline.elapsed()}
-    tegs = time_expanded_graphs(scenario, tau)
     reason = infeasibility_reason(scenario, tegs) or endpoint_infeasibility(scenario, tau)
     if reason is not None:
         return Outcome("infeasible", horizon=tau, message=reason)
