@@ -10,6 +10,7 @@ import numpy as np
 
 from dpcopt.deadline import Deadline
 from dpcopt.dpc.improve import improve
+from dpcopt.dpc.lns import neighbourhood_search
 from dpcopt.dpc.loop import COST_TOLERANCE, Context, TeamPaths, consensus
 from dpcopt.dpc.options import Settings, check_count
 from dpcopt.dpc.penalties import TOLERANCE, pair_violations, penalty_model
@@ -63,6 +64,8 @@ def solve_dpc(
     seed: int = 0,
     improve: bool = True,
     max_improve_sweeps: int = 20,
+    improve_by: str = "both",
+    lns_patience: int = 200,
     horizon: int | None = None,
     start_horizon: int | None = None,
     max_extensions: int = 3,
@@ -151,8 +154,19 @@ def solve_dpc(
         Default True.
     max_improve_sweeps : int
         The most improvement sweeps per stage, ``>= 0``; 0 also skips the
-        neighbourhood search (default 20). Distributed: the most improving
-        replans per agent.
+        sweeps' own neighbourhood search (default 20). Distributed: the most
+        improving replans per agent.
+    improve_by : {"both", "sweeps", "lns"}
+        How ``improve`` improves a stage's valid plan: ``sweeps``, the
+        improvement sweeps and their short neighbourhood search
+        (:mod:`dpcopt.dpc.improve`); ``lns``, the anytime large-neighbourhood
+        search (:mod:`dpcopt.dpc.lns`: MAPF-LNS with adaptive neighbourhoods,
+        until the time limit or ``lns_patience``); ``both`` (the default),
+        the sweeps, then the search. Centralized only.
+    lns_patience : int
+        The large-neighbourhood search stops after this many rounds in a row
+        without a cheaper plan, ``>= 1`` (default 200); with a time limit it
+        also stops there. Centralized only.
     horizon : int, optional
         The planning horizon ``tau`` (steps), ``>= 0``. When the scenario
         fixes its horizon, it must equal it. When the scenario leaves it
@@ -277,6 +291,8 @@ def solve_dpc(
         patience=patience,
         start=start,
         repair_avoid=repair_avoid,
+        improve_by=improve_by,
+        lns_patience=lns_patience,
     )
     check_count(max_extensions, "max_extensions", minimum=0)
     from dpcopt.dpc.protocol.run import check_execution
@@ -393,7 +409,13 @@ def _run(
             )
             budget, calls = budget - used, calls + 1
             if why == "valid" and settings.improve:
-                plan = improve(ctx, plan, weights, model.graph.nodes(alone))
+                own = model.graph.nodes(alone)
+                if settings.improve_by != "lns":
+                    plan = improve(ctx, plan, weights, own)
+                if settings.improve_by != "sweeps":
+                    plan = neighbourhood_search(
+                        ctx, plan, weights, own, patience=settings.lns_patience
+                    )
             if deadline.expired() or budget <= 0:
                 why = "time" if deadline.expired() else why
                 break
@@ -448,6 +470,7 @@ def _outcome(
         # Each consensus call records its starting plan once before iterating.
         "iterations": sum(1 for h in history if h["phase"] == "consensus") - calls,
         "improve_sweeps": sum(1 for h in history if h["phase"] == "improve"),
+        "lns_improvements": sum(1 for h in history if h["phase"] == "lns"),
         "horizons": horizons,
         "update": settings.update,
         "increment": settings.increment,

@@ -11,10 +11,12 @@ import numpy as np
 from dpcopt.dpc.weights import INCREMENT_RULES, SCOPES
 from dpcopt.errors import OptionError
 
-__all__ = ["UPDATES", "STARTS", "Settings", "check_count"]
+__all__ = ["UPDATES", "STARTS", "IMPROVERS", "Settings", "check_count"]
 
 UPDATES = ("sequential", "synchronous")
 STARTS = ("both", "prioritized", "independent")
+IMPROVERS = ("both", "sweeps", "lns")
+"""``improve_by``: sweeps (:mod:`dpcopt.dpc.improve`), LNS (:mod:`dpcopt.dpc.lns`) or both."""
 
 
 @dataclass(frozen=True)
@@ -22,8 +24,9 @@ class Settings:
     """The options of one DPC run, checked at construction (:class:`~dpcopt.errors.OptionError`).
 
     Field names are the keyword options of :func:`dpcopt.dpc.solve_dpc`, whose
-    docstring gives their meaning and defaults (there are none here). The
-    numbers are stored as ``float``, ``improve`` as ``bool``.
+    docstring gives their meaning and defaults (there are none here, but for
+    the two options added last, so that older callers still construct it).
+    The numbers are stored as ``float``, ``improve`` as ``bool``.
 
     Attributes
     ----------
@@ -56,6 +59,11 @@ class Settings:
         The starting plans (:data:`STARTS`).
     repair_avoid : float
         ``avoid`` while a prioritized start is repaired, finite and ``>= 0``.
+    improve_by : {"both", "sweeps", "lns"}
+        How a valid plan is improved (:data:`IMPROVERS`).
+    lns_patience : int
+        Rounds in a row without a cheaper plan after which the
+        large-neighbourhood search stops, ``>= 1``.
 
     Raises
     ------
@@ -87,16 +95,20 @@ class Settings:
     patience: int
     start: str
     repair_avoid: float
+    improve_by: str = "both"
+    lns_patience: int = 200
 
     def __post_init__(self) -> None:
         check_count(self.max_iterations, "max_iterations", minimum=0)
         check_count(self.max_improve_sweeps, "max_improve_sweeps", minimum=0)
         check_count(self.seed, "seed", minimum=0)
         check_count(self.patience, "patience", minimum=1)
+        check_count(self.lns_patience, "lns_patience", minimum=1)
         _check_choice(self.update, "update", UPDATES)
         _check_choice(self.increment, "increment", INCREMENT_RULES)
         _check_choice(self.scope, "scope", SCOPES)
         _check_choice(self.start, "start", STARTS)
+        _check_choice(self.improve_by, "improve_by", IMPROVERS)
         for key, positive in (
             ("step", True),
             ("avoid", False),
