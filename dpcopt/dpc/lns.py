@@ -52,19 +52,19 @@ import numpy as np
 
 from dpcopt.dpc.loop import COST_TOLERANCE, HARD_WEIGHT, Context, TeamPaths, path_costs
 from dpcopt.dpc.penalties import add_communication, pair_violations
-from dpcopt.dpc.start import own_horizon
 from dpcopt.paths import cheapest_path
 
 __all__ = ["DESTROYS", "SIZES", "REACTION", "Replanned", "replan_group", "neighbourhood_search"]
 
 DESTROYS = ("walk", "blockers", "intersection", "random")
 """The neighbourhood heuristics of a round (module docstring)."""
-SIZES = (2, 4, 8, 16, 32)
+SIZES = (4, 8)
 """The neighbourhood sizes ``N`` drawn from (capped at the team's size)."""
 REACTION = 0.1
 """How far an adaptive weight moves towards a round's score (ALNS's reaction factor)."""
 FLOOR = 1e-3
 """The least weight, so that no heuristic or size is never drawn again."""
+JITTER = True
 WALKS = 8
 """Random walks tried from the delayed agent's path before the group is filled up."""
 
@@ -162,63 +162,110 @@ def replan_group(
     """
     model = ctx.model
     group = np.asarray(group, dtype=np.int64)
-    k_all, tau = plan.nodes.shape[0], model.horizon
-    table = plan.separation_table().copy()
+    tau = model.horizon
+    table = plan.separation_table()
+    # Integer hinges cancel exactly: edit the team's table and undo, instead of copying it.
+    in_place = table.exact
+    if not in_place:
+        table = table.copy()
     cells = plan.cells.copy()
     for j in group:
         table.add(cells[j], -1.0)
-    hard = np.full((k_all, tau + 1), HARD_WEIGHT)
-    hard[group] = 0.0
+    hard = None
+    if any(model.partners[j].size for j in group):
+        hard = np.full((len(cells), tau + 1), HARD_WEIGHT)
+        hard[group] = 0.0
     new_nodes = np.empty((len(group), tau + 1), dtype=np.int64)
     new_costs = np.empty(len(group))
     where = {int(j): i for i, j in enumerate(group)}
     pending = set(where)
+    placed: list[int] = []
     placed_cost, searches = 0.0, 0
     rest = float(ctx.lower[group].sum())
     timed = ctx.rule == "time"
-    while pending:
+    ok = True
+    while pending and ok:
         j = first if first in pending else _next_agent(ctx, pending)
         pending.discard(j)
         rest -= float(ctx.lower[j])
         # The most j may cost while the group can still come in under the budget.
         cap = budget - placed_cost - rest - COST_TOLERANCE
-        if cap < ctx.lower[j] - COST_TOLERANCE:
-            return Replanned(None, None, searches)
-        node, _, extra = table.priced(HARD_WEIGHT)
-        node = node.reshape(table.shape_node)
-        if model.partners[j].size:
-            add_communication(node, model, cells, j, hard)
-        if jitter and ctx.settings.jitter > 0:
-            node += (ctx.settings.jitter / node.shape[0]) * ctx.rng.random(node.shape)
-        edge = table.edges(HARD_WEIGHT, extra)
-        teg = ctx.tegs[j]
-        if timed:
-            # Integer costs: arriving by floor(cap) covers every path that can still pay.
-            limit = tau if math.isinf(cap) else min(tau, int(math.floor(cap)))
-            horizons = sorted({min(own_horizon(teg), limit), limit})
-        else:
-            horizons = [None]
         found = None
-        for a in horizons:
-            searches += 1
-            trial = cheapest_path(teg, ctx.rule, node_penalty=node, edge_penalty=edge, arrive_by=a)
-            if trial.found:
-                cost = float(
-                    path_costs(model, trial.nodes[None], plan.goals[j : j + 1], ctx.rule)[0]
-                )
-                # Any violation is priced at HARD_WEIGHT times a hinge (> 1e-9): far above 0.5.
-                if trial.cost - cost < 0.5:
-                    found = (trial.nodes, cost)
+        if cap >= ctx.lower[j] - COST_TOLERANCE:
+            teg = ctx.tegs[j]
+            if timed:
+                # Integer costs: arriving by floor(cap) covers every path that can still pay.
+                limit = tau if math.isinf(cap) else min(tau, int(math.floor(cap)))
+                horizons = sorted({min(_own_horizon(teg), limit), limit})
+            else:
+                horizons = [tau]
+            for a in horizons:
+                searches += 1
+                found = _search(ctx, table, cells, hard, j, a, jitter)
+                if found is not None:
                     break
         if found is None or found[1] > cap:
-            return Replanned(None, None, searches)
+            ok = False
+            break
         i = where[j]
         new_nodes[i], new_costs[i] = found
         placed_cost += found[1]
         cells[j] = model.graph.cells[found[0]]
         table.add(cells[j])
-        hard[j] = HARD_WEIGHT
+        placed.append(j)
+        if hard is not None:
+            hard[j] = HARD_WEIGHT
+    if in_place:
+        for j in placed:
+            table.add(cells[j], -1.0)
+        for j in group:
+            table.add(plan.cells[j])
+    if not ok:
+        return Replanned(None, None, searches)
     return Replanned(new_nodes, new_costs, searches)
+
+
+def _own_horizon(teg) -> int:
+    """:func:`~dpcopt.dpc.start.own_horizon` from the window (no dense reach table built)."""
+    at = int(np.searchsorted(teg.window, teg.goal))
+    if at >= len(teg.window) or teg.window[at] != teg.goal:
+        return teg.horizon
+    d = int(teg.earliest[at])
+    return min(teg.horizon, d + max(2, math.ceil(d / 4)))
+
+
+def _search(ctx, table, cells, hard, j: int, a: int, jitter: bool):
+    """Agent ``j``'s cheapest path arriving by ``a`` violating nothing, as ``(nodes, cost)``, or None.
+
+    Only the rows the kernel reads are priced: every node up to ``a``, the
+    goal beyond (the agent waits there).
+    """
+    model, teg = ctx.model, ctx.tegs[j]
+    shape = table.shape_node
+    base = table.node.reshape(shape)
+    node = np.zeros(shape)
+    np.multiply(base[: a + 1], HARD_WEIGHT, out=node[: a + 1])
+    node[a + 1 :, teg.goal] = HARD_WEIGHT * base[a + 1 :, teg.goal]
+    if hard is not None and model.partners[j].size:
+        add_communication(node, model, cells, j, hard)
+    if jitter and JITTER and ctx.settings.jitter > 0:
+        # One random price per cell (below `jitter` over a path): ties between routes break.
+        node[: a + 1] += (ctx.settings.jitter / (a + 1)) * ctx.rng.random(shape[1])
+    edge = table.edges(HARD_WEIGHT, [])
+    trial = cheapest_path(
+        teg,
+        ctx.rule,
+        node_penalty=node,
+        edge_penalty=edge,
+        arrive_by=a if a < model.horizon else None,
+    )
+    if not trial.found:
+        return None
+    cost = float(path_costs(model, trial.nodes[None], np.array([teg.goal]), ctx.rule)[0])
+    # Any violation is priced at HARD_WEIGHT times a hinge (> 1e-9): far above 0.5.
+    if trial.cost - cost >= 0.5:
+        return None
+    return trial.nodes, cost
 
 
 def _next_agent(ctx: Context, pending: set[int]) -> int:
@@ -353,11 +400,14 @@ class _Destroyer:
         self.crossing = set(self.intersections.tolist())
         self.tabu: set[int] = set()
         self._hops: dict[int, np.ndarray] = {}
-        r = ctx.model.separation
-        self.reach2 = max(r, 1.0) ** 2  # a cell nearer than r (at least: the same cell) conflicts
+        # Cells whose occupant conflicts with one at the centre: nearer than r (the cell itself).
+        offsets = ctx.model.node_offsets if ctx.model.separation > 0 else np.zeros((1, 2), int)
+        self.offsets = offsets.reshape(-1, 2)
+        self._order: np.ndarray | None = None
 
     def pick(self, kind: str, size: int) -> tuple[np.ndarray, int | None]:
         """The group (sorted) and the agent it was built around (put back first), if any."""
+        self._order = None  # the plan may have changed: rebuild the visitors' index on demand
         if kind == "walk":
             group = self._walk(size)
         elif kind == "blockers":
@@ -378,6 +428,25 @@ class _Destroyer:
             extra = self.ctx.rng.choice(others, size=size - len(chosen), replace=False)
             chosen += [int(j) for j in extra]
         return np.array(sorted(chosen), dtype=np.int64)
+
+    def _visitors(self, v: int) -> np.ndarray:
+        """The agents whose paths use a cell in conflict with node ``v``, at any step."""
+        nodes = self.plan.nodes
+        if self._order is None:
+            self._order = np.argsort(nodes, axis=None, kind="stable")
+            self._sorted = nodes.ravel()[self._order]
+        graph = self.ctx.model.graph
+        xy = graph.cells[v][None, :] + self.offsets
+        h, w = graph.index.shape
+        xy = xy[(xy[:, 0] >= 0) & (xy[:, 0] < w) & (xy[:, 1] >= 0) & (xy[:, 1] < h)]
+        near = graph.index[xy[:, 1], xy[:, 0]]
+        near = near[near >= 0]
+        lo = np.searchsorted(self._sorted, near, side="left")
+        hi = np.searchsorted(self._sorted, near, side="right")
+        hits = [self._order[a:b] for a, b in zip(lo.tolist(), hi.tolist()) if b > a]
+        if not hits:
+            return np.zeros(0, dtype=np.int64)
+        return np.unique(np.concatenate(hits) // nodes.shape[1])
 
     def _hops_to_goal(self, k: int) -> np.ndarray:
         """Fewest moves from every node to agent ``k``'s goal (inf off its window)."""
@@ -430,10 +499,7 @@ class _Destroyer:
                 if len(nxt) == 0:
                     break
                 v, t = int(ctx.rng.choice(nxt)), t + 1
-                # The agents whose paths use (or come within r of) v at any step.
-                d = plan.cells - graph.cells[v]
-                hit = np.flatnonzero(((d * d).sum(axis=2) < self.reach2).any(axis=1))
-                for j in ctx.rng.permutation(hit).tolist():
+                for j in ctx.rng.permutation(self._visitors(v)).tolist():
                     if j not in group:
                         group.append(int(j))
         for j in ctx.model.partners[k].tolist():  # under communication: its partners too
@@ -459,7 +525,7 @@ class _Destroyer:
         return np.argsort(near)[:size].tolist()
 
     def _intersection(self, size: int) -> list[int]:
-        ctx, plan = self.ctx, self.plan
+        ctx = self.ctx
         graph = ctx.model.graph
         nodes = self.intersections if len(self.intersections) else np.arange(graph.num_nodes)
         start = int(ctx.rng.choice(nodes))
@@ -467,8 +533,7 @@ class _Destroyer:
         while queue and len(group) < size:
             v = queue.pop(0)
             if not self.crossing or v in self.crossing:
-                passing = np.flatnonzero((plan.nodes == v).any(axis=1))
-                for j in ctx.rng.permutation(passing).tolist():
+                for j in ctx.rng.permutation(self._visitors(v)).tolist():
                     if j not in group:
                         group.append(int(j))
             for u in graph.neighbors[v, 1:].tolist():
