@@ -64,7 +64,7 @@ def solve_dpc(
     seed: int = 0,
     improve: bool = True,
     max_improve_sweeps: int = 20,
-    improve_by: str = "both",
+    improve_by: str = "lns",
     lns_patience: int = 200,
     horizon: int | None = None,
     start_horizon: int | None = None,
@@ -148,21 +148,21 @@ def solve_dpc(
         the network's losses and delays. The same seed gives the same plan
         (up to the time limit).
     improve : bool
-        When a stage reaches a valid plan, run improvement sweeps on it, then
-        a large-neighbourhood search (:mod:`dpcopt.dpc.improve`); only valid,
-        cheaper changes are kept. Distributed: agents improve their own paths.
-        Default True.
+        When a stage reaches a valid plan, improve it (``improve_by``); only
+        valid, cheaper changes are kept. Distributed: agents improve their
+        own paths. Default True.
     max_improve_sweeps : int
         The most improvement sweeps per stage, ``>= 0``; 0 also skips the
         sweeps' own neighbourhood search (default 20). Distributed: the most
         improving replans per agent.
-    improve_by : {"both", "sweeps", "lns"}
-        How ``improve`` improves a stage's valid plan: ``sweeps``, the
-        improvement sweeps and their short neighbourhood search
-        (:mod:`dpcopt.dpc.improve`); ``lns``, the anytime large-neighbourhood
-        search (:mod:`dpcopt.dpc.lns`: MAPF-LNS with adaptive neighbourhoods,
-        until the time limit or ``lns_patience``); ``both`` (the default),
-        the sweeps, then the search. Centralized only.
+    improve_by : {"lns", "sweeps", "both"}
+        How ``improve`` improves a stage's valid plan: ``lns`` (the default),
+        the anytime large-neighbourhood search (:mod:`dpcopt.dpc.lns`:
+        MAPF-LNS with adaptive neighbourhoods, until the time limit or
+        ``lns_patience``); ``sweeps``, the improvement sweeps and their short
+        neighbourhood search (:mod:`dpcopt.dpc.improve`; the behaviour before
+        the search existed); ``both``, the sweeps, then the search.
+        Centralized only.
     lns_patience : int
         The large-neighbourhood search stops after this many rounds in a row
         without a cheaper plan, ``>= 1`` (default 200); with a time limit it

@@ -15,7 +15,7 @@ __all__ = ["UPDATES", "STARTS", "IMPROVERS", "Settings", "check_count"]
 
 UPDATES = ("sequential", "synchronous")
 STARTS = ("both", "prioritized", "independent")
-IMPROVERS = ("both", "sweeps", "lns")
+IMPROVERS = ("lns", "sweeps", "both")
 """``improve_by``: sweeps (:mod:`dpcopt.dpc.improve`), LNS (:mod:`dpcopt.dpc.lns`) or both."""
 
 
@@ -59,7 +59,7 @@ class Settings:
         The starting plans (:data:`STARTS`).
     repair_avoid : float
         ``avoid`` while a prioritized start is repaired, finite and ``>= 0``.
-    improve_by : {"both", "sweeps", "lns"}
+    improve_by : {"lns", "sweeps", "both"}
         How a valid plan is improved (:data:`IMPROVERS`).
     lns_patience : int
         Rounds in a row without a cheaper plan after which the
@@ -95,7 +95,7 @@ class Settings:
     patience: int
     start: str
     repair_avoid: float
-    improve_by: str = "both"
+    improve_by: str = "lns"
     lns_patience: int = 200
 
     def __post_init__(self) -> None:
