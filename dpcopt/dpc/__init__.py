@@ -7,14 +7,16 @@ pairwise constraints and its application to multi-robot path planning"
 each agent repeatedly takes its exact best response on its time-expanded
 graph (:func:`dpcopt.paths.cheapest_path`) against the others' paths, and the
 weights grow where violations remain until the agents agree on a valid plan.
-Improvement sweeps then lower the cost while keeping the plan valid.
+A large-neighbourhood search (or improvement sweeps) then lowers the cost
+while keeping the plan valid.
 
 Modules: :mod:`~dpcopt.dpc.penalties` (hinges and best-response prices),
 :mod:`~dpcopt.dpc.table` (the team's space-time table of separation hinges),
 :mod:`~dpcopt.dpc.weights` (increment rules), :mod:`~dpcopt.dpc.loop`
 (iterations and update orders), :mod:`~dpcopt.dpc.start` (starting plans:
 prioritized planning), :mod:`~dpcopt.dpc.repair` (neighbourhood repair),
-:mod:`~dpcopt.dpc.improve` (improvement sweeps), :mod:`~dpcopt.dpc.options` (validated options),
+:mod:`~dpcopt.dpc.improve` (improvement sweeps), :mod:`~dpcopt.dpc.lns` (the anytime
+large-neighbourhood search), :mod:`~dpcopt.dpc.options` (validated options),
 :mod:`~dpcopt.dpc.method` (:func:`solve_dpc`: horizon extension, the outcome),
 :mod:`~dpcopt.dpc.history` (convergence records; drawn by
 :func:`dpcopt.plotting.plot_history`).

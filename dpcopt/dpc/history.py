@@ -6,8 +6,9 @@ Each record (a plain dict, so that it serialises as JSON in ``Result.extra``) ha
   records its starting plan, then one record per sweep of best responses, then
   one per improvement sweep;
 - ``phase``: ``"start"`` (the prioritized plan, before repair), ``"consensus"``
-  (soft constraints, growing weights) or ``"improve"`` (hard constraints, only
-  valid and cheaper changes accepted);
+  (soft constraints, growing weights), ``"improve"`` (hard constraints, only
+  valid and cheaper changes accepted) or ``"lns"`` (one per cheaper plan the
+  large-neighbourhood search of :mod:`dpcopt.dpc.lns` kept);
 - ``horizon``: the horizon the iteration ran at (it grows when DPC extends it);
 - ``cost``: the plan's total cost by the scenario's rule;
 - ``violation``: the sum of all hinges over pairs and steps (0: a valid plan);
