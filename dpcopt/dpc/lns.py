@@ -140,6 +140,8 @@ def replan_group(
     Returns
     -------
     Replanned
+        ``nodes`` None also when ``ctx.deadline`` expired before every
+        member was back.
 
     Examples
     --------
@@ -200,7 +202,8 @@ def replan_group(
         # The most j may cost while the group can still come in under the budget.
         cap = budget - placed_cost - rest - COST_TOLERANCE
         found = None
-        if cap >= ctx.lower[j] - COST_TOLERANCE:
+        # At the deadline the round is abandoned: the time limit is a promise.
+        if cap >= ctx.lower[j] - COST_TOLERANCE and not ctx.deadline.expired():
             teg = ctx.tegs[j]
             if timed:
                 # Integer costs: arriving by floor(cap) covers every path that can still pay.

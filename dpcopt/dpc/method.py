@@ -213,7 +213,8 @@ def solve_dpc(
         a lossy, delayed network (:mod:`dpcopt.dpc.protocol`), at one horizon
         (no extension), with no ``bound`` step; each agent replans on what it
         has heard (``update``, ``max_iterations``, ``patience``, ``start``,
-        ``repair_avoid`` and ``max_extensions`` do not apply).
+        ``repair_avoid``, ``max_extensions``, ``improve_by`` and ``lns_patience``
+        do not apply).
     loss : float
         Distributed only: the probability, in ``[0, 1]``, that a hop
         transmission is lost (default 0.0).
