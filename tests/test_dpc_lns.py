@@ -23,7 +23,7 @@ from test_dpc_properties import small_scenarios
 
 from dpcopt.deadline import Deadline
 from dpcopt.dpc import lns, solve_dpc
-from dpcopt.dpc.lns import _own_horizon, neighbourhood_search, replan_group
+from dpcopt.dpc.lns import _own_horizon, neighbourhood_search, reinsert_group
 from dpcopt.dpc.loop import Context, TeamPaths, path_costs
 from dpcopt.dpc.options import Settings
 from dpcopt.dpc.penalties import pair_violations, penalty_model
@@ -152,7 +152,7 @@ def test_replanning_one_agent_finds_its_cheapest_valid_path(scenario, seed):
     k = int(rng.integers(scenario.num_agents))
     others = [j for j in range(scenario.num_agents) if j != k]
     best = _cheapest_valid(ctx, plan, k, others)
-    out = replan_group(ctx, plan, np.array([k]), jitter=False)
+    out = reinsert_group(ctx, plan, np.array([k]), jitter=False)
     assert (out.nodes is None) == (not np.isfinite(best))
     assume(out.nodes is not None)
     assert out.costs[0] == pytest.approx(best)
@@ -160,8 +160,8 @@ def test_replanning_one_agent_finds_its_cheapest_valid_path(scenario, seed):
     cells[k] = ctx.model.graph.cells[out.nodes[0]]
     assert not pair_violations(ctx.model, cells, rows=np.array([k])).any()
     # The budget is a strict bound: at the best cost nothing pays, just above it the best does.
-    assert replan_group(ctx, plan, np.array([k]), budget=best, jitter=False).nodes is None
-    again = replan_group(ctx, plan, np.array([k]), budget=best + 0.5, jitter=False)
+    assert reinsert_group(ctx, plan, np.array([k]), budget=best, jitter=False).nodes is None
+    again = reinsert_group(ctx, plan, np.array([k]), budget=best + 0.5, jitter=False)
     assert again.costs[0] == pytest.approx(best)
 
 
@@ -186,7 +186,9 @@ def test_a_group_goes_back_member_by_member_each_by_its_cheapest_valid_path(scen
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(lns, "_search", spy)
-        out = replan_group(ctx, plan, np.array(sorted([first, second])), jitter=False, first=first)
+        out = reinsert_group(
+            ctx, plan, np.array(sorted([first, second])), jitter=False, first=first
+        )
     best_first = _cheapest_valid(ctx, plan, first, [fixed])
     assert (found[first] is None) == (not np.isfinite(best_first))
     assume(found[first] is not None)

@@ -58,9 +58,10 @@ import numpy as np
 
 from dpcopt.dpc.loop import COST_TOLERANCE, HARD_WEIGHT, Context, TeamPaths, path_costs
 from dpcopt.dpc.penalties import add_communication, pair_violations
+from dpcopt.dpc.weights import PairWeights
 from dpcopt.paths import cheapest_path
 
-__all__ = ["DESTROYS", "SIZES", "REACTION", "Replanned", "replan_group", "neighbourhood_search"]
+__all__ = ["DESTROYS", "SIZES", "REACTION", "Replanned", "reinsert_group", "neighbourhood_search"]
 
 DESTROYS = ("walk", "blockers", "intersection", "random")
 """The neighbourhood heuristics of a round (module docstring)."""
@@ -80,7 +81,7 @@ WALKS = 8
 
 @dataclass(frozen=True)
 class Replanned:
-    """The outcome of re-inserting a group (:func:`replan_group`).
+    """The outcome of re-inserting a group (:func:`reinsert_group`).
 
     Attributes
     ----------
@@ -103,7 +104,7 @@ class Replanned:
     searches: int
 
 
-def replan_group(
+def reinsert_group(
     ctx: Context,
     plan: TeamPaths,
     group: np.ndarray,
@@ -167,7 +168,7 @@ def replan_group(
     >>> ctx = Context(model, tegs, s.cost, lower, settings, Deadline(None),
     ...     np.random.default_rng(0))
     >>> plan = TeamPaths(model, model.graph.nodes(alone), model.graph.nodes(s.goals), s.cost)
-    >>> out = replan_group(ctx, plan, np.array([1]))
+    >>> out = reinsert_group(ctx, plan, np.array([1]))
     >>> out.costs.tolist(), model.graph.cells[out.nodes[0]].tolist()
     ([7.0], [[5, 1], [4, 1], [3, 1], [3, 0], [2, 0], [2, 1], [1, 1], [0, 1]])
     """
@@ -311,7 +312,7 @@ class _Adaptive:
 def neighbourhood_search(
     ctx: Context,
     plan: TeamPaths,
-    weights: np.ndarray | float,
+    weights: PairWeights | np.ndarray | float,
     alone: np.ndarray,
     *,
     patience: int,
@@ -319,7 +320,9 @@ def neighbourhood_search(
     """Improve the valid ``plan`` in place by rounds of destroy and replan (module docstring).
 
     Stops at the deadline, after ``patience`` rounds in a row without a
-    cheaper plan, or when every agent costs its own lower bound. Each round
+    cheaper plan (at most :data:`PATIENCE_PER_AGENT` per agent: a small team
+    has few neighbourhoods, each one the whole team), or when every agent
+    costs its own lower bound. Each round
     that lowers the cost is one history record, phase ``"lns"`` (rounds of
     equal cost are kept unrecorded: :data:`ACCEPT_EQUAL`).
 
@@ -329,7 +332,7 @@ def neighbourhood_search(
         The horizon's state: bounds (``ctx.lower``), rng, deadline, history.
     plan : TeamPaths
         A plan without violations, improved in place.
-    weights : (K, K, T + 1) float array or float
+    weights : PairWeights, (K, K, T + 1) float array or float
         The consensus weights (only their largest value is recorded).
     alone : (K, T + 1) int array
         Each agent's own cheapest path, as graph nodes (``blockers``).
@@ -374,11 +377,15 @@ def neighbourhood_search(
     k_all = plan.nodes.shape[0]
     if k_all == 0:
         return plan
-    wmax = float(np.max(weights)) if np.size(weights) else 0.0
+    if isinstance(weights, PairWeights):
+        wmax = weights.max()
+    else:
+        wmax = float(np.max(weights)) if np.size(weights) else 0.0
     sizes = sorted({min(n, k_all) for n in SIZES})
     destroys, by_size = _Adaptive(len(DESTROYS)), _Adaptive(len(sizes))
     picker = _Destroyer(ctx, plan, alone)
     fails = 0
+    patience = min(patience, PATIENCE_PER_AGENT * k_all)
     while fails < patience and not ctx.deadline.expired():
         if (plan.costs <= ctx.lower + COST_TOLERANCE).all():
             break  # every agent at its own bound: the plan is optimal
@@ -386,7 +393,7 @@ def neighbourhood_search(
         group, seed = picker.pick(DESTROYS[h], sizes[s])
         old = float(plan.costs[group].sum())
         slack = (1.0 if ctx.rule == "time" else 2 * COST_TOLERANCE) if ACCEPT_EQUAL else 0.0
-        out = replan_group(ctx, plan, group, budget=old + slack, first=seed)
+        out = reinsert_group(ctx, plan, group, budget=old + slack, first=seed)
         gain = 0.0
         if out.nodes is not None and out.costs.sum() < old - COST_TOLERANCE + slack:
             trial = plan.cells.copy()
@@ -395,6 +402,9 @@ def neighbourhood_search(
                 gain = max(0.0, old - float(out.costs.sum()))
                 for i, j in enumerate(group):
                     plan.set_agent(int(j), out.nodes[i])
+                # A plateau move can "gain" a rounding error: only a real drop counts,
+                # else two equal plans could reset the patience forever.
+                gain = gain if gain > COST_TOLERANCE else 0.0
                 if gain > 0:
                     ctx.record(plan, 0.0, wmax, "lns", len(group))
         score = gain / max(1, out.searches)
@@ -402,6 +412,11 @@ def neighbourhood_search(
         by_size.update(s, score)
         fails = 0 if gain > 0 else fails + 1
     return plan
+
+
+PATIENCE_PER_AGENT = 10
+"""The most failed rounds in a row per agent: on the three 4-agent examples 200
+rounds took 1-2 s and ended at the same optimal plans as 40 rounds."""
 
 
 class _Destroyer:
