@@ -373,12 +373,17 @@ def solve_dpc(
         if time_limit is not None:
             budget = min(budget, max(time_limit - spent, 0.0), DEFAULT_BOUND_SHARE * time_limit)
         # The bound first rebuilds every agent's graph and own cheapest path, as DPC did
-        # (`setup`): with less time than that it overruns the limit and proves nothing
-        # (seconds at hundreds of agents); on small teams setup is milliseconds.
-        if budget >= setup.get("seconds", 0.0):
+        # (`setup`), then runs pairs and column generation: with less than a few setups'
+        # time it overruns the limit and proves nothing (measured 1.6-2 s at 200 agents on
+        # random-64-64-10 against a 0.4 s setup); on small teams setup is milliseconds.
+        if budget >= BOUND_STEP_SETUPS * setup.get("seconds", 0.0):
             cost = float(sum(out.extra["agent_costs"]))
             out = with_team_bound(scenario, out, plan_cost=cost, time_limit=budget)
     return out
+
+
+BOUND_STEP_SETUPS = 4.0
+"""The bound step after a run needs about this many times DPC's setup (graphs and own paths)."""
 
 
 def _run(
