@@ -137,9 +137,7 @@ def solve_milp(
     ...
     dpcopt.errors.OptionError: mip_gap: expected a relative gap in [0, 1) (got 2.0)
     """
-    _check_options(mip_gap, horizon, strategy, interface)
-    if not isinstance(joint, bool):
-        raise OptionError("expected true or false", key="joint", value=joint)
+    _check_options(mip_gap, horizon, strategy, interface, joint)
     deadline = Deadline(time_limit)
     tau = None if horizon is None else int(horizon)
     try:  # the searches on a large map keep the time limit too
@@ -174,7 +172,11 @@ def solve_milp(
     return Outcome(out.status, out.paths, out.lower_bound, out.horizon, out.message, extra, "milp")
 
 
-def _check_options(mip_gap: Any, horizon: Any, strategy: Any, interface: Any) -> None:
+def _check_options(
+    mip_gap: Any, horizon: Any, strategy: Any, interface: Any, joint: Any = True
+) -> None:
+    if not isinstance(joint, bool):
+        raise OptionError("expected true or false", key="joint", value=joint)
     if mip_gap is not None and (
         isinstance(mip_gap, bool) or not isinstance(mip_gap, (int, float)) or not 0 <= mip_gap < 1
     ):

@@ -39,5 +39,9 @@ def check_milp_options(options: Mapping[str, Any]) -> None:
     """
     # solve_milp's own check (formulations/milp.py), shared rather than copied
     _check_options(
-        options["mip_gap"], options["horizon"], options["strategy"], options["interface"]
+        options["mip_gap"],
+        options["horizon"],
+        options["strategy"],
+        options["interface"],
+        options.get("joint", True),
     )

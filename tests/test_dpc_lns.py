@@ -23,11 +23,10 @@ from test_dpc_properties import small_scenarios
 
 from dpcopt.deadline import Deadline
 from dpcopt.dpc import lns, solve_dpc
-from dpcopt.dpc.lns import _own_horizon, neighbourhood_search, reinsert_group
+from dpcopt.dpc.lns import neighbourhood_search, reinsert_group
 from dpcopt.dpc.loop import Context, TeamPaths, path_costs
 from dpcopt.dpc.options import Settings
 from dpcopt.dpc.penalties import pair_violations, penalty_model
-from dpcopt.dpc.start import own_horizon
 from dpcopt.errors import OptionError
 from dpcopt.graph import default_horizon, time_expanded_graphs
 from dpcopt.independent import independent_paths, infeasibility_reason
@@ -165,7 +164,13 @@ def test_replanning_one_agent_finds_its_cheapest_valid_path(scenario, seed):
     assert again.costs[0] == pytest.approx(best)
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# Random paths of 3 agents are often unsolvable for the first agent: the assume()s
+# filter many examples, on purpose (those cases assert nothing).
+@settings(
+    max_examples=40,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+)
 @given(tiny_scenarios(agents=(3,)), st.integers(0, 2**31 - 1))
 def test_a_group_goes_back_member_by_member_each_by_its_cheapest_valid_path(scenario, seed):
     tegs = time_expanded_graphs(scenario, scenario.horizon)
@@ -278,16 +283,6 @@ def test_the_search_takes_back_needless_waits_down_to_the_bound():
     neighbourhood_search(ctx, plan, 0.0, own, patience=50)
     assert plan.cost == ctx.lower.sum() == 15.0
     assert ctx.history[-1]["best_cost"] == 15.0
-
-
-def test_own_horizon_from_the_window_equals_the_dense_one():
-    s = Scenario(
-        grid=GridMap.from_rows(["....@", ".@...", "....."]),
-        moves=4,
-        agents=(Agent("a", (0, 0), (4, 2)), Agent("b", (3, 0), (3, 0))),
-    )
-    for teg in time_expanded_graphs(s, 12):
-        assert _own_horizon(teg) == own_horizon(teg)
 
 
 @pytest.mark.parametrize(

@@ -56,8 +56,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dpcopt.dpc.loop import COST_TOLERANCE, HARD_WEIGHT, Context, TeamPaths, path_costs
+from dpcopt.dpc.loop import COST_TOLERANCE, HARD_WEIGHT, Context, TeamPaths, unpriced_cost
 from dpcopt.dpc.penalties import add_communication, pair_violations
+from dpcopt.dpc.start import own_horizon
 from dpcopt.dpc.weights import PairWeights
 from dpcopt.paths import cheapest_path
 
@@ -209,7 +210,7 @@ def reinsert_group(
             if timed:
                 # Integer costs: arriving by floor(cap) covers every path that can still pay.
                 limit = tau if math.isinf(cap) else min(tau, int(math.floor(cap)))
-                horizons = sorted({min(_own_horizon(teg), limit), limit})
+                horizons = sorted({min(own_horizon(teg), limit), limit})
             else:
                 horizons = [tau]
             for a in horizons:
@@ -236,15 +237,6 @@ def reinsert_group(
     if not ok:
         return Replanned(None, None, searches)
     return Replanned(new_nodes, new_costs, searches)
-
-
-def _own_horizon(teg) -> int:
-    """:func:`~dpcopt.dpc.start.own_horizon` from the window (no dense reach table built)."""
-    at = int(np.searchsorted(teg.window, teg.goal))
-    if at >= len(teg.window) or teg.window[at] != teg.goal:
-        return teg.horizon
-    d = int(teg.earliest[at])
-    return min(teg.horizon, d + max(2, math.ceil(d / 4)))
 
 
 def _search(ctx, table, cells, hard, j: int, a: int, jitter: bool):
@@ -274,11 +266,8 @@ def _search(ctx, table, cells, hard, j: int, a: int, jitter: bool):
     )
     if not trial.found:
         return None
-    cost = float(path_costs(model, trial.nodes[None], np.array([teg.goal]), ctx.rule)[0])
-    # Any violation is priced at HARD_WEIGHT times a hinge (> 1e-9): far above 0.5.
-    if trial.cost - cost >= 0.5:
-        return None
-    return trial.nodes, cost
+    cost = unpriced_cost(model, trial, teg.goal, ctx.rule)
+    return None if cost is None else (trial.nodes, cost)
 
 
 def _next_agent(ctx: Context, pending: set[int]) -> int:

@@ -218,6 +218,47 @@ class TeamPaths:
         return float(self.costs.sum())
 
 
+def unpriced_cost(model: PenaltyModel, found, goal: int, rule: str) -> float | None:
+    """The own cost of a hard-priced search's path, or ``None`` when it paid a hard price.
+
+    A violation is priced at :data:`HARD_WEIGHT` times its hinge, and a hinge can
+    be a fraction of a cell (0.29 for a diagonal move past a neighbour under
+    ``motion``): the path's price can be below ``HARD_WEIGHT`` and still pay
+    one. Every hinge above the tolerance adds at least 1 to the price, jitter
+    less than 0.5: a price 0.5 above the path's own cost is a violation.
+
+    Parameters
+    ----------
+    model : PenaltyModel
+        Gives the graph (cells and step lengths).
+    found : PathSearch
+        A found path (:func:`dpcopt.paths.cheapest_path`) and its price.
+    goal : int
+        The agent's goal node.
+    rule : {"time", "distance"}
+        The cost rule.
+
+    Returns
+    -------
+    float or None
+        :func:`path_costs` of the path, or ``None`` when it violates.
+
+    Examples
+    --------
+    >>> from dpcopt.dpc.penalties import penalty_model
+    >>> from dpcopt.paths import PathSearch
+    >>> from dpcopt.scenario import Agent, GridMap, Scenario
+    >>> s = Scenario(grid=GridMap.empty(2, 1), agents=(Agent("a", (0, 0), (1, 0)),), moves=4)
+    >>> m = penalty_model(s, 1)
+    >>> unpriced_cost(m, PathSearch(np.array([0, 1]), 1.0), 1, "time")
+    1.0
+    >>> unpriced_cost(m, PathSearch(np.array([0, 1]), 1.0 + 0.29 * HARD_WEIGHT), 1, "time") is None
+    True
+    """
+    cost = float(path_costs(model, np.asarray(found.nodes)[None], np.array([goal]), rule)[0])
+    return None if found.cost - cost >= 0.5 else cost
+
+
 @dataclass
 class Context:
     """Everything one horizon's iterations share (mutable: history, best plan, rng).

@@ -40,7 +40,7 @@ import numpy as np
 
 from dpcopt.dpc.conflicts import PairViolations, team_violations
 from dpcopt.dpc.formation import formation_slots, rear_first, slot_prices
-from dpcopt.dpc.loop import HARD_WEIGHT, Context, TeamPaths, path_costs, violating_agents
+from dpcopt.dpc.loop import HARD_WEIGHT, Context, TeamPaths, unpriced_cost, violating_agents
 from dpcopt.dpc.penalties import add_communication, pair_violations
 from dpcopt.dpc.repair import replan_group
 from dpcopt.dpc.table import SeparationTable
@@ -236,7 +236,9 @@ def prioritized_paths(
         # In formation the slots set the pace: an agent hurrying to its own horizon leaves them.
         own = None if slots is not None else own_horizon(teg)
         found = cheapest_path(teg, ctx.rule, node_penalty=node, edge_penalty=edge, arrive_by=own)
-        if own is not None and (not found.found or _priced_violation(ctx, plan, k, found)):
+        if own is not None and (
+            not found.found or unpriced_cost(model, found, int(plan.goals[k]), ctx.rule) is None
+        ):
             # Blocked within its own horizon: the agent may use the team's.
             found = cheapest_path(teg, ctx.rule, node_penalty=node, edge_penalty=edge)
         if found.found:
@@ -247,18 +249,6 @@ def prioritized_paths(
         count += 1
     plan.table = table if placed.all() else None
     return count
-
-
-def _priced_violation(ctx: Context, plan: TeamPaths, k: int, found) -> bool:
-    """Whether ``found`` paid a hard price: its price exceeds its own move cost.
-
-    A hinge can be a fraction of a cell (0.29 for a diagonal move past a
-    neighbour under ``motion``), so the priced path can cost less than
-    :data:`HARD_WEIGHT` and still violate; the margin of 1 is far above
-    rounding and far below the smallest hard price that matters.
-    """
-    own = path_costs(ctx.model, found.nodes[None], plan.goals[k : k + 1], ctx.rule)[0]
-    return found.cost - own > 1.0
 
 
 def prioritized_start(
